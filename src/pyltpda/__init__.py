@@ -1,0 +1,55 @@
+"""pyltpda — analysis of data from precision experiments, with replayable history.
+
+Every object (time series, spectra, models, filters, state-space models,
+fit results) is immutable and carries the history of the operations that
+made it; :func:`rebuild` re-runs that history and ``obj.history.to_script()``
+writes it as a standalone Python script.
+
+>>> import pyltpda as lt
+>>> ts = lt.TimeSeries.sine(fs=10, nsecs=10, f=1.0, yunits="m")
+>>> (ts * 2).yunits
+Unit("m")
+"""
+
+from pyltpda import errors
+from pyltpda._version import __version__
+from pyltpda.history import History, describe, operation, operations, rebuild
+from pyltpda.io import load, load_all, save
+from pyltpda.objects import CData, FrequencySeries, LTPDAObject, TimeSeries, XYData
+from pyltpda.plot import iplot
+from pyltpda.units import format_unit, parse_unit
+
+__all__ = [
+    "CData",
+    "FrequencySeries",
+    "History",
+    "LTPDAObject",
+    "TimeSeries",
+    "XYData",
+    "__version__",
+    "describe",
+    "errors",
+    "format_unit",
+    "iplot",
+    "load",
+    "load_all",
+    "operation",
+    "operations",
+    "parse_unit",
+    "rebuild",
+    "save",
+]
+
+# Each area adds its public names below, in its own section:
+#   from pyltpda.<area> import A, B
+#   __all__ += ["A", "B"]
+
+# --- preprocessing (issue 3) ---
+
+# --- spectral (issue 4) ---
+
+# --- models and filters (issue 5) ---
+
+# --- state-space models (issue 6) ---
+
+# --- repository (issue 7) ---

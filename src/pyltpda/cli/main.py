@@ -1,0 +1,128 @@
+"""``pyltpda`` command line: info, script, rebuild, demo, catalogue (and repo, later)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+__all__ = ["main", "register_command"]
+
+# Subcommand providers: name -> function(subparsers) adding the parser with set_defaults(func=...).
+_EXTRA: list[Callable[[argparse._SubParsersAction], None]] = []
+
+
+def register_command(add: Callable[[argparse._SubParsersAction], None]) -> None:
+    """Let other subpackages (e.g. the repository) add subcommands."""
+    _EXTRA.append(add)
+
+
+def _info(args: argparse.Namespace) -> int:
+    import pyltpda as lt
+
+    for obj in lt.load_all(args.file):
+        print(repr(obj))
+        for key, value in obj._summary().items():
+            print(f"  {key}: {value}")
+        print(f"  history ({len(obj.history)} steps):")
+        for step in obj.history.steps():
+            print(f"    {step}")
+    return 0
+
+
+def _script(args: argparse.Namespace) -> int:
+    import pyltpda as lt
+
+    objs = lt.load_all(args.file)
+    if args.index >= len(objs):
+        print(f"error: --index={args.index} but the file holds {len(objs)} objects", file=sys.stderr)
+        return 2
+    text = objs[args.index].history.to_script()
+    if args.output:
+        Path(args.output).write_text(text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _rebuild(args: argparse.Namespace) -> int:
+    import pyltpda as lt
+
+    status = 0
+    for i, obj in enumerate(lt.load_all(args.file)):
+        rebuilt = lt.rebuild(obj)
+        diffs = rebuilt.differences(obj)
+        if diffs:
+            status = 1
+            print(f"object {i} ({obj.name!r}): DIFFERS")
+            for d in diffs:
+                print(f"  {d}")
+        else:
+            print(f"object {i} ({obj.name!r}): equal")
+    return status
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from pyltpda.demos import run_demo
+
+    ctx = run_demo(Path(args.output), args.parts or None)
+    if ctx.failures:
+        print(f"demo: {len(ctx.failures)} check(s) failed", file=sys.stderr)
+        return 1
+    print(f"demo: all checks passed; outputs in {args.output}/")
+    return 0
+
+
+def _catalogue(args: argparse.Namespace) -> int:
+    from pyltpda.catalogue import catalogue_markdown
+
+    text = catalogue_markdown()
+    if args.output:
+        Path(args.output).write_text(text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pyltpda", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("info", help="summary and history steps of a file")
+    p.add_argument("file")
+    p.set_defaults(func=_info)
+    p = sub.add_parser("script", help="print the rebuild script of an object in a file")
+    p.add_argument("file")
+    p.add_argument("--index", type=int, default=0)
+    p.add_argument("-o", "--output")
+    p.set_defaults(func=_script)
+    p = sub.add_parser("rebuild", help="rebuild the objects of a file; report equal or the differences")
+    p.add_argument("file")
+    p.set_defaults(func=_rebuild)
+    p = sub.add_parser("demo", help="run the demonstration analysis")
+    p.add_argument("--output", default="demo-output")
+    p.add_argument("--parts", nargs="*")
+    p.set_defaults(func=_demo)
+    p = sub.add_parser("catalogue", help="write the method catalogue (Markdown) from the registry")
+    p.add_argument("-o", "--output")
+    p.set_defaults(func=_catalogue)
+    import pyltpda  # noqa: F401  (lets subpackages register their commands)
+
+    for add in _EXTRA:
+        add(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from pyltpda.errors import PyltpdaError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (PyltpdaError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

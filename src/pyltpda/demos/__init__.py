@@ -1,0 +1,53 @@
+"""The parts of ``pyltpda demo``, run in order.
+
+Each part is a module of this package with a ``run(ctx)`` function that
+adds its analysis to the shared :class:`DemoContext`; later issues add parts.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = ["PARTS", "DemoContext", "run_demo"]
+
+#: Part modules in the order they run.
+PARTS = [
+    "core",
+    # "preprocessing",
+    # "spectral",
+    # "filters",
+    # "ssm",
+    # "repository",
+]
+
+
+@dataclass
+class DemoContext:
+    """What the demo parts share: the output folder, named results, a report."""
+
+    output: Path
+    objects: dict[str, Any] = field(default_factory=dict)
+    lines: list[str] = field(default_factory=list)
+    failures: list[str] = field(default_factory=list)
+
+    def say(self, text: str = "") -> None:
+        print(text, flush=True)
+        self.lines.append(text)
+
+    def check(self, ok: bool, what: str) -> None:
+        self.say(f"  [{'ok' if ok else 'FAILED'}] {what}")
+        if not ok:
+            self.failures.append(what)
+
+
+def run_demo(output: Path, parts: list[str] | None = None) -> DemoContext:
+    output.mkdir(parents=True, exist_ok=True)
+    ctx = DemoContext(output=output)
+    for part in parts or PARTS:
+        module = importlib.import_module(f"pyltpda.demos.{part}")
+        ctx.say(f"== {part} ==")
+        module.run(ctx)
+    return ctx

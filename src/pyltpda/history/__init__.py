@@ -1,0 +1,9 @@
+"""History: immutable content-addressed nodes, the operation registry, scripts and rebuild."""
+
+from pyltpda.history.history import History, Step
+from pyltpda.history.node import ArrayRef, Node
+from pyltpda.history.rebuild import rebuild
+from pyltpda.history.registry import Operation, describe, get_operation, operation, operations
+
+__all__ = ["ArrayRef", "History", "Node", "Operation", "Step", "describe", "get_operation",
+           "operation", "operations", "rebuild"]

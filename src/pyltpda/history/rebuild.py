@@ -1,0 +1,155 @@
+"""Re-running a history through the registry (never by evaluating text)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from pyltpda.errors import HistoryError
+from pyltpda.history.encoding import decode, is_pyltpda_object
+from pyltpda.history.node import Node, topological
+from pyltpda.history.registry import Operation, check_node
+
+__all__ = ["rebuild"]
+
+
+def _progress(total: int, enabled: bool | None) -> Any:
+    from pyltpda._progress import progress
+
+    return progress(total=total, desc="rebuild", enabled=enabled)
+
+
+def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
+            progress: bool | None = None) -> Any:
+    """Re-run every recorded step that made ``obj`` and return the new result.
+
+    Parameters
+    ----------
+    obj : pyltpda object
+        Any object (or a history node).
+    changes : dict, optional
+        Parameters to change, ``{step: {param: value}}``, where ``step`` is an
+        operation name (every step of that operation), a step index as shown
+        by ``history.steps()``, or a node id (or its first 12+ characters).
+        Use it to ask "what if": another window, another detrend order.
+    progress : bool, optional
+        Show a progress bar (default: only on a terminal for long histories).
+
+    Returns
+    -------
+    pyltpda object
+        Equal to ``obj`` (data bit for bit) when ``changes`` is None.
+
+    Raises
+    ------
+    HistoryError
+        Before anything runs, when a step names an unknown operation or an
+        undeclared parameter, or a change names an unknown step or parameter.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries.randn(fs=10, nsecs=10, seed=3) * 2.0
+    >>> lt.rebuild(a).equals(a)
+    True
+    >>> b = lt.rebuild(a, changes={"mul": {"other": 4.0}})
+    >>> bool(abs(b.y[0] - 2 * a.y[0]) < 1e-12)
+    True
+    """
+    root = obj if isinstance(obj, Node) else obj.history.node
+    nodes = topological([root])
+    ops: dict[str, Operation] = {n.id: check_node(n) for n in nodes}
+    overrides = _resolve_changes(nodes, ops, changes or {})
+
+    results: dict[str, Any] = {}
+    calls: dict[str, Any] = {}
+    bar = _progress(len(nodes), progress if progress is not None else (None if len(nodes) > 200 else False))
+    try:
+        for node in nodes:
+            op = ops[node.id]
+            params = dict(node.params)
+            params.update(overrides.get(node.id, {}))
+            key = node.call_id if node.id not in overrides else node.id
+            if key not in calls:
+                kwargs = {name: decode(value, parent=lambda i, n=node: _parent(results, n, i),
+                                       array=lambda ref: ref.array)
+                          for name, value in params.items()}
+                calls[key] = _call(op, kwargs)
+            results[node.id] = _select(calls[key], node)
+            bar.update(1)
+    finally:
+        bar.close()
+    return results[root.id]
+
+
+def _parent(results: Mapping[str, Any], node: Node, index: int) -> Any:
+    try:
+        return results[node.parents[index].id]
+    except IndexError:
+        raise HistoryError(f"step {node.op!r} refers to parent {index} but has "
+                           f"{len(node.parents)} parents") from None
+
+
+def _call(op: Operation, kwargs: dict[str, Any]) -> Any:
+    import inspect
+
+    positional: list[Any] = []
+    params = op.signature.parameters
+    if any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in params.values()):
+        for name, p in params.items():
+            if p.kind in (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD):
+                positional.append(kwargs.pop(name))
+            elif p.kind is inspect.Parameter.VAR_POSITIONAL:
+                positional.extend(kwargs.pop(name, ()))
+                break
+    else:
+        for name, p in params.items():
+            if p.kind is inspect.Parameter.POSITIONAL_ONLY:
+                positional.append(kwargs.pop(name))
+    return op.call(*positional, **kwargs)
+
+
+def _select(result: Any, node: Node) -> Any:
+    if node.output is None:
+        if not is_pyltpda_object(result):
+            raise HistoryError(f"step {node.op!r} returned {type(result).__name__}, not an object")
+        return result
+    try:
+        return result[node.output]
+    except (KeyError, IndexError, TypeError):
+        raise HistoryError(f"step {node.op!r} has no output {node.output!r}") from None
+
+
+def _resolve_changes(nodes: list[Node], ops: Mapping[str, Operation],
+                     changes: Mapping[Any, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    from pyltpda.history.encoding import encode
+
+    out: dict[str, dict[str, Any]] = {}
+    for key, params in changes.items():
+        if isinstance(key, bool):
+            raise HistoryError(f"changes key {key!r} is not a step")
+        if isinstance(key, int):
+            if not 0 <= key < len(nodes):
+                raise HistoryError(f"changes: step index {key} outside 0..{len(nodes) - 1}")
+            targets = [nodes[key]]
+        elif isinstance(key, str):
+            targets = [n for n in nodes if n.op == key] or \
+                      ([n for n in nodes if n.id.startswith(key)] if len(key) >= 12 else [])
+            if not targets:
+                names = sorted({n.op for n in nodes})
+                raise HistoryError(f"changes: no step {key!r} in this history (steps: {', '.join(names)})")
+        else:
+            raise HistoryError(f"changes key {key!r} must be an operation name, index or node id")
+        if not isinstance(params, Mapping):
+            raise HistoryError(f"changes[{key!r}] must be a dict of parameter values")
+        for node in targets:
+            op = ops[node.id]
+            for pname in params:
+                if pname not in op.signature.parameters:
+                    raise HistoryError(f"changes: operation {node.op!r} has no parameter {pname!r} "
+                                       f"(declared: {', '.join(op.signature.parameters)})")
+            encoded, parents = encode(params)
+            if parents:
+                raise HistoryError("changes: objects cannot be substituted as parameter values")
+            out.setdefault(node.id, {}).update(encoded)
+    return out

@@ -1,0 +1,254 @@
+"""The operation registry: one place that knows every public operation.
+
+An operation is a plain function decorated with :func:`operation`.  Calling
+the decorated function runs the function and attaches a new history
+:class:`~pyltpda.history.node.Node` to every object it returns.  Because the
+registry knows each operation's name, version, signature and category, a
+history can be printed as a script, replayed (:func:`pyltpda.rebuild`),
+replayed with changed parameters, documented (:func:`describe`) and listed
+in the method catalogue (:func:`operations`).
+
+Operations declared with ``methods=(TimeSeries, ...)`` also become methods
+of those classes (``ts.psd(...)`` is ``psd(ts, ...)``), so that one
+definition serves the function-first and the method API.
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+import secrets
+import textwrap
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from pyltpda.errors import HistoryError, ParameterError
+from pyltpda.history.encoding import encode, is_pyltpda_object
+from pyltpda.history.node import Node
+
+__all__ = ["Operation", "describe", "get_operation", "operation", "operations"]
+
+_REGISTRY: dict[str, Operation] = {}
+
+
+def _package_version() -> str:
+    from pyltpda._version import __version__
+
+    return __version__
+
+
+@dataclass(frozen=True)
+class Operation:
+    """A registered operation."""
+
+    name: str
+    func: Callable[..., Any]
+    category: str
+    version: int
+    signature: inspect.Signature
+    script: str
+    summary: str
+    doc: str
+    random: bool = False
+    methods: tuple[str, ...] = field(default=())
+    method_name: str | None = None
+
+    @property
+    def parameters(self) -> list[str]:
+        return list(self.signature.parameters)
+
+    def call(self, *args: Any, **kwargs: Any) -> Any:
+        """Run the operation and record its history on the result(s)."""
+        try:
+            bound = self.signature.bind(*args, **kwargs)
+        except TypeError as exc:
+            raise ParameterError(f"{self.name}: {exc}") from None
+        bound.apply_defaults()
+        arguments = dict(bound.arguments)
+        # Flatten **kwargs-style parameters into the recorded dict.
+        for pname, p in self.signature.parameters.items():
+            if p.kind is inspect.Parameter.VAR_KEYWORD:
+                arguments.update(arguments.pop(pname))
+        if self.random and arguments.get("seed") is None:
+            arguments["seed"] = secrets.randbits(63)
+        encoded, parents = encode(arguments)
+        result = self._run(arguments)
+        nodes_parents = tuple(p.history.node for p in parents)
+        version = _package_version()
+
+        def attach(obj: Any, output: int | str | None) -> Any:
+            if not is_pyltpda_object(obj):
+                raise HistoryError(f"operation {self.name!r} returned {type(obj).__name__}, "
+                                   "not a pyltpda object")
+            node = Node(self.name, self.version, encoded, nodes_parents, output, version)
+            return obj._with_history(node)
+
+        if is_pyltpda_object(result):
+            return attach(result, None)
+        if isinstance(result, tuple | list):
+            return type(result)(attach(obj, i) for i, obj in enumerate(result))
+        if isinstance(result, dict):
+            return {k: attach(obj, k) for k, obj in result.items()}
+        raise HistoryError(f"operation {self.name!r} returned {type(result).__name__}")
+
+    def _run(self, arguments: dict[str, Any]) -> Any:
+        positional, keywords = [], {}
+        for pname, p in self.signature.parameters.items():
+            if p.kind is inspect.Parameter.VAR_POSITIONAL:
+                positional.extend(arguments.pop(pname, ()))
+            elif p.kind is inspect.Parameter.POSITIONAL_ONLY:
+                positional.append(arguments.pop(pname))
+        if positional:
+            # Parameters before *args must then be passed positionally too.
+            ordered = []
+            for pname, p in self.signature.parameters.items():
+                if p.kind is inspect.Parameter.VAR_POSITIONAL:
+                    break
+                if pname in arguments:
+                    ordered.append(arguments.pop(pname))
+            positional = ordered + positional
+        keywords.update(arguments)
+        return self.func(*positional, **keywords)
+
+
+def operation(
+    name: str | None = None,
+    *,
+    category: str,
+    version: int = 1,
+    script: str | None = None,
+    methods: Iterable[type] = (),
+    method_name: str | None = None,
+    random: bool = False,
+) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Register ``func`` as a recorded operation.
+
+    Parameters
+    ----------
+    name : str, optional
+        Registry name (default: the function's name).  Names are unique.
+    category : str
+        Catalogue section, e.g. ``"arithmetic"``, ``"spectral"``.
+    version : int
+        Bump when the operation's results change, so old histories are
+        recognisable.
+    script : str, optional
+        How :meth:`History.to_script` writes a call: ``"method"`` (first
+        argument is the object: ``a.name(...)``), ``"function:lt.qualname"``
+        (``lt.qualname(...)``), ``"operator:+"`` (binary operator) or
+        ``"unary:-"``.  Default: ``"method"`` if ``methods`` is given, else
+        ``"function:lt.<name>"``.
+    methods : classes
+        Classes that get a method calling this operation.
+    method_name : str, optional
+        Name of that method (default ``name``).
+    random : bool
+        The operation draws random numbers from a ``seed`` parameter; when
+        called with ``seed=None`` a seed is drawn and recorded.
+    """
+
+    def decorate(func: Callable[..., Any]) -> Callable[..., Any]:
+        opname = name or func.__name__
+        if opname in _REGISTRY:
+            raise ValueError(f"operation {opname!r} is already registered")
+        sig = inspect.signature(func)
+        if random and "seed" not in sig.parameters:
+            raise ValueError(f"random operation {opname!r} must take a 'seed' parameter")
+        methods_t = tuple(methods)
+        how = script or ("method" if methods_t else f"function:lt.{opname}")
+        doc = inspect.getdoc(func) or ""
+        op = Operation(
+            name=opname, func=func, category=category, version=version, signature=sig,
+            script=how, summary=doc.split("\n\n")[0].replace("\n", " "), doc=doc,
+            random=random, methods=tuple(c.__name__ for c in methods_t),
+            method_name=(method_name or opname) if methods_t else None,
+        )
+        _REGISTRY[opname] = op
+
+        @functools.wraps(func)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            return op.call(*args, **kwargs)
+
+        wrapper.operation = op  # type: ignore[attr-defined]
+        for cls in methods_t:
+            setattr(cls, method_name or opname, wrapper)
+        return wrapper
+
+    return decorate
+
+
+def get_operation(name: str) -> Operation:
+    """Return the registered operation ``name``; :class:`HistoryError` if unknown."""
+    try:
+        return _REGISTRY[name]
+    except (KeyError, TypeError):
+        raise HistoryError(f"unknown operation {name!r}: it is not in pyltpda's registry") from None
+
+
+def operations(category: str | None = None) -> dict[str, list[str]]:
+    """All registered operations by category (sorted), optionally one category only.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> "add" in lt.operations()["arithmetic"]
+    True
+    """
+    _ensure_loaded()
+    cats: dict[str, list[str]] = {}
+    for op in _REGISTRY.values():
+        if category is None or op.category == category:
+            cats.setdefault(op.category, []).append(op.name)
+    return {k: sorted(v) for k, v in sorted(cats.items())}
+
+
+def registry() -> Mapping[str, Operation]:
+    """Read-only view of the registry."""
+    _ensure_loaded()
+    return dict(_REGISTRY)
+
+
+def describe(name: str, *, file: Any = None) -> str:
+    """Describe an operation's parameters, defaults and documentation.
+
+    Returns the text and prints it (to ``file`` if given, else stdout).
+    """
+    op = get_operation(name)
+    lines = [f"{op.name}  (category: {op.category}, version {op.version})", ""]
+    lines.append("Parameters (defaults):")
+    for pname, p in op.signature.parameters.items():
+        default = "" if p.default is inspect.Parameter.empty else f" = {p.default!r}"
+        kind = ""
+        if p.kind is inspect.Parameter.VAR_POSITIONAL:
+            kind = "*"
+        elif p.kind is inspect.Parameter.VAR_KEYWORD:
+            kind = "**"
+        lines.append(f"  {kind}{pname}{default}")
+    if op.methods:
+        lines.append("")
+        lines.append("Method of: " + ", ".join(op.methods))
+    lines += ["", textwrap.indent(op.doc, "  ")]
+    text = "\n".join(lines)
+    print(text, file=file)
+    return text
+
+
+def _ensure_loaded() -> None:
+    # Importing the package registers every operation; make sure it happened.
+    import pyltpda  # noqa: F401
+
+
+def check_node(node: Node) -> Operation:
+    """Validate that ``node`` names a registered operation with declared parameters."""
+    op = get_operation(node.op)
+    declared = op.signature.parameters
+    takes_kwargs = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in declared.values())
+    for pname in node.params:
+        if pname not in declared and not takes_kwargs:
+            raise HistoryError(f"operation {node.op!r} has no parameter {pname!r} "
+                               f"(declared: {', '.join(declared)})")
+    if node.version > op.version:
+        raise HistoryError(f"operation {node.op!r} version {node.version} is newer than this "
+                           f"pyltpda's version {op.version}")
+    return op

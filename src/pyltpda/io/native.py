@@ -1,0 +1,444 @@
+"""pyltpda's native file format: one file, many objects, full history, no code.
+
+Layout (all integers little-endian)::
+
+    b"PYLTPDA\\0"            8 bytes, magic
+    uint32 format version    (FORMAT_VERSION)
+    uint64 header length H
+    H bytes of UTF-8 JSON    the header
+    padding to a multiple of 64
+    array blobs              raw C-ordered bytes, each at a 64-byte aligned offset
+
+The header lists the objects (type, metadata, named arrays by SHA-256,
+procinfo, root history node), every history node (content-addressed, each
+once) and every array (dtype, shape, offset, nbytes, sha256).  Arrays are
+deduplicated by hash: raw data that entered a history is the same blob as
+the object's own ``y`` when they coincide.
+
+Reading never executes, imports or unpickles anything: the header is plain
+JSON (size- and depth-limited), dtypes must be plain numeric, each blob's
+declared extent must lie inside the file and match its dtype and shape, and
+every blob is re-hashed and compared with its SHA-256 before use.  Writing
+goes to a temporary file that replaces the target only when complete.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import itertools
+import json
+import os
+import struct
+import tempfile
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any, BinaryIO
+
+import numpy as np
+
+from pyltpda.errors import HistoryError, InvalidObjectError, ParameterError
+from pyltpda.history.encoding import Encoder, from_jsonable, to_jsonable
+from pyltpda.history.history import History
+from pyltpda.history.node import ArrayRef, Node, array_sha256, topological
+from pyltpda.objects.base import LTPDAObject, object_types
+
+__all__ = ["FORMAT_VERSION", "MAGIC", "load", "load_all", "read_bytes", "save", "write_bytes"]
+
+MAGIC = b"PYLTPDA\0"
+FORMAT_VERSION = 1
+_PREAMBLE = struct.Struct("<8sIQ")
+_ALIGN = 64
+_MAX_HEADER = 512 * 2**20
+_MAX_NODES = 10_000_000
+_ALLOWED_DTYPES = frozenset({"|b1", "|i1", "|u1", "<i2", "<u2", "<i4", "<u4", "<i8", "<u8",
+                             "<f4", "<f8", "<c8", "<c16"})
+_CHUNK = 64 * 2**20
+
+
+# -- building the header ----------------------------------------------------------------------
+
+def _arrays_of(obj: LTPDAObject, store: dict[str, np.ndarray]) -> tuple[dict[str, Any], dict[str, str], Any]:
+    meta, arrays = obj._state()
+    named = {}
+    for key, arr in arrays.items():
+        ref = ArrayRef(arr)
+        store.setdefault(ref.sha, ref.array)
+        named[key] = ref.sha
+    enc = Encoder()
+    procinfo = {k: enc.encode(v, f"procinfo[{k!r}]") for k, v in obj.procinfo.items()}
+    if enc.parents:
+        raise ParameterError("procinfo values cannot be pyltpda objects")
+    for ref in _iter_refs(procinfo):
+        store.setdefault(ref.sha, ref.array)
+    return meta, named, to_jsonable(procinfo)
+
+
+def _iter_refs(value: Any) -> Iterable[ArrayRef]:
+    if isinstance(value, ArrayRef):
+        yield value
+    elif isinstance(value, dict):
+        for v in value.values():
+            yield from _iter_refs(v)
+    elif isinstance(value, list | tuple):
+        for v in value:
+            yield from _iter_refs(v)
+
+
+def _node_json(node: Node) -> dict[str, Any]:
+    return {"id": node.id, "op": node.op, "version": node.version, "params": to_jsonable(node.params),
+            "parents": [p.id for p in node.parents], "output": node.output,
+            "package_version": node.package_version, "time": node.time}
+
+
+def _header(objs: list[LTPDAObject]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    store: dict[str, np.ndarray] = {}
+    entries = []
+    roots = []
+    for obj in objs:
+        if not isinstance(obj, LTPDAObject):
+            raise ParameterError(f"objs: {type(obj).__name__} is not a pyltpda object")
+        meta, named, procinfo = _arrays_of(obj, store)
+        node = obj.history.node
+        roots.append(node)
+        entries.append({"type": obj.type_name, "uuid": obj.uuid, "meta": meta, "arrays": named,
+                        "procinfo": procinfo, "history": node.id})
+    nodes = topological(roots)
+    for node in nodes:
+        for ref in node.arrays():
+            store.setdefault(ref.sha, ref.array)
+    header = {"format": "pyltpda", "format_version": FORMAT_VERSION, "objects": entries,
+              "nodes": [_node_json(n) for n in nodes], "arrays": {}}
+    return header, store
+
+
+# -- writing ----------------------------------------------------------------------------------
+
+def _pad(n: int) -> int:
+    return (-n) % _ALIGN
+
+
+def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
+    header, store = _header(objs)
+    layout = {}
+    offset = 0
+    for sha, arr in store.items():
+        arr_c = np.ascontiguousarray(arr)
+        dtype = arr_c.dtype.newbyteorder("<") if arr_c.dtype.byteorder == ">" else arr_c.dtype
+        layout[sha] = {"dtype": dtype.str, "shape": list(arr_c.shape), "offset": offset,
+                       "nbytes": int(arr_c.nbytes)}
+        offset += arr_c.nbytes + _pad(arr_c.nbytes)
+    header["arrays"] = layout
+    text = json.dumps(header, separators=(",", ":"), allow_nan=False).encode()
+    fh.write(_PREAMBLE.pack(MAGIC, FORMAT_VERSION, len(text)))
+    fh.write(text)
+    fh.write(b"\0" * _pad(_PREAMBLE.size + len(text)))
+    for arr in store.values():
+        arr_c = np.ascontiguousarray(arr)
+        if arr_c.dtype.byteorder == ">":
+            arr_c = arr_c.astype(arr_c.dtype.newbyteorder("<"))
+        flat = memoryview(arr_c.reshape(-1)).cast("B") if arr_c.size else memoryview(b"")
+        for start in range(0, len(flat), _CHUNK):
+            fh.write(flat[start:start + _CHUNK])
+        fh.write(b"\0" * _pad(arr_c.nbytes))
+
+
+def save(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLike[str]) -> None:
+    """Save one or several objects, with their histories, to ``path``.
+
+    The file is written to a temporary name and moved into place only when
+    complete, so a crash never leaves a half-written file.
+
+    Examples
+    --------
+    >>> import pyltpda as lt, tempfile, os
+    >>> a = lt.TimeSeries.sine(fs=10, nsecs=1, f=1.0)
+    >>> p = os.path.join(tempfile.mkdtemp(), "two.lt")
+    >>> lt.save([a, a * 2.0], p)
+    >>> len(lt.load_all(p))
+    2
+    """
+    items = [objs] if isinstance(objs, LTPDAObject) else list(objs)
+    if not items:
+        raise ParameterError("objs=[] : nothing to save")
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            _write(fh, items)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def write_bytes(objs: LTPDAObject | Iterable[LTPDAObject]) -> bytes:
+    """The native-format bytes of ``objs`` (as :func:`save` would write them)."""
+    import io
+
+    items = [objs] if isinstance(objs, LTPDAObject) else list(objs)
+    buf = io.BytesIO()
+    _write(buf, items)
+    return buf.getvalue()
+
+
+# -- reading ----------------------------------------------------------------------------------
+
+def _bad(reason: str) -> InvalidObjectError:
+    return InvalidObjectError(f"not a valid pyltpda file: {reason}")
+
+
+def _read_header(fh: BinaryIO, size: int) -> tuple[dict[str, Any], int]:
+    pre = fh.read(_PREAMBLE.size)
+    if len(pre) < _PREAMBLE.size:
+        raise _bad("truncated (no preamble)")
+    magic, version, hlen = _PREAMBLE.unpack(pre)
+    if magic != MAGIC:
+        raise _bad(f"wrong magic bytes {magic!r}")
+    if version != FORMAT_VERSION:
+        raise _bad(f"unknown format version {version} (this pyltpda reads version {FORMAT_VERSION})")
+    if hlen > _MAX_HEADER or _PREAMBLE.size + hlen > size:
+        raise _bad(f"declared header length {hlen} exceeds the file size {size} or the limit")
+    text = fh.read(hlen)
+    if len(text) != hlen:
+        raise _bad("truncated header")
+    try:
+        header = json.loads(text.decode("utf-8"))
+    except RecursionError:
+        raise _bad("header JSON is nested too deeply") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise _bad(f"header is not JSON: {exc}") from None
+    if not isinstance(header, dict) or header.get("format") != "pyltpda":
+        raise _bad("header does not describe a pyltpda file")
+    if header.get("format_version") != FORMAT_VERSION:
+        raise _bad(f"header format version {header.get('format_version')!r} is unknown")
+    data_start = _PREAMBLE.size + hlen + _pad(_PREAMBLE.size + hlen)
+    return header, data_start
+
+
+def _read_arrays(fh: BinaryIO, header: Mapping[str, Any], data_start: int, size: int,
+                 wanted: set[str] | None = None) -> dict[str, ArrayRef]:
+    layout = header.get("arrays")
+    if not isinstance(layout, dict):
+        raise _bad("header has no array table")
+    out: dict[str, ArrayRef] = {}
+    extents = []
+    for sha, spec in layout.items():
+        if not isinstance(sha, str) or len(sha) != 64 or any(c not in "0123456789abcdef" for c in sha):
+            raise _bad(f"array key {sha!r} is not a SHA-256")
+        if not isinstance(spec, dict):
+            raise _bad(f"array {sha[:12]}: bad description")
+        dtype_s, shape, offset, nbytes = (spec.get(k) for k in ("dtype", "shape", "offset", "nbytes"))
+        if dtype_s not in _ALLOWED_DTYPES:
+            raise _bad(f"array {sha[:12]}: dtype {dtype_s!r} is not a plain numeric dtype")
+        if not isinstance(shape, list) or len(shape) > 32 or not all(
+                isinstance(d, int) and not isinstance(d, bool) and d >= 0 for d in shape):
+            raise _bad(f"array {sha[:12]}: bad shape {shape!r}")
+        if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in (offset, nbytes)):
+            raise _bad(f"array {sha[:12]}: bad offset/nbytes")
+        dtype = np.dtype(dtype_s)
+        expected = int(np.prod(shape, dtype=object)) * dtype.itemsize
+        if expected != nbytes:
+            raise _bad(f"array {sha[:12]}: nbytes {nbytes} does not match shape {shape} × {dtype}")
+        if data_start + offset + nbytes > size:
+            raise _bad(f"array {sha[:12]}: extends beyond the end of the file (truncated?)")
+        extents.append((offset, offset + nbytes))
+        if wanted is not None and sha not in wanted:
+            continue
+        arr = np.empty(shape, dtype=dtype)
+        fh.seek(data_start + offset)
+        view = memoryview(arr.reshape(-1)).cast("B") if arr.size else memoryview(bytearray())
+        h = hashlib.sha256()
+        h.update(f"{arr.dtype.str}|{tuple(shape)}|".encode())
+        pos = 0
+        while pos < nbytes:
+            n = fh.readinto(view[pos:pos + _CHUNK])
+            if not n:
+                raise _bad(f"array {sha[:12]}: truncated")
+            h.update(view[pos:pos + n])
+            pos += n
+        if h.hexdigest() != sha:
+            raise InvalidObjectError(f"array {sha[:12]}: checksum mismatch (the file is corrupted)")
+        arr.flags.writeable = False
+        out[sha] = ArrayRef(arr, sha)
+    extents.sort()
+    for (_a0, a1), (b0, _b1) in itertools.pairwise(extents):
+        if b0 < a1:
+            raise _bad("array extents overlap")
+    return out
+
+
+def _nodes(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef]) -> dict[str, Node]:
+    raw = header.get("nodes")
+    if not isinstance(raw, list) or len(raw) > _MAX_NODES:
+        raise _bad("bad node table")
+    nodes: dict[str, Node] = {}
+    for item in raw:
+        if not isinstance(item, dict):
+            raise _bad("bad node entry")
+        try:
+            nid, op, version = item["id"], item["op"], item["version"]
+            parents = tuple(nodes[p] for p in item["parents"])
+        except KeyError as exc:
+            raise _bad(f"node refers to missing {exc}") from None
+        except TypeError:
+            raise _bad("bad node entry") from None
+        if not isinstance(op, str) or not isinstance(version, int) or not isinstance(item.get("params"), dict):
+            raise _bad(f"bad node {str(nid)[:12]}")
+        output = item.get("output")
+        if output is not None and not isinstance(output, int | str):
+            raise _bad(f"bad node output {output!r}")
+        try:
+            params = from_jsonable(item["params"], arrays)
+        except HistoryError as exc:
+            raise _bad(str(exc)) from None
+        node = Node(op, version, params, parents, output, str(item.get("package_version", "")),
+                    str(item.get("time", "")))
+        if node.id != nid:
+            raise InvalidObjectError(f"history node {str(nid)[:12]} does not match its content "
+                                     "(the history was altered)")
+        nodes[nid] = node
+    return nodes
+
+
+def _decode_procinfo(value: Any, arrays: Mapping[str, ArrayRef]) -> Any:
+    from pyltpda.history.encoding import decode
+
+    enc = from_jsonable(value, arrays)
+    return decode(enc, parent=lambda i: (_ for _ in ()).throw(_bad("procinfo refers to an object")),
+                  array=lambda ref: ref.array)
+
+
+def _objects(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef],
+             nodes: Mapping[str, Node]) -> list[LTPDAObject]:
+    entries = header.get("objects")
+    if not isinstance(entries, list) or not entries:
+        raise _bad("no objects")
+    types = object_types()
+    out = []
+    for entry in entries:
+        if not isinstance(entry, dict):
+            raise _bad("bad object entry")
+        tname = entry.get("type")
+        cls = types.get(tname) if isinstance(tname, str) else None
+        if cls is None:
+            raise _bad(f"unknown object type {tname!r}")
+        named = entry.get("arrays", {})
+        meta = entry.get("meta", {})
+        if not isinstance(named, dict) or not isinstance(meta, dict):
+            raise _bad("bad object entry")
+        try:
+            data = {k: arrays[v].array for k, v in named.items()}
+        except (KeyError, TypeError):
+            raise _bad("object refers to a missing array") from None
+        obj = cls._from_state(meta, data)
+        root = nodes.get(entry.get("history"))
+        if root is None:
+            raise _bad("object refers to a missing history node")
+        procinfo = _decode_procinfo(entry.get("procinfo", {}), arrays)
+        uid = entry.get("uuid")
+        obj = obj._copy(history=History(root), procinfo=procinfo if isinstance(procinfo, dict) else {})
+        if isinstance(uid, str) and len(uid) <= 64:
+            object.__setattr__(obj, "_uuid", uid)
+        out.append(obj)
+    return out
+
+
+def _load_stream(fh: BinaryIO, size: int) -> list[LTPDAObject]:
+    try:
+        header, data_start = _read_header(fh, size)
+        arrays = _read_arrays(fh, header, data_start, size)
+        nodes = _nodes(header, arrays)
+        return _objects(header, arrays, nodes)
+    except InvalidObjectError:
+        raise
+    except RecursionError:
+        raise _bad("structure nested too deeply") from None
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError,
+            struct.error, MemoryError) as exc:
+        raise _bad(f"{type(exc).__name__}: {exc}") from None
+
+
+def load_all(path: str | os.PathLike[str]) -> list[LTPDAObject]:
+    """Load every object stored in ``path``.
+
+    Raises
+    ------
+    InvalidObjectError
+        When the file is truncated, corrupted, of an unknown version, or hostile.
+    """
+    with open(path, "rb") as fh:
+        size = os.fstat(fh.fileno()).st_size
+        return _load_stream(fh, size)
+
+
+def load(path: str | os.PathLike[str]) -> Any:
+    """Load ``path``: the object if the file holds one, else the list of objects.
+
+    Examples
+    --------
+    >>> import pyltpda as lt, tempfile, os
+    >>> a = lt.TimeSeries([1.0, 2.0], fs=1.0, yunits="V")
+    >>> p = os.path.join(tempfile.mkdtemp(), "a.lt")
+    >>> a.save(p)
+    >>> lt.load(p).yunits
+    Unit("V")
+    """
+    objs = load_all(path)
+    return objs[0] if len(objs) == 1 else objs
+
+
+def read_bytes(data: bytes) -> list[LTPDAObject]:
+    """Objects from native-format bytes (as :func:`write_bytes` makes them)."""
+    import io
+
+    return _load_stream(io.BytesIO(data), len(data))
+
+
+def file_sha256(array: np.ndarray) -> str:
+    """The hash under which ``array`` is stored."""
+    return array_sha256(array)
+
+
+# -- pieces for other stores (the repository) ---------------------------------------------------
+
+def encode_objects(objs: Iterable[LTPDAObject]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The JSON header (without the array layout) and the arrays by SHA-256 for ``objs``.
+
+    ``header["objects"]`` describes each object, ``header["nodes"]`` every
+    history node once (parents before children).  Another store (the
+    repository) keeps these pieces in its own tables and hands them back to
+    :func:`decode_objects`.
+    """
+    header, store = _header(list(objs))
+    header.pop("arrays", None)
+    return header, store
+
+
+def decode_objects(header: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> list[LTPDAObject]:
+    """Objects from :func:`encode_objects`'s pieces; every array is re-hashed and checked.
+
+    Raises :class:`InvalidObjectError` on a checksum mismatch or malformed header.
+    """
+    refs = {}
+    for sha, arr in arrays.items():
+        a = np.asarray(arr)
+        if a.dtype.str not in _ALLOWED_DTYPES:
+            raise _bad(f"array {sha[:12]}: dtype {a.dtype} is not a plain numeric dtype")
+        if array_sha256(a) != sha:
+            raise InvalidObjectError(f"array {sha[:12]}: checksum mismatch (stored content corrupted)")
+        if a.flags.writeable:
+            a.flags.writeable = False
+        refs[sha] = ArrayRef(a, sha)
+    try:
+        nodes = _nodes(header, refs)
+        return _objects(header, refs, nodes)
+    except InvalidObjectError:
+        raise
+    except RecursionError:
+        raise _bad("structure nested too deeply") from None
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+        raise _bad(f"{type(exc).__name__}: {exc}") from None

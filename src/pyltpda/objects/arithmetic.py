@@ -1,0 +1,439 @@
+"""Arithmetic and elementwise maths on data objects, as recorded operations.
+
+Binary operators combine objects with objects, numbers, arrays and astropy
+Quantities.  Units follow astropy's algebra; adding or subtracting needs
+equal or convertible units (a plain number is taken in the object's units,
+as in LTPDA).  Two series must share their x axis (same fs, start and
+length, or the same frequencies).  Uncertainties ``dy`` propagate to first
+order, assuming independent inputs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import astropy.units as u
+import numpy as np
+
+from pyltpda.errors import ParameterError, UnitsError, XAxisError
+from pyltpda.history.registry import operation
+from pyltpda.objects.cdata import CData
+from pyltpda.objects.data import DataObject, Series
+from pyltpda.units import DIMENSIONLESS, format_unit, parse_unit
+
+__all__ = ["add", "div", "mul", "neg", "power", "sub"]
+
+
+class _Operand:
+    __slots__ = ("dy", "obj", "unit", "y")
+
+    def __init__(self, value: Any, where: str) -> None:
+        self.obj: DataObject | None = None
+        self.dy: np.ndarray | None = None
+        self.unit: u.UnitBase | None = None
+        if isinstance(value, DataObject):
+            self.obj, self.y, self.dy, self.unit = value, value.y, value.dy, value.yunits
+        elif isinstance(value, u.Quantity):
+            self.y, self.unit = np.asarray(value.value), value.unit
+        elif isinstance(value, int | float | complex | np.number | np.ndarray | list | tuple):
+            self.y = np.asarray(value)
+            if self.y.dtype.kind not in "biufc":
+                raise ParameterError(f"{where}={value!r} is not numeric")
+        else:
+            raise ParameterError(f"{where}: cannot do arithmetic with a {type(value).__name__}")
+
+
+def _container(a: _Operand, b: _Operand, op: str) -> DataObject:
+    """The object whose axis and metadata the result keeps; checks axes."""
+    first = a.obj if a.obj is not None else b.obj
+    assert first is not None
+    if a.obj is not None and b.obj is not None:
+        x, y = a.obj, b.obj
+        if (isinstance(x, Series) and isinstance(y, Series)) or (isinstance(x, CData) and isinstance(y, CData)):
+            x._check_same_axis(y, op)
+        else:
+            series, const = (x, y) if isinstance(x, Series) else (y, x)
+            if const.y.size != 1 and const.y.shape != series.y.shape:
+                raise XAxisError(f"{op}: a CData of shape {const.y.shape} cannot combine with a "
+                                 f"{type(series).__name__} of {len(series)} samples")
+            first = series
+    else:
+        other = b if a.obj is not None else a
+        if isinstance(first, Series) and other.y.ndim and other.y.shape != first.y.shape:
+            raise XAxisError(f"{op}: an array of shape {other.y.shape} cannot combine with a "
+                             f"{type(first).__name__} of {len(first)} samples")
+    return first
+
+
+def _result(container: DataObject, y: Any, dy: Any, unit: u.UnitBase, a: _Operand, b: _Operand) -> Any:
+    y = np.asarray(y)
+    if y.dtype.kind not in "fc":
+        y = y.astype(np.float64)
+    if y.shape != container.y.shape:
+        y = np.broadcast_to(y, np.broadcast_shapes(y.shape, container.y.shape)).copy()
+    y.flags.writeable = False
+    if dy is not None:
+        dy = np.broadcast_to(np.asarray(dy, dtype=np.float64), y.shape).copy()
+        dy.flags.writeable = False
+    return container._replace(y=y, dy=dy, yunits=unit)
+
+
+def _scale_to(src: u.UnitBase, dst: u.UnitBase, where: str, verb: str) -> float:
+    if src == dst:
+        return 1.0
+    try:
+        return float(src.to(dst))
+    except u.UnitConversionError:
+        raise UnitsError(f"cannot {verb} [{format_unit(src) or 'dimensionless'}] and "
+                         f"[{format_unit(dst) or 'dimensionless'}] ({where})") from None
+
+
+def _additive(a_value: Any, b_value: Any, sign: float, opname: str) -> Any:
+    a, b = _Operand(a_value, "a"), _Operand(b_value, "b")
+    container = _container(a, b, opname)
+    verb = "add" if sign > 0 else "subtract"
+    unit = a.unit if a.unit is not None else (b.unit if b.unit is not None else DIMENSIONLESS)
+    by, bdy = b.y, b.dy
+    if a.unit is not None and b.unit is not None and a.unit != b.unit:
+        k = _scale_to(b.unit, a.unit, f"{opname}", verb)
+        by = by * k
+        bdy = None if bdy is None else bdy * abs(k)
+    y = a.y + by if sign > 0 else a.y - by
+    dy = _quad(a.dy, bdy)
+    return _result(container, y, dy, unit, a, b)
+
+
+def _quad(*terms: Any) -> Any:
+    present = [t for t in terms if t is not None]
+    if not present:
+        return None
+    if len(present) == 1:
+        return np.abs(present[0])
+    return np.sqrt(sum(np.abs(t) ** 2 for t in present))
+
+
+def _unit(op: _Operand) -> u.UnitBase:
+    return op.unit if op.unit is not None else DIMENSIONLESS
+
+
+@operation("add", category="arithmetic", script="operator:+")
+def add(a: Any, b: Any) -> Any:
+    """``a + b``; units must be equal or convertible (``b`` is converted to ``a``'s units).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries([1.0, 2.0], fs=1, yunits="m")
+    >>> (a + a).y
+    array([2., 4.])
+    """
+    return _additive(a, b, 1.0, "add")
+
+
+@operation("sub", category="arithmetic", script="operator:-")
+def sub(a: Any, b: Any) -> Any:
+    """``a - b``; units must be equal or convertible.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> (lt.TimeSeries([3.0, 2.0], fs=1) - 1.0).y
+    array([2., 1.])
+    """
+    return _additive(a, b, -1.0, "sub")
+
+
+@operation("mul", category="arithmetic", script="operator:*")
+def mul(a: Any, b: Any) -> Any:
+    """``a * b`` with unit algebra (m · m → m²).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries([1.0, 2.0], fs=1, yunits="m")
+    >>> (a * a).yunits
+    Unit("m2")
+    """
+    x, y = _Operand(a, "a"), _Operand(b, "b")
+    container = _container(x, y, "mul")
+    dy = None
+    if x.dy is not None or y.dy is not None:
+        dy = _quad(None if x.dy is None else x.dy * np.abs(y.y), None if y.dy is None else y.dy * np.abs(x.y))
+    return _result(container, x.y * y.y, dy, _unit(x) * _unit(y), x, y)
+
+
+@operation("div", category="arithmetic", script="operator:/")
+def div(a: Any, b: Any) -> Any:
+    """``a / b`` with unit algebra.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries([2.0, 4.0], fs=1, yunits="m")
+    >>> (a / lt.CData(2.0, yunits="s")).yunits
+    Unit("m / s")
+    """
+    x, y = _Operand(a, "a"), _Operand(b, "b")
+    container = _container(x, y, "div")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = x.y / y.y
+        dy = None
+        if x.dy is not None or y.dy is not None:
+            dy = _quad(None if x.dy is None else x.dy / np.abs(y.y),
+                       None if y.dy is None else y.dy * np.abs(q / y.y))
+    return _result(container, q, dy, _unit(x) / _unit(y), x, y)
+
+
+@operation("pow", category="arithmetic", script="operator:**")
+def power(a: Any, b: Any) -> Any:
+    """``a ** b``; the exponent must be a dimensionless scalar when ``a`` has units.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> (lt.TimeSeries([2.0, 3.0], fs=1, yunits="m") ** 2).yunits
+    Unit("m2")
+    """
+    x, y = _Operand(a, "a"), _Operand(b, "b")
+    container = _container(x, y, "pow")
+    if y.unit is not None and y.unit != DIMENSIONLESS:
+        raise UnitsError(f"pow: the exponent has units [{format_unit(y.unit)}]; it must be dimensionless")
+    if x.unit is not None and x.unit != DIMENSIONLESS:
+        if y.y.size != 1:
+            raise UnitsError(f"pow: raising [{format_unit(x.unit)}] to an array of exponents gives "
+                             "no single unit")
+        unit = x.unit ** float(y.y.reshape(-1)[0].real)
+    else:
+        if x.obj is None and y.unit is None and y.obj is not None and y.obj.yunits != DIMENSIONLESS:
+            raise UnitsError("pow: the exponent must be dimensionless")
+        unit = DIMENSIONLESS
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.power(x.y, y.y)
+        dy = None
+        if x.dy is not None or y.dy is not None:
+            dy = _quad(None if x.dy is None else np.abs(y.y * np.power(x.y, y.y - 1)) * x.dy,
+                       None if y.dy is None else np.abs(r * np.log(np.abs(x.y))) * y.dy)
+    return _result(container, r, dy, unit, x, y)
+
+
+@operation("neg", category="arithmetic", script="unary:-")
+def neg(a: Any) -> Any:
+    """``-a``.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> (-lt.CData(2.0)).value
+    -2.0
+    """
+    x = _Operand(a, "a")
+    assert x.obj is not None
+    return _result(x.obj, -x.y, x.dy, _unit(x), x, x)
+
+
+# -- elementwise functions ---------------------------------------------------------------------
+
+def _angle_input(obj: DataObject, fname: str) -> np.ndarray:
+    if obj.yunits == DIMENSIONLESS or obj.yunits == u.rad:
+        return obj.y
+    try:
+        return obj.y * float(obj.yunits.to(u.rad))
+    except u.UnitConversionError:
+        raise UnitsError(f"{fname}: needs an angle or a dimensionless input, got "
+                         f"[{format_unit(obj.yunits)}]") from None
+
+
+def _dimensionless_input(obj: DataObject, fname: str) -> np.ndarray:
+    if obj.yunits == DIMENSIONLESS:
+        return obj.y
+    try:
+        return obj.y * float(obj.yunits.to(DIMENSIONLESS))
+    except u.UnitConversionError:
+        raise UnitsError(f"{fname}: needs a dimensionless input, got [{format_unit(obj.yunits)}]") from None
+
+
+# name: (function, input rule, output unit rule, |derivative| or None for "same as dy")
+_KEEP, _DIMLESS, _ANGLE = "keep", "dimensionless", "angle"
+_ELEMENTWISE: dict[str, tuple[Callable, str, Callable[[Any], Any], Callable | None]] = {
+    "abs": (np.abs, _KEEP, lambda un: un, None),
+    "sqrt": (np.sqrt, _KEEP, lambda un: un ** 0.5, lambda y: 0.5 / np.abs(np.sqrt(y))),
+    "exp": (np.exp, _DIMLESS, lambda un: DIMENSIONLESS, lambda y: np.abs(np.exp(y))),
+    "log": (np.log, _DIMLESS, lambda un: DIMENSIONLESS, lambda y: 1 / np.abs(y)),
+    "log10": (np.log10, _DIMLESS, lambda un: DIMENSIONLESS, lambda y: 1 / (np.abs(y) * np.log(10))),
+    "sin": (np.sin, _ANGLE, lambda un: DIMENSIONLESS, lambda y: np.abs(np.cos(y))),
+    "cos": (np.cos, _ANGLE, lambda un: DIMENSIONLESS, lambda y: np.abs(np.sin(y))),
+    "tan": (np.tan, _ANGLE, lambda un: DIMENSIONLESS, lambda y: 1 / np.abs(np.cos(y)) ** 2),
+    "asin": (np.arcsin, _DIMLESS, lambda un: u.rad, lambda y: 1 / np.sqrt(np.abs(1 - y**2))),
+    "acos": (np.arccos, _DIMLESS, lambda un: u.rad, lambda y: 1 / np.sqrt(np.abs(1 - y**2))),
+    "atan": (np.arctan, _DIMLESS, lambda un: u.rad, lambda y: 1 / np.abs(1 + y**2)),
+    "sinh": (np.sinh, _DIMLESS, lambda un: DIMENSIONLESS, lambda y: np.abs(np.cosh(y))),
+    "cosh": (np.cosh, _DIMLESS, lambda un: DIMENSIONLESS, lambda y: np.abs(np.sinh(y))),
+    "tanh": (np.tanh, _DIMLESS, lambda un: DIMENSIONLESS, lambda y: np.abs(1 - np.tanh(y) ** 2)),
+    "real": (np.real, _KEEP, lambda un: un, None),
+    "imag": (np.imag, _KEEP, lambda un: un, None),
+    "conj": (np.conj, _KEEP, lambda un: un, None),
+    "angle": (np.angle, _KEEP, lambda un: u.rad, lambda y: 1 / np.abs(y)),
+}
+
+
+def _make_elementwise(fname: str) -> Callable[..., Any]:
+    func, rule, unit_rule, deriv = _ELEMENTWISE[fname]
+
+    def elementwise(obj: Any) -> Any:
+        if not isinstance(obj, DataObject):
+            raise ParameterError(f"{fname}: obj must be a pyltpda data object, got {type(obj).__name__}")
+        if rule == _DIMLESS:
+            y = _dimensionless_input(obj, fname)
+        elif rule == _ANGLE:
+            y = _angle_input(obj, fname)
+        else:
+            y = obj.y
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = func(y)
+            dy = None
+            if obj.dy is not None:
+                dy = obj.dy if deriv is None else deriv(y) * obj.dy
+        return _result(obj, out, dy, unit_rule(obj.yunits), _Operand(obj, "obj"), _Operand(obj, "obj"))
+
+    elementwise.__name__ = fname
+    elementwise.__doc__ = (f"Elementwise ``{func.__name__}`` of the data (units: {rule}); "
+                           "uncertainties propagate to first order.\n\n"
+                           "Examples\n--------\n>>> import pyltpda as lt\n"
+                           f">>> lt.CData([0.5, 0.25]).{fname}().y.shape\n(2,)\n")
+    return operation(fname, category="maths", methods=(DataObject,))(elementwise)
+
+
+for _fname in _ELEMENTWISE:
+    globals()[_fname] = _make_elementwise(_fname)
+
+phase = globals()["angle"]
+DataObject.phase = DataObject.angle  # type: ignore[attr-defined]
+
+
+@operation("unwrap", category="maths", methods=(DataObject,))
+def unwrap(obj: Any, *, discont: float | None = None) -> Any:
+    """Unwrap a phase (radians) along the data, removing 2π jumps.
+
+    Examples
+    --------
+    >>> import pyltpda as lt, numpy as np
+    >>> p = lt.CData(np.array([3.0, -3.0]), yunits="rad").unwrap()
+    >>> bool(abs(p.y[1] - (2 * np.pi - 3.0)) < 1e-12)
+    True
+    """
+    y = _angle_input(obj, "unwrap")
+    out = np.unwrap(y, discont=discont) if y.ndim else y
+    return _result(obj, out, obj.dy, obj.yunits if obj.yunits != DIMENSIONLESS else u.rad,
+                   _Operand(obj, "obj"), _Operand(obj, "obj"))
+
+
+@operation("to_units", category="maths", methods=(DataObject,))
+def to_units(obj: Any, units: Any) -> Any:
+    """Convert the data to other (convertible) units.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.CData(1.5, yunits="km").to_units("m").value
+    1500.0
+    """
+    target = parse_unit(units)
+    k = _scale_to(obj.yunits, target, "to_units", "convert between")
+    return _result(obj, obj.y * k, None if obj.dy is None else obj.dy * abs(k), target,
+                   _Operand(obj, "obj"), _Operand(obj, "obj"))
+
+
+@operation("set_yunits", category="metadata", methods=(DataObject,))
+def set_yunits(obj: Any, units: Any) -> Any:
+    """Replace the y units without changing the values (LTPDA's ``setYunits``).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.CData(2.0).set_yunits("V").yunits
+    Unit("V")
+    """
+    return obj._replace(yunits=parse_unit(units))
+
+
+# -- reductions --------------------------------------------------------------------------------
+
+def _make_reduction(rname: str, func: Callable, unit_rule: Callable, err: Callable | None) -> Callable:
+    def reduction(obj: Any, *, axis: int | None = None) -> CData:
+        if not isinstance(obj, DataObject):
+            raise ParameterError(f"{rname}: obj must be a pyltpda data object")
+        if obj.y.size == 0:
+            raise ParameterError(f"{rname}: the data {obj.name!r} is empty")
+        value = func(obj.y, axis=axis)
+        dy = None if (err is None or obj.dy is None) else err(obj.dy, axis)
+        return CData._build(np.asarray(value), yunits=unit_rule(obj.yunits), dy=dy,
+                            name=f"{rname}({obj.name})")
+
+    reduction.__name__ = rname
+    reduction.__doc__ = (f"The {rname} of the data, as a CData with units.\n\n"
+                         "Examples\n--------\n>>> import pyltpda as lt\n"
+                         f">>> lt.TimeSeries([1.0, 2.0, 3.0], fs=1, yunits='m').{rname}().yunits is not None\n"
+                         "True\n")
+    return operation(rname, category="reductions", methods=(DataObject,))(reduction)
+
+
+def _n(dy: np.ndarray, axis: int | None) -> int:
+    return dy.size if axis is None else dy.shape[axis]
+
+
+def _rms(y: np.ndarray, axis: int | None = None) -> Any:
+    return np.sqrt(np.mean(np.abs(y) ** 2, axis=axis))
+
+
+_keep = lambda un: un  # noqa: E731
+mean = _make_reduction("mean", np.mean, _keep,
+                       lambda dy, axis: np.sqrt(np.sum(dy**2, axis=axis)) / _n(dy, axis))
+median = _make_reduction("median", np.median, _keep, None)
+std = _make_reduction("std", np.std, _keep, None)
+var = _make_reduction("var", np.var, lambda un: un**2, None)
+rms = _make_reduction("rms", _rms, _keep, None)
+minimum = _make_reduction("min", np.min, _keep, None)
+maximum = _make_reduction("max", np.max, _keep, None)
+total = _make_reduction("sum", np.sum, _keep, lambda dy, axis: np.sqrt(np.sum(dy**2, axis=axis)))
+
+
+# -- Python operators and numpy ufuncs ---------------------------------------------------------
+
+def _install_operators() -> None:
+    cls = DataObject
+    cls.__add__ = lambda self, other: add(self, other)  # type: ignore[method-assign]
+    cls.__radd__ = lambda self, other: add(other, self)  # type: ignore[method-assign]
+    cls.__sub__ = lambda self, other: sub(self, other)  # type: ignore[method-assign]
+    cls.__rsub__ = lambda self, other: sub(other, self)  # type: ignore[method-assign]
+    cls.__mul__ = lambda self, other: mul(self, other)  # type: ignore[method-assign]
+    cls.__rmul__ = lambda self, other: mul(other, self)  # type: ignore[method-assign]
+    cls.__truediv__ = lambda self, other: div(self, other)  # type: ignore[method-assign]
+    cls.__rtruediv__ = lambda self, other: div(other, self)  # type: ignore[method-assign]
+    cls.__pow__ = lambda self, other: power(self, other)  # type: ignore[method-assign]
+    cls.__rpow__ = lambda self, other: power(other, self)  # type: ignore[method-assign]
+    cls.__neg__ = lambda self: neg(self)  # type: ignore[method-assign]
+    cls.__pos__ = lambda self: self  # type: ignore[method-assign]
+    cls.__abs__ = lambda self: globals()["abs"](self)  # type: ignore[method-assign]
+
+    binary = {np.add: add, np.subtract: sub, np.multiply: mul, np.true_divide: div, np.power: power}
+    unary = {np.negative: neg, np.absolute: globals()["abs"], np.sqrt: globals()["sqrt"],
+             np.exp: globals()["exp"], np.log: globals()["log"], np.log10: globals()["log10"],
+             np.sin: globals()["sin"], np.cos: globals()["cos"], np.tan: globals()["tan"],
+             np.arcsin: globals()["asin"], np.arccos: globals()["acos"], np.arctan: globals()["atan"],
+             np.sinh: globals()["sinh"], np.cosh: globals()["cosh"], np.tanh: globals()["tanh"],
+             np.conjugate: globals()["conj"]}
+
+    def __array_ufunc__(self: Any, ufunc: Any, method: str, *inputs: Any, **kwargs: Any) -> Any:
+        if method != "__call__" or kwargs:
+            return NotImplemented
+        if ufunc in binary and len(inputs) == 2:
+            return binary[ufunc](*inputs)
+        if ufunc in unary and len(inputs) == 1:
+            return unary[ufunc](inputs[0])
+        return NotImplemented
+
+    cls.__array_ufunc__ = __array_ufunc__  # type: ignore[attr-defined]
+
+
+_install_operators()

@@ -1,0 +1,330 @@
+"""Recorded constructors and generators of data objects.
+
+The public constructors (``TimeSeries(...)``, ``FrequencySeries(...)``, ...)
+and generators (``TimeSeries.sine(...)``, ``TimeSeries.randn(...)``, ...)
+are registered operations, so every object's history starts from a node
+that holds its raw inputs by content hash: a rebuild needs nothing but the
+history.
+"""
+
+from __future__ import annotations
+
+import io
+from typing import Any
+
+import numpy as np
+from scipy import signal as _signal
+
+from pyltpda.errors import ParameterError
+from pyltpda.history.registry import operation
+from pyltpda.objects.base import LTPDAObject, readonly
+from pyltpda.objects.cdata import CData
+from pyltpda.objects.expression import evaluate
+from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.timeseries import TimeSeries
+from pyltpda.objects.xydata import XYData
+
+__all__ = ["cdata", "frequencyseries", "timeseries", "xydata"]
+
+
+def _arr(value: Any) -> Any:
+    """Freeze array-likes once, so recording and building share one copy."""
+    if value is None or (isinstance(value, np.ndarray) and not value.flags.writeable):
+        return value
+    if isinstance(value, list | tuple | np.ndarray):
+        arr = np.asarray(value)
+        if arr.dtype.kind in "biu":
+            arr = arr.astype(np.float64)
+        return readonly(arr)
+    return value
+
+
+@operation("TimeSeries", category="constructors", script="function:lt.TimeSeries")
+def _timeseries_op(y: Any, *, fs: float | None = None, x: Any = None, t0: Any = None,
+                   toffset: float = 0.0, yunits: Any = "", name: str = "", description: str = "",
+                   dy: Any = None) -> TimeSeries:
+    """Make a TimeSeries from arrays (see :class:`pyltpda.TimeSeries`)."""
+    return TimeSeries._build(y, fs=fs, x=x, t0=t0, toffset=toffset, yunits=yunits, name=name,
+                             description=description, dy=dy)
+
+
+def timeseries(y: Any, **kw: Any) -> TimeSeries:
+    kw["x"], kw["dy"] = _arr(kw.get("x")), _arr(kw.get("dy"))
+    return _timeseries_op(_arr(y), **kw)
+
+
+@operation("FrequencySeries", category="constructors", script="function:lt.FrequencySeries")
+def _frequencyseries_op(y: Any, *, f: Any, yunits: Any = "", fs: float | None = None, dy: Any = None,
+                        name: str = "", description: str = "", enbw: Any = None,
+                        navs: Any = None) -> FrequencySeries:
+    """Make a FrequencySeries from arrays (see :class:`pyltpda.FrequencySeries`)."""
+    return FrequencySeries._build(y, f=f, yunits=yunits, fs=fs, dy=dy, name=name,
+                                  description=description, enbw=enbw, navs=navs)
+
+
+def frequencyseries(y: Any, **kw: Any) -> FrequencySeries:
+    for key in ("f", "dy", "enbw", "navs"):
+        kw[key] = _arr(kw.get(key))
+    return _frequencyseries_op(_arr(y), **kw)
+
+
+@operation("XYData", category="constructors", script="function:lt.XYData")
+def _xydata_op(y: Any, *, x: Any, xunits: Any = "", yunits: Any = "", dy: Any = None, name: str = "",
+               description: str = "") -> XYData:
+    """Make XYData from arrays (see :class:`pyltpda.XYData`)."""
+    return XYData._build(y, x=x, xunits=xunits, yunits=yunits, dy=dy, name=name, description=description)
+
+
+def xydata(y: Any, **kw: Any) -> XYData:
+    kw["x"], kw["dy"] = _arr(kw.get("x")), _arr(kw.get("dy"))
+    return _xydata_op(_arr(y), **kw)
+
+
+@operation("CData", category="constructors", script="function:lt.CData")
+def _cdata_op(y: Any, *, yunits: Any = "", dy: Any = None, name: str = "", description: str = "") -> CData:
+    """Make a CData constant or array (see :class:`pyltpda.CData`)."""
+    return CData._build(y, yunits=yunits, dy=dy, name=name, description=description)
+
+
+def cdata(y: Any, **kw: Any) -> CData:
+    kw["dy"] = _arr(kw.get("dy"))
+    return _cdata_op(_arr(y), **kw)
+
+
+# -- generators ------------------------------------------------------------------------------
+
+def _nsamples(fs: Any, nsecs: Any) -> int:
+    try:
+        fs_f, nsecs_f = float(fs), float(nsecs)
+    except (TypeError, ValueError):
+        raise ParameterError(f"fs={fs!r} and nsecs={nsecs!r} must be numbers") from None
+    if not np.isfinite(fs_f) or fs_f <= 0:
+        raise ParameterError(f"fs={fs!r} must be a positive frequency in Hz")
+    if not np.isfinite(nsecs_f) or nsecs_f <= 0:
+        raise ParameterError(f"nsecs={nsecs!r} must be a positive duration in seconds")
+    n = fs_f * nsecs_f
+    if abs(n - round(n)) > 1e-9 * max(n, 1.0):
+        raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} = {n!r} is not a whole number of samples")
+    if round(n) > 2**34:
+        raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} gives {round(n)} samples, too many")
+    return round(n)
+
+
+def _grid(fs: float, nsecs: float) -> np.ndarray:
+    return np.arange(_nsamples(fs, nsecs), dtype=np.float64) / float(fs)
+
+
+@operation("from_expression", category="constructors", script="function:lt.TimeSeries.from_expression")
+def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None, yunits: Any = "",
+                    name: str = "", description: str = "") -> TimeSeries:
+    """A time series from a safe expression of ``t`` (seconds from t0).
+
+    The expression is parsed, never ``eval``-ed: arithmetic, comparisons,
+    whitelisted numpy functions (``sin``, ``exp``, ``sqrt`` …) and the
+    constants ``pi``, ``e``, ``j``.  ``^`` means power.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> ts = lt.TimeSeries.from_expression("1e-9*sin(2*pi*0.01*t)", fs=10, nsecs=1000, yunits="m")
+    >>> len(ts), ts.yunits
+    (10000, Unit("m"))
+    """
+    t = _grid(fs, nsecs)
+    y = np.broadcast_to(np.asarray(evaluate(expression, {"t": t})), t.shape)
+    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or expression,
+                             description=description)
+
+
+@operation("zeros", category="constructors", script="function:lt.TimeSeries.zeros")
+def zeros(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
+    """A time series of zeros.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.TimeSeries.zeros(fs=1, nsecs=3).y
+    array([0., 0., 0.])
+    """
+    return TimeSeries._build(np.zeros(_nsamples(fs, nsecs)), fs=fs, t0=t0, yunits=yunits, name=name)
+
+
+@operation("ones", category="constructors", script="function:lt.TimeSeries.ones")
+def ones(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
+    """A time series of ones.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.TimeSeries.ones(fs=2, nsecs=1).y
+    array([1., 1.])
+    """
+    return TimeSeries._build(np.ones(_nsamples(fs, nsecs)), fs=fs, t0=t0, yunits=yunits, name=name)
+
+
+@operation("sine", category="constructors", script="function:lt.TimeSeries.sine")
+def sine(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, phase: float = 0.0,
+         t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
+    """``amplitude * sin(2π f t + phase)`` (phase in radians).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> ts = lt.TimeSeries.sine(fs=4, nsecs=1, f=1.0)
+    >>> ts.y.round(12) + 0.0
+    array([ 0.,  1.,  0., -1.])
+    """
+    if not np.isfinite(f) or f < 0:
+        raise ParameterError(f"f={f!r} must be a non-negative frequency")
+    t = _grid(fs, nsecs)
+    return TimeSeries._build(amplitude * np.sin(2 * np.pi * f * t + phase), fs=fs, t0=t0,
+                             yunits=yunits, name=name or f"sine({f:g} Hz)")
+
+
+@operation("randn", category="constructors", script="function:lt.TimeSeries.randn", random=True)
+def randn(*, fs: float, nsecs: float, sigma: float = 1.0, mean: float = 0.0, seed: int | None = None,
+          t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
+    """Gaussian white noise with standard deviation ``sigma``, from a seeded generator.
+
+    Without ``seed`` a seed is drawn and recorded, so the series rebuilds exactly.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries.randn(fs=10, nsecs=10, seed=1)
+    >>> b = lt.TimeSeries.randn(fs=10, nsecs=10, seed=1)
+    >>> bool((a.y == b.y).all())
+    True
+    """
+    if not np.isfinite(sigma) or sigma < 0:
+        raise ParameterError(f"sigma={sigma!r} must be non-negative")
+    rng = np.random.default_rng(seed)
+    y = rng.standard_normal(_nsamples(fs, nsecs))
+    y *= sigma
+    if mean:
+        y += mean
+    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "randn")
+
+
+@operation("chirp", category="constructors", script="function:lt.TimeSeries.chirp")
+def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = None,
+          method: str = "linear", amplitude: float = 1.0, t0: Any = None, yunits: Any = "",
+          name: str = "") -> TimeSeries:
+    """A swept cosine from ``f0`` at t = 0 to ``f1`` at ``t1`` (default: the end).
+
+    ``method`` is ``"linear"``, ``"quadratic"``, ``"logarithmic"`` or ``"hyperbolic"``
+    (:func:`scipy.signal.chirp`).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.TimeSeries.chirp(fs=100, nsecs=1, f0=1, f1=10).y[0]
+    1.0
+    """
+    if method not in ("linear", "quadratic", "logarithmic", "hyperbolic"):
+        raise ParameterError(f"method={method!r} must be linear, quadratic, logarithmic or hyperbolic")
+    t = _grid(fs, nsecs)
+    end = float(t1) if t1 is not None else float(nsecs)
+    y = amplitude * _signal.chirp(t, f0=f0, t1=end, f1=f1, method=method)
+    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "chirp")
+
+
+@operation("square", category="constructors", script="function:lt.TimeSeries.square")
+def square(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, duty: float = 0.5,
+           t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
+    """A square wave of frequency ``f`` between ±amplitude with duty cycle ``duty``.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.TimeSeries.square(fs=4, nsecs=1, f=1).y
+    array([ 1.,  1., -1., -1.])
+    """
+    if not 0 <= duty <= 1:
+        raise ParameterError(f"duty={duty!r} must be within [0, 1]")
+    t = _grid(fs, nsecs)
+    y = amplitude * _signal.square(2 * np.pi * f * t, duty=duty)
+    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "square")
+
+
+# -- text files ------------------------------------------------------------------------------
+
+_MAX_TEXT_BYTES = 2**31
+
+
+@operation("from_text", category="constructors", script="function:lt.TimeSeries.from_text_content")
+def from_text_content(content: Any, *, columns: Any = (0, 1), fs: float | None = None,
+                      delimiter: str | None = None, comments: str = "#", skiprows: int = 0,
+                      t0: Any = None, yunits: Any = "", name: str = "") -> Any:
+    """Time series from the bytes of a text/CSV file.
+
+    ``columns=(tcol, ycol)`` reads sample times from ``tcol``; ``columns=(ycol,)``
+    with ``fs`` reads evenly sampled values; ``columns=(tcol, y1, y2, ...)``
+    returns a list of series.  The file's bytes are part of the history, so
+    the result rebuilds on a machine that does not have the file.
+    """
+    raw = np.asarray(content, dtype=np.uint8).tobytes()
+    cols = tuple(int(c) for c in columns)
+    if not cols:
+        raise ParameterError("columns=() must name at least one column")
+    try:
+        table = np.loadtxt(io.BytesIO(raw), delimiter=delimiter, comments=comments,
+                           skiprows=skiprows, usecols=cols, ndmin=2, dtype=np.float64)
+    except (ValueError, IndexError) as exc:
+        raise ParameterError(f"cannot read columns={cols!r} from the text: {exc}") from None
+    if fs is not None:
+        series = [TimeSeries._build(table[:, i], fs=fs, t0=t0, yunits=yunits,
+                                    name=name or f"column {c}") for i, c in enumerate(cols)]
+    else:
+        if len(cols) < 2:
+            raise ParameterError(f"columns={cols!r}: give a time column and a value column, or fs")
+        series = [TimeSeries._build(table[:, i], x=table[:, 0], t0=t0, yunits=yunits,
+                                    name=name or f"column {c}") for i, c in enumerate(cols[1:], 1)]
+    return series[0] if len(series) == 1 else series
+
+
+def from_text(path: Any, **kwargs: Any) -> Any:
+    """Read time series from columns of a text or CSV file.
+
+    See :func:`from_text_content` for the parameters.  ``delimiter=","`` reads CSV.
+
+    Examples
+    --------
+    >>> import pyltpda as lt, tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "d.txt")
+    >>> _ = open(p, "w").write("0 1.5\\n1 2.5\\n2 3.5\\n")
+    >>> lt.TimeSeries.from_text(p, columns=(0, 1)).y
+    array([1.5, 2.5, 3.5])
+    """
+    with open(path, "rb") as fh:
+        raw = fh.read(_MAX_TEXT_BYTES + 1)
+    if len(raw) > _MAX_TEXT_BYTES:
+        raise ParameterError(f"path={str(path)!r} is larger than {_MAX_TEXT_BYTES} bytes")
+    return from_text_content(readonly(np.frombuffer(raw, dtype=np.uint8), copy=False), **kwargs)
+
+
+# -- metadata ---------------------------------------------------------------------------------
+
+@operation("set_name", category="metadata", methods=(LTPDAObject,))
+def set_name(obj: Any, name: str) -> Any:
+    """A copy with another name (LTPDA's ``setName``).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.CData(1.0).set_name("g").name
+    'g'
+    """
+    return obj._replace(name=str(name))
+
+
+@operation("set_description", category="metadata", methods=(LTPDAObject,))
+def set_description(obj: Any, description: str) -> Any:
+    """A copy with another description."""
+    return obj._replace(description=str(description))
+
+
+for _name, _func in [("from_expression", from_expression), ("zeros", zeros), ("ones", ones),
+                     ("sine", sine), ("randn", randn), ("chirp", chirp), ("square", square),
+                     ("from_text", from_text), ("from_text_content", from_text_content)]:
+    setattr(TimeSeries, _name, staticmethod(_func))

@@ -1,0 +1,132 @@
+"""Safe evaluation of arithmetic expressions of ``t`` (never ``eval``).
+
+The expression is parsed with :mod:`ast` and walked node by node.  Only
+numbers, the names in :data:`NAMES`, arithmetic and comparison operators,
+and calls of the whitelisted numpy functions in :data:`FUNCTIONS` are
+allowed; attribute access, subscripts, lambdas, comprehensions and every
+other construct are refused with :class:`~pyltpda.errors.ParameterError`.
+
+Examples
+--------
+>>> import numpy as np
+>>> from pyltpda.objects.expression import evaluate
+>>> evaluate("2*sin(2*pi*t)", {"t": np.array([0.0, 0.25])})
+array([0., 2.])
+"""
+
+from __future__ import annotations
+
+import ast
+import operator
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from pyltpda.errors import ParameterError
+
+__all__ = ["CONSTANTS", "FUNCTIONS", "evaluate", "validate"]
+
+FUNCTIONS: Mapping[str, Any] = {
+    name: getattr(np, name)
+    for name in (
+        "sin", "cos", "tan", "arcsin", "arccos", "arctan", "arctan2", "sinh", "cosh", "tanh",
+        "exp", "log", "log10", "log2", "sqrt", "abs", "sign", "floor", "ceil", "round",
+        "heaviside", "hypot", "maximum", "minimum", "where", "real", "imag", "conj", "angle",
+        "mod", "power", "sinc", "exp2", "expm1", "log1p", "fmod",
+    )
+} | {"asin": np.arcsin, "acos": np.arccos, "atan": np.arctan, "atan2": np.arctan2,
+     "square": lambda t: np.sign(np.sin(t)), "step": lambda t: np.heaviside(t, 1.0)}
+
+CONSTANTS: Mapping[str, float | complex] = {"pi": np.pi, "e": np.e, "inf": np.inf, "j": 1j, "i": 1j}
+
+_BINOPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+           ast.Div: operator.truediv, ast.Pow: operator.pow, ast.Mod: operator.mod,
+           ast.FloorDiv: operator.floordiv}
+_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+_COMPARE = {ast.Lt: operator.lt, ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge,
+            ast.Eq: operator.eq, ast.NotEq: operator.ne}
+_BOOL = {ast.BitAnd: np.logical_and, ast.BitOr: np.logical_or}
+_MAX_LENGTH = 10_000
+_MAX_DEPTH = 100
+
+
+def _parse(expr: str) -> ast.Expression:
+    if not isinstance(expr, str):
+        raise ParameterError(f"expression={expr!r} must be a string")
+    if len(expr) > _MAX_LENGTH:
+        raise ParameterError(f"expression of {len(expr)} characters is longer than {_MAX_LENGTH}")
+    try:
+        return ast.parse(expr.replace("^", "**"), mode="eval")
+    except (SyntaxError, ValueError, RecursionError, MemoryError) as exc:
+        raise ParameterError(f"expression={expr!r} is not valid: {exc}") from None
+
+
+def validate(expr: str, variables: tuple[str, ...] = ("t",)) -> None:
+    """Check that ``expr`` uses only allowed constructs and names."""
+    _Walker(dict.fromkeys(variables, 0.0), dry=True).visit(_parse(expr).body, 0)
+
+
+def evaluate(expr: str, variables: Mapping[str, Any]) -> Any:
+    """Evaluate ``expr`` with the given variables (e.g. ``{"t": array}``).
+
+    ``^`` means power, as in LTPDA/MATLAB.
+    """
+    with np.errstate(all="ignore"):
+        return _Walker(dict(variables)).visit(_parse(expr).body, 0)
+
+
+class _Walker:
+    def __init__(self, variables: dict[str, Any], dry: bool = False) -> None:
+        self.variables = variables
+        self.dry = dry
+
+    def visit(self, node: ast.AST, depth: int) -> Any:
+        if depth > _MAX_DEPTH:
+            raise ParameterError("expression is nested too deeply")
+        d = depth + 1
+        if isinstance(node, ast.Constant):
+            if isinstance(node.value, bool) or not isinstance(node.value, int | float | complex):
+                raise ParameterError(f"expression: constant {node.value!r} is not a number")
+            return node.value
+        if isinstance(node, ast.Name):
+            if node.id in self.variables:
+                return self.variables[node.id]
+            if node.id in CONSTANTS:
+                return CONSTANTS[node.id]
+            allowed = ", ".join(sorted(set(self.variables) | set(CONSTANTS)))
+            raise ParameterError(f"expression: unknown name {node.id!r} (allowed: {allowed})")
+        if isinstance(node, ast.BinOp):
+            if type(node.op) in _BOOL:
+                return _BOOL[type(node.op)](self.visit(node.left, d), self.visit(node.right, d))
+            if type(node.op) not in _BINOPS:
+                raise ParameterError(f"expression: operator {type(node.op).__name__} is not allowed")
+            left, right = self.visit(node.left, d), self.visit(node.right, d)
+            if isinstance(node.op, ast.Pow) and np.isscalar(right) and abs(right) > 1e4 and \
+                    np.isscalar(left) and abs(left) > 1:
+                raise ParameterError("expression: exponent too large")
+            return _BINOPS[type(node.op)](left, right)
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
+            return _UNARY[type(node.op)](self.visit(node.operand, d))
+        if isinstance(node, ast.Compare):
+            left = self.visit(node.left, d)
+            result: Any = True
+            for op, comp in zip(node.ops, node.comparators, strict=True):
+                if type(op) not in _COMPARE:
+                    raise ParameterError(f"expression: comparison {type(op).__name__} is not allowed")
+                right = self.visit(comp, d)
+                result = np.logical_and(result, _COMPARE[type(op)](left, right))
+                left = right
+            return result
+        if isinstance(node, ast.Call):
+            if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
+                fname = node.func.id if isinstance(node.func, ast.Name) else ast.dump(node.func)[:40]
+                raise ParameterError(f"expression: function {fname!r} is not allowed "
+                                     f"(allowed: {', '.join(sorted(FUNCTIONS))})")
+            if node.keywords:
+                raise ParameterError("expression: keyword arguments are not allowed")
+            args = [self.visit(a, d) for a in node.args]
+            if self.dry:
+                return 0.0
+            return FUNCTIONS[node.func.id](*args)
+        raise ParameterError(f"expression: {type(node).__name__} is not allowed")

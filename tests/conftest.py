@@ -1,0 +1,10 @@
+"""Shared test set-up: headless plotting, hypothesis profile."""
+
+import os
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+from hypothesis import settings
+
+settings.register_profile("ci", max_examples=60, deadline=None)
+settings.load_profile("ci")
