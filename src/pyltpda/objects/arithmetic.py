@@ -248,7 +248,7 @@ def _dimensionless_input(obj: DataObject, fname: str) -> np.ndarray:
     if obj.yunits == DIMENSIONLESS:
         return obj.y
     try:
-        return obj.y * float(obj.yunits.to(DIMENSIONLESS))
+        return obj.y * float(obj.yunits.to(DIMENSIONLESS, equivalencies=u.dimensionless_angles()))
     except u.UnitConversionError:
         raise UnitsError(f"{fname}: needs a dimensionless input, got [{format_unit(obj.yunits)}]") from None
 
@@ -304,10 +304,8 @@ def _make_elementwise(fname: str) -> Callable[..., Any]:
     return operation(fname, category="maths", methods=(DataObject,))(elementwise)
 
 
-for _fname in _ELEMENTWISE:
-    globals()[_fname] = _make_elementwise(_fname)
-
-phase = globals()["angle"]
+#: The elementwise operations by name (kept in a dict: names like ``abs`` must not shadow builtins).
+ELEMENTWISE = {_fname: _make_elementwise(_fname) for _fname in _ELEMENTWISE}
 DataObject.phase = DataObject.angle  # type: ignore[attr-defined]
 
 
@@ -414,15 +412,15 @@ def _install_operators() -> None:
     cls.__rpow__ = lambda self, other: power(other, self)  # type: ignore[method-assign]
     cls.__neg__ = lambda self: neg(self)  # type: ignore[method-assign]
     cls.__pos__ = lambda self: self  # type: ignore[method-assign]
-    cls.__abs__ = lambda self: globals()["abs"](self)  # type: ignore[method-assign]
+    cls.__abs__ = lambda self: ELEMENTWISE["abs"](self)  # type: ignore[method-assign]
 
     binary = {np.add: add, np.subtract: sub, np.multiply: mul, np.true_divide: div, np.power: power}
-    unary = {np.negative: neg, np.absolute: globals()["abs"], np.sqrt: globals()["sqrt"],
-             np.exp: globals()["exp"], np.log: globals()["log"], np.log10: globals()["log10"],
-             np.sin: globals()["sin"], np.cos: globals()["cos"], np.tan: globals()["tan"],
-             np.arcsin: globals()["asin"], np.arccos: globals()["acos"], np.arctan: globals()["atan"],
-             np.sinh: globals()["sinh"], np.cosh: globals()["cosh"], np.tanh: globals()["tanh"],
-             np.conjugate: globals()["conj"]}
+    unary = {np.negative: neg, np.absolute: ELEMENTWISE["abs"], np.sqrt: ELEMENTWISE["sqrt"],
+             np.exp: ELEMENTWISE["exp"], np.log: ELEMENTWISE["log"], np.log10: ELEMENTWISE["log10"],
+             np.sin: ELEMENTWISE["sin"], np.cos: ELEMENTWISE["cos"], np.tan: ELEMENTWISE["tan"],
+             np.arcsin: ELEMENTWISE["asin"], np.arccos: ELEMENTWISE["acos"], np.arctan: ELEMENTWISE["atan"],
+             np.sinh: ELEMENTWISE["sinh"], np.cosh: ELEMENTWISE["cosh"], np.tanh: ELEMENTWISE["tanh"],
+             np.conjugate: ELEMENTWISE["conj"]}
 
     def __array_ufunc__(self: Any, ufunc: Any, method: str, *inputs: Any, **kwargs: Any) -> Any:
         if method != "__call__" or kwargs:

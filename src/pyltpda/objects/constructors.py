@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from scipy import signal as _signal
 
-from pyltpda.errors import ParameterError
+from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import LTPDAObject, readonly
 from pyltpda.objects.cdata import CData
@@ -33,6 +33,8 @@ def _arr(value: Any) -> Any:
         return value
     if isinstance(value, list | tuple | np.ndarray):
         arr = np.asarray(value)
+        if arr.dtype.kind not in "biufc":
+            raise InvalidObjectError(f"data must be numeric, got an array of dtype {arr.dtype}")
         if arr.dtype.kind in "biu":
             arr = arr.astype(np.float64)
         return readonly(arr)

@@ -121,8 +121,8 @@ class FrequencySeries(Series):
             raise XAxisError(f"{op}: lengths differ: {len(self)} != {len(other)} frequencies")
         if not np.array_equal(self._f, other._f):
             i = int(np.flatnonzero(self._f != other._f)[0])
-            raise XAxisError(f"{op}: frequency grids differ (f[{i}]={self._f[i]!r} Hz vs "
-                             f"{other._f[i]!r} Hz)")
+            raise XAxisError(f"{op}: frequency grids differ (f[{i}]={float(self._f[i])!r} Hz vs "
+                             f"{float(other._f[i])!r} Hz)")
 
     def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         meta, arrays = super()._state()

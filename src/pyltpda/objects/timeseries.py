@@ -104,8 +104,8 @@ class TimeSeries(Series):
             dx = np.diff(xarr)
             if np.any(dx <= 0):
                 i = int(np.flatnonzero(dx <= 0)[0])
-                raise InvalidObjectError(f"x must be strictly increasing (x[{i}]={xarr[i]!r}, "
-                                         f"x[{i + 1}]={xarr[i + 1]!r})")
+                raise InvalidObjectError(f"x must be strictly increasing (x[{i}]={float(xarr[i])!r}, "
+                                         f"x[{i + 1}]={float(xarr[i + 1])!r})")
             if xarr.size >= 2:
                 step = (xarr[-1] - xarr[0]) / (xarr.size - 1)
                 even = np.all(np.abs(dx - step) <= _EVEN_TOLERANCE * max(abs(step), 1e-300))

@@ -1,0 +1,214 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import pyltpda as lt
+from pyltpda.errors import HistoryError, ParameterError
+from pyltpda.history.node import Node, topological
+
+
+def test_node_ids_are_content_hashes_shared_subhistories():
+    a = lt.TimeSeries.sine(fs=10, nsecs=1, f=1.0)
+    b = lt.TimeSeries.sine(fs=10, nsecs=1, f=1.0)
+    assert a.history.node.id == b.history.node.id  # same content, same id
+    c = lt.TimeSeries.sine(fs=10, nsecs=1, f=2.0)
+    assert c.history.node.id != a.history.node.id
+    r = a + a
+    assert len(r.history.node.parents) == 1  # the same object appears once as a parent
+    assert len(r.history) == 2
+
+
+def test_node_records_provenance():
+    a = lt.TimeSeries.randn(fs=1, nsecs=4, seed=5)
+    node = a.history.node
+    assert node.op == "randn" and node.version == 1
+    assert node.params["seed"] == 5
+    assert node.package_version == lt.__version__
+    assert node.time.endswith("+00:00")
+
+
+def test_constructor_arrays_kept_by_hash():
+    y = np.arange(10.0)
+    a = lt.TimeSeries(y, fs=1.0)
+    refs = list(a.history.node.arrays())
+    assert len(refs) == 1 and len(refs[0].sha) == 64
+    np.testing.assert_array_equal(refs[0].array, y)
+
+
+def test_steps_dot_and_str():
+    a = lt.TimeSeries.sine(fs=10, nsecs=1, f=1.0, name="s")
+    b = (a * 2.0).sqrt()
+    steps = b.history.steps()
+    assert [s.op for s in steps] == ["sine", "mul", "sqrt"]
+    assert steps[1].parents == (0,)
+    assert steps[1].params["b"] == 2.0
+    dot = b.history.to_dot()
+    assert dot.startswith("digraph") and "n0 -> n1" in dot and "n1 -> n2" in dot
+    assert "#2 sqrt" in str(b.history)
+
+
+def test_history_plot_headless():
+    a = (lt.TimeSeries.sine(fs=10, nsecs=1, f=1.0) + lt.TimeSeries.ones(fs=10, nsecs=1)).abs()
+    ax = a.history.plot()
+    assert sum(t.get_text().startswith('#') for t in ax.texts) == 4
+
+
+def test_deep_chain_is_linear_and_iterative():
+    a = lt.TimeSeries.zeros(fs=1, nsecs=4)
+    for _ in range(3000):
+        a = a + 1.0
+    assert len(a.history) == 3001  # no recursion error
+    assert lt.rebuild(a, progress=False).equals(a)
+    assert a.history.to_script().count("+ 1.0") == 3000
+
+
+def test_rebuild_bit_for_bit_with_random_draws():
+    n = lt.TimeSeries.randn(fs=10, nsecs=100)  # seed drawn and recorded
+    r = (n * 3.0 + lt.TimeSeries.sine(fs=10, nsecs=100, f=0.3)).abs().log()
+    again = lt.rebuild(r)
+    assert again.equals(r)
+    assert again.y.tobytes() == r.y.tobytes()
+    assert again.uuid != r.uuid
+
+
+def test_rebuild_with_changes():
+    a = lt.TimeSeries.sine(fs=10, nsecs=10, f=1.0)
+    b = a * 2.0
+    c = lt.rebuild(b, changes={"sine": {"f": 2.0}})
+    np.testing.assert_allclose(c.y, 2 * lt.TimeSeries.sine(fs=10, nsecs=10, f=2.0).y, rtol=1e-15)
+    d = lt.rebuild(b, changes={1: {"b": 5.0}})
+    np.testing.assert_allclose(d.y, 5 * a.y, rtol=1e-15)
+    e = lt.rebuild(b, changes={b.history.node.id[:16]: {"b": -1.0}})
+    np.testing.assert_allclose(e.y, -a.y, rtol=1e-15)
+    with pytest.raises(HistoryError, match="no step 'psd'"):
+        lt.rebuild(b, changes={"psd": {"nfft": 3}})
+    with pytest.raises(HistoryError, match="no parameter 'window'"):
+        lt.rebuild(b, changes={"sine": {"window": 3}})
+    with pytest.raises(HistoryError, match="outside"):
+        lt.rebuild(b, changes={7: {"b": 1.0}})
+
+
+def _tamper(obj, op=None, params=None):
+    node = obj.history.node
+    fake = Node(op or node.op, node.version, params if params is not None else node.params,
+                node.parents, node.output)
+    return obj._with_history(fake)
+
+
+def test_rebuild_refuses_unknown_operation_before_running(tmp_path):
+    marker = tmp_path / "ran"
+    a = lt.TimeSeries.zeros(fs=1, nsecs=2)
+    bad = _tamper(a, op="os.system", params={"command": f"touch {marker}"})
+    with pytest.raises(HistoryError, match="os.system"):
+        lt.rebuild(bad)
+    assert not marker.exists()
+
+
+def test_rebuild_refuses_undeclared_parameter():
+    a = lt.TimeSeries.zeros(fs=1, nsecs=2)
+    params = dict(a.history.node.params)
+    params["evil"] = "x"
+    with pytest.raises(HistoryError, match="no parameter 'evil'"):
+        lt.rebuild(_tamper(a, params=params))
+
+
+def test_rebuild_refuses_newer_version():
+    a = lt.TimeSeries.zeros(fs=1, nsecs=2)
+    node = a.history.node
+    fake = Node(node.op, 99, node.params, node.parents)
+    with pytest.raises(HistoryError, match="version 99"):
+        lt.rebuild(a._with_history(fake))
+
+
+def test_to_script_runs_in_fresh_interpreter(tmp_path):
+    a = lt.TimeSeries(np.linspace(0, 1, 50), fs=5.0, yunits="m", t0="2020-02-02T00:00:00", dy=0.1)
+    b = ((a * lt.CData(2.0, yunits="s")) ** 2).sqrt() - 1.0 * lt.parse_unit("m s")
+    script = tmp_path / "s.py"
+    script.write_text(b.history.to_script())
+    out = tmp_path / "out.lt"
+    subprocess.run([sys.executable, str(script), str(out)], check=True, capture_output=True)
+    assert lt.load(out).equals(b)
+
+
+def test_to_script_embed_limit():
+    a = lt.TimeSeries(np.zeros(1000), fs=1.0)
+    with pytest.raises(HistoryError, match="embed_limit"):
+        a.history.to_script(embed_limit=100)
+
+
+def test_describe_and_operations(capsys):
+    text = lt.describe("sine")
+    assert "amplitude = 1.0" in text and "constructors" in text
+    assert "sine" in capsys.readouterr().out
+    ops = lt.operations()
+    assert {"arithmetic", "constructors", "maths", "reductions"} <= set(ops)
+    with pytest.raises(HistoryError, match="unknown operation 'nope'"):
+        lt.describe("nope")
+
+
+def test_bad_call_is_parameter_error():
+    with pytest.raises(ParameterError):
+        lt.TimeSeries.sine(fs=1, nsecs=1)  # f missing
+
+
+def test_unrecordable_parameter():
+    with pytest.raises(TypeError, match="cannot be recorded"):
+        lt.TimeSeries.sine(fs=1, nsecs=1, f=1.0, name=object())
+
+
+def test_multi_output_nodes_share_call(tmp_path):
+    p = tmp_path / "d.txt"
+    p.write_text("0 1 2\n1 3 4\n")
+    a, b = lt.TimeSeries.from_text(p, columns=(0, 1, 2))
+    assert a.history.node.output == 0 and b.history.node.output == 1
+    assert a.history.node.call_id == b.history.node.call_id
+    s = (a + b)
+    assert lt.rebuild(s).equals(s)
+    assert s.history.to_script().count("from_text_content") == 1
+
+
+def test_topological_order_diamond():
+    a = lt.TimeSeries.ones(fs=1, nsecs=2)
+    b, c = a * 2.0, a * 3.0
+    d = b + c
+    order = [n.op for n in topological([d.history.node])]
+    assert order[0] == "ones" and order[-1] == "add" and len(order) == 4
+
+
+_UNARY = ["abs", "sqrt", "exp", "sin", "cos", "tanh", "conj", "real"]
+
+
+@st.composite
+def chains(draw):
+    steps = draw(st.lists(st.one_of(
+        st.tuples(st.just("scalar"), st.sampled_from(["+", "-", "*", "/"]),
+                  st.floats(0.1, 10, allow_nan=False)),
+        st.tuples(st.just("unary"), st.sampled_from(_UNARY), st.none()),
+        st.tuples(st.just("self"), st.sampled_from(["+", "*"]), st.none()),
+    ), min_size=1, max_size=12))
+    return draw(st.integers(0, 2**32)), steps
+
+
+@settings(max_examples=40, deadline=None)
+@given(chains())
+def test_property_rebuild_equals_for_random_chains(chain):
+    seed, steps = chain
+    x = lt.TimeSeries.randn(fs=4, nsecs=8, seed=seed, sigma=0.1)
+    for kind, op, value in steps:
+        if kind == "scalar":
+            x = {"+": x.__add__, "-": x.__sub__, "*": x.__mul__, "/": x.__truediv__}[op](value)
+        elif kind == "unary":
+            x = getattr(x, op)()
+        else:
+            x = x + x if op == "+" else x * x
+    assert lt.rebuild(x).equals(x)
+
+
+def test_steps_are_json():
+    b = lt.TimeSeries(np.arange(3.0), fs=1.0, t0="2021-01-01T00:00:00") * complex(1, 2)
+    json.dumps([s.params for s in b.history.steps()])
