@@ -14,7 +14,7 @@ Unit("m")
 from pyltpda import errors
 from pyltpda._version import __version__
 from pyltpda.history import History, describe, operation, operations, rebuild
-from pyltpda.io import load, load_all, save
+from pyltpda.io import export_hdf5, export_text, import_hdf5, import_text, load, load_all, save
 from pyltpda.objects import CData, FrequencySeries, LTPDAObject, TimeSeries, XYData
 from pyltpda.plot import iplot
 from pyltpda.units import format_unit, parse_unit
@@ -29,6 +29,10 @@ __all__ = [
     "__version__",
     "describe",
     "errors",
+    "export_hdf5",
+    "export_text",
+    "import_hdf5",
+    "import_text",
     "format_unit",
     "iplot",
     "load",

@@ -110,6 +110,11 @@ def parse_unit(value: Any) -> u.UnitBase:
     raise UnitsError(f"unit={value!r} is neither a string nor an astropy unit")
 
 
+_ORDER = {name: i for i, name in enumerate(
+    ["m", "kg", "g", "s", "N", "J", "W", "V", "A", "Ohm", "C", "F", "T", "K", "rad", "deg", "sr",
+     "count", "ct", "cycle", "Hz"])}
+
+
 def _fmt_power(p: Any) -> str:
     frac = Fraction(p).limit_denominator(1000)
     return str(frac.numerator) if frac.denominator == 1 else f"{frac.numerator}/{frac.denominator}"
@@ -135,8 +140,9 @@ def format_unit(unit: u.UnitBase) -> str:
     parts = []
     if scale != 1.0:
         parts.append(repr(float(scale)))
-    # Positive powers first, as LTPDA writes them.
-    pairs = sorted(zip(bases, powers, strict=True), key=lambda bp: bp[1] < 0)
+    # Positive powers first, then LTPDA's habitual order (length, mass, time ... frequency last).
+    pairs = sorted(zip(bases, powers, strict=True),
+                   key=lambda bp: (bp[1] < 0, _ORDER.get(bp[0].to_string(), len(_ORDER))))
     for base, power in pairs:
         name = base.to_string()
         parts.append(name if power == 1 else f"{name}^{_fmt_power(power)}")

@@ -52,7 +52,7 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
     >>> a = lt.TimeSeries.randn(fs=10, nsecs=10, seed=3) * 2.0
     >>> lt.rebuild(a).equals(a)
     True
-    >>> b = lt.rebuild(a, changes={"mul": {"other": 4.0}})
+    >>> b = lt.rebuild(a, changes={"mul": {"b": 4.0}})
     >>> bool(abs(b.y[0] - 2 * a.y[0]) < 1e-12)
     True
     """

@@ -129,6 +129,7 @@ def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
                        "nbytes": int(arr_c.nbytes)}
         offset += arr_c.nbytes + _pad(arr_c.nbytes)
     header["arrays"] = layout
+    header["data_nbytes"] = offset
     text = json.dumps(header, separators=(",", ":"), allow_nan=False).encode()
     fh.write(_PREAMBLE.pack(MAGIC, FORMAT_VERSION, len(text)))
     fh.write(text)
@@ -216,6 +217,10 @@ def _read_header(fh: BinaryIO, size: int) -> tuple[dict[str, Any], int]:
     if header.get("format_version") != FORMAT_VERSION:
         raise _bad(f"header format version {header.get('format_version')!r} is unknown")
     data_start = _PREAMBLE.size + hlen + _pad(_PREAMBLE.size + hlen)
+    declared = header.get("data_nbytes")
+    if not isinstance(declared, int) or isinstance(declared, bool) or data_start + declared != size:
+        raise _bad(f"file size {size} does not match the declared size "
+                   f"{data_start}+{declared!r} (truncated or appended to)")
     return header, data_start
 
 

@@ -220,7 +220,7 @@ def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = N
     Examples
     --------
     >>> import pyltpda as lt
-    >>> lt.TimeSeries.chirp(fs=100, nsecs=1, f0=1, f1=10).y[0]
+    >>> float(lt.TimeSeries.chirp(fs=100, nsecs=1, f0=1, f1=10).y[0])
     1.0
     """
     if method not in ("linear", "quadratic", "logarithmic", "hyperbolic"):
