@@ -49,6 +49,45 @@ __all__ = [
 #   __all__ += ["A", "B"]
 
 # --- preprocessing (issue 3) ---
+from pyltpda import preprocessing
+from pyltpda.preprocessing import (
+    Timespan,
+    bin_data,
+    common_interval,
+    consolidate,
+    delay,
+    detrend,
+    diff,
+    downsample,
+    find,
+    fixfs,
+    gapfilling,
+    heterodyne,
+    integrate,
+    interp,
+    interpmissing,
+    join,
+    offset,
+    pad,
+    removeval,
+    resample,
+    scale,
+    select,
+    smoother,
+    sort,
+    spikecleaning,
+    split,
+    timeaverage,
+    timeshift,
+    upsample,
+    zeropad,
+)
+
+__all__ += ["Timespan", "bin_data", "common_interval", "consolidate", "delay", "detrend", "diff",
+            "downsample", "find", "fixfs", "gapfilling", "heterodyne", "integrate", "interp",
+            "interpmissing", "join", "offset", "pad", "preprocessing", "removeval", "resample",
+            "scale", "select", "smoother", "sort", "spikecleaning", "split", "timeaverage",
+            "timeshift", "upsample", "zeropad"]
 
 # --- spectral (issue 4) ---
 
@@ -57,3 +96,6 @@ __all__ = [
 # --- state-space models (issue 6) ---
 
 # --- repository (issue 7) ---
+from pyltpda.repository import Repository  # noqa: E402
+
+__all__ += ["Repository"]

@@ -1,0 +1,154 @@
+"""Helpers shared by the preprocessing operations (no history here).
+
+They turn a result array back into an object of the input's kind, convert
+times given by users into x values (seconds from ``t0``), and check inputs.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import astropy.units as u
+import numpy as np
+from astropy.time import Time
+
+from pyltpda.errors import ParameterError, ParameterTypeError
+from pyltpda.objects.cdata import CData
+from pyltpda.objects.data import DataObject, Series
+from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.timeseries import TimeSeries
+from pyltpda.objects.xydata import XYData
+
+__all__ = [
+    "check_finite",
+    "check_series",
+    "raise_nonfinite",
+    "frozen",
+    "like",
+    "seconds_between",
+    "subset",
+    "to_x",
+]
+
+
+def frozen(arr: Any, dtype: Any = None) -> np.ndarray | None:
+    """``arr`` as a read-only array (no copy when it is a fresh array)."""
+    if arr is None:
+        return None
+    a = np.asarray(arr, dtype=dtype)
+    if a.dtype.kind in "biu" and dtype is None:
+        a = a.astype(np.float64)
+    if a.flags.writeable:
+        if a.base is not None:
+            a = a.copy()
+        a.flags.writeable = False
+    return a
+
+
+def check_series(obj: Any, opname: str, kinds: tuple[type, ...] = (Series,)) -> None:
+    if not isinstance(obj, kinds):
+        names = " or ".join(k.__name__ for k in kinds)
+        raise ParameterTypeError(f"{opname}: needs a {names}, got {type(obj).__name__}")
+
+
+def check_even(ts: Any, opname: str) -> None:
+    if not isinstance(ts, TimeSeries) or ts.fs is None:
+        raise ParameterError(f"{opname}: needs an evenly sampled TimeSeries (use fixfs first)")
+
+
+def check_finite(obj: DataObject, opname: str) -> None:
+    """Raise ParameterError naming the first non-finite sample (index and time)."""
+    ok = np.isfinite(obj.y)
+    if not ok.all():
+        raise_nonfinite(obj, int(np.flatnonzero(~ok.reshape(-1))[0]), opname)
+
+
+def raise_nonfinite(obj: DataObject, i: int, opname: str) -> None:
+    """Raise ParameterError for the non-finite sample ``i`` of ``obj``."""
+    y = obj.y.reshape(-1)
+    where = f"index {i}"
+    if isinstance(obj, TimeSeries):
+        x = float(obj.x[i])
+        where += f", t = {x:g} s from t0 ({(obj.t0 + x * u.s).isot} UTC)"
+    elif isinstance(obj, Series):
+        where += f", x = {float(obj.x[i]):g} [{obj.xunits}]"
+    raise ParameterError(f"{opname}: the data {obj.name!r} contains {y[i]!r} at {where}; "
+                         "remove or fill it first (removeval, interpmissing, gapfilling)")
+
+
+def seconds_between(a: Time, b: Time) -> float:
+    """``b - a`` in seconds."""
+    return float((b - a).to_value(u.s))
+
+
+def to_x(ts: TimeSeries, value: Any, name: str) -> float:
+    """A time given as seconds from ``t0`` (number) or absolute (Time, ISO string) → x."""
+    if isinstance(value, Time | str):
+        from pyltpda.objects.timeseries import as_time
+
+        return seconds_between(ts.t0, as_time(value, name))
+    if isinstance(value, u.Quantity):
+        return float(value.to_value(u.s))
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}={value!r} is not a time (seconds, Time or ISO string)") from None
+    if not np.isfinite(x):
+        raise ParameterError(f"{name}={value!r} must be finite")
+    return x
+
+
+def like(obj: Series | CData, y: np.ndarray, *, x: Any = None, fs: Any = "keep", toffset: Any = None,
+         dy: Any = None, yunits: Any = None, name: str | None = None,
+         procinfo: Any = None, **extra: Any) -> Any:
+    """A new object of ``obj``'s type with new samples (and, optionally, a new x axis).
+
+    For a TimeSeries: give ``x`` (uneven, recognised as even when it is) or
+    ``fs``/``toffset`` (even).  ``y``/``x``/``dy`` are frozen without copies.
+    """
+    y = frozen(y)
+    dy = frozen(dy, np.float64)
+    units = obj.yunits if yunits is None else yunits
+    nm = obj.name if name is None else name
+    pi = {} if procinfo is None else procinfo
+    if isinstance(obj, TimeSeries):
+        if x is not None:
+            return TimeSeries._build(y, x=frozen(x, np.float64), t0=obj.t0, yunits=units, name=nm,
+                                     description=obj.description, dy=dy, procinfo=pi)
+        f = obj.fs if fs == "keep" else fs
+        if f is None:
+            raise ParameterError("internal: even result needs fs")
+        return obj._replace(y=y, dy=dy, yunits=units, fs=float(f), xarr=None, xcache=None,
+                            toffset=obj.toffset if toffset is None else float(toffset),
+                            name=nm, procinfo=pi)
+    if isinstance(obj, FrequencySeries):
+        f = obj.f if x is None else frozen(x, np.float64)
+        return FrequencySeries._build(y, f=f, yunits=units, fs=obj.fs, dy=dy, name=nm,
+                                      description=obj.description,
+                                      enbw=extra.get("enbw", _scalar(obj.enbw)),
+                                      navs=extra.get("navs", _scalar(obj.navs)), procinfo=pi)
+    if isinstance(obj, XYData):
+        xx = obj.x if x is None else frozen(x, np.float64)
+        return XYData._build(y, x=xx, xunits=obj.xunits, yunits=units, dy=dy, name=nm,
+                             description=obj.description, procinfo=pi)
+    if isinstance(obj, CData):
+        return CData._build(y, yunits=units, dy=dy, name=nm, description=obj.description, procinfo=pi)
+    raise ParameterTypeError(f"cannot rebuild a {type(obj).__name__}")  # pragma: no cover
+
+
+def _scalar(value: Any) -> Any:
+    """Per-bin arrays (enbw, navs) do not survive a change of the frequency grid."""
+    return None if isinstance(value, np.ndarray) else value
+
+
+def subset(obj: Series, index: Any) -> Any:
+    """The samples ``obj[index]`` (a slice keeps an even series even, without copying)."""
+    dy = None if obj.dy is None else obj.dy[index]
+    if isinstance(index, slice) and isinstance(obj, TimeSeries) and obj.fs is not None:
+        start, _, step = index.indices(len(obj))
+        return like(obj, obj.y[index], dy=dy, fs=obj.fs / step, toffset=obj.toffset + start / obj.fs)
+    extra = {}
+    if isinstance(obj, FrequencySeries):
+        extra = {k: (v[index] if isinstance(v, np.ndarray) else v)
+                 for k, v in (("enbw", obj.enbw), ("navs", obj.navs))}
+    return like(obj, obj.y[index], x=obj.x[index], dy=dy, **extra)

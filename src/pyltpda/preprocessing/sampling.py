@@ -1,0 +1,500 @@
+"""Changing the sample grid: interp, interpmissing, resample, downsample, upsample, fixfs,
+consolidate, heterodyne, delay."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from scipy import signal as _signal
+
+from pyltpda.errors import ParameterError, ParameterTypeError, XAxisError
+from pyltpda.history.registry import operation
+from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.timeseries import TimeSeries
+from pyltpda.objects.xydata import XYData
+from pyltpda.preprocessing import _kernels as K
+from pyltpda.preprocessing._common import (
+    check_even,
+    check_finite,
+    check_series,
+    like,
+    seconds_between,
+)
+from pyltpda.units import format_unit
+
+__all__ = ["consolidate", "delay", "downsample", "fixfs", "heterodyne", "interp", "interpmissing",
+           "resample", "upsample"]
+
+_SERIES = (TimeSeries, FrequencySeries, XYData)
+#: Default stop-band attenuation (dB) of the anti-alias filters.
+DEFAULT_ATTEN = 100.0
+#: Default pass-band edge of the anti-alias filters, as a fraction of the lower Nyquist frequency.
+DEFAULT_PASSBAND = 0.8
+
+
+def _method(method: str) -> str:
+    if method not in K.METHODS:
+        raise ParameterError(f"method={method!r} must be one of {K.METHODS}")
+    return method
+
+
+def _grid(x0: float, x1: float, fs: float) -> np.ndarray:
+    n = int(np.floor((x1 - x0) * fs * (1 + 1e-12) + 1e-9)) + 1
+    return x0 + np.arange(n) / fs
+
+
+def _interp_values(obj: Any, xnew: np.ndarray, method: str, extrapolate: bool, opname: str) -> np.ndarray:
+    x = obj.x
+    if len(obj) < 2:
+        raise ParameterError(f"{opname}: needs at least 2 samples, {obj.name!r} has {len(obj)}")
+    if not extrapolate and xnew.size:
+        eps = 1e-9 * max(1.0, abs(float(x[-1])), abs(float(x[0])))
+        lo, hi = float(xnew.min()), float(xnew.max())
+        if lo < x[0] - eps or hi > x[-1] + eps:
+            unit = format_unit(obj.xunits)
+            raise ParameterError(f"{opname}: the new x grid ({lo:g} to {hi:g} [{unit}]) reaches beyond "
+                                 f"the data ({float(x[0]):g} to {float(x[-1]):g} [{unit}]); "
+                                 "pass extrapolate=True to extrapolate")
+        xnew = np.clip(xnew, x[0], x[-1])
+    return K.interpolate(x, obj.y, xnew, method, extrapolate)
+
+
+@operation("interp", category="preprocessing", methods=_SERIES)
+def interp(obj: Any, *, x: Any = None, fs: float | None = None, method: str = "linear",
+           extrapolate: bool = False) -> Any:
+    """Interpolate onto a new x grid or a new sampling frequency.
+
+    Parameters
+    ----------
+    x : array_like or Series, optional
+        The new x values (seconds from ``t0`` for a time series), or a series
+        whose samples give them (for a TimeSeries, at the same absolute times).
+    fs : float, optional
+        New sampling frequency: samples from the first sample to the last.
+    method : {"linear", "spline", "pchip", "nearest", "previous", "next"}
+    extrapolate : bool
+        Allow points beyond the data; otherwise they raise ParameterError.
+
+    Uncertainties ``dy`` are not interpolated (the result has none).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> ts = lt.TimeSeries([0.0, 2.0, 4.0], fs=1, yunits="m")
+    >>> ts.interp(fs=2).y
+    array([0., 1., 2., 3., 4.])
+    >>> ts.interp(x=[0.25, 1.5]).y
+    array([0.5, 3. ])
+    """
+    check_series(obj, "interp", _SERIES)
+    _method(method)
+    check_finite(obj, "interp")
+    if (x is None) == (fs is None):
+        raise ParameterError("interp: give exactly one of x and fs")
+    if fs is not None:
+        f = float(fs)
+        if not np.isfinite(f) or f <= 0:
+            raise ParameterError(f"interp: fs={fs!r} must be a positive frequency")
+        if not isinstance(obj, TimeSeries):
+            raise ParameterTypeError("interp: fs= is for time series; give x= for spectra and XYData")
+        xnew = _grid(float(obj.x[0]), float(obj.x[-1]), f)
+        return like(obj, _interp_values(obj, xnew, method, extrapolate, "interp"), fs=f,
+                    toffset=float(obj.x[0]))
+    if isinstance(x, TimeSeries | FrequencySeries | XYData):
+        xnew = np.asarray(x.x, dtype=np.float64)
+        if isinstance(x, TimeSeries) and isinstance(obj, TimeSeries):
+            xnew = xnew + seconds_between(obj.t0, x.t0)
+    else:
+        xnew = np.asarray(x, dtype=np.float64).reshape(-1)
+    if xnew.size == 0 or not np.all(np.isfinite(xnew)):
+        raise ParameterError("interp: x must be a non-empty array of finite values")
+    if xnew.size > 1 and np.any(np.diff(xnew) <= 0):
+        raise ParameterError("interp: x must be strictly increasing")
+    return like(obj, _interp_values(obj, xnew, method, extrapolate, "interp"), x=xnew)
+
+
+@operation("interpmissing", category="preprocessing", methods=(TimeSeries, FrequencySeries, XYData))
+def interpmissing(obj: Any, *, method: str = "linear", d: float | None = 1.5,
+                  extrapolate: bool = False) -> Any:
+    """Fill missing samples: NaN values, and (unevenly sampled data) gaps in time.
+
+    NaN samples are replaced by interpolating the finite samples (``method``).
+    For an unevenly sampled TimeSeries, every interval longer than ``d`` times
+    the median sampling interval gets the missing samples on that grid
+    (LTPDA ``interpmissing``), so data from which samples were dropped becomes
+    evenly sampled again.  ``d=None`` only fills NaNs.
+
+    Examples
+    --------
+    >>> import pyltpda as lt, numpy as np
+    >>> lt.TimeSeries([0.0, np.nan, 2.0, 3.0], fs=1).interpmissing().y
+    array([0., 1., 2., 3.])
+    >>> filled = lt.TimeSeries([0.0, 1.0, 2.0, 5.0, 6.0], x=[0.0, 1.0, 2.0, 5.0, 6.0]).interpmissing()
+    >>> filled.fs, filled.y
+    (1.0, array([0., 1., 2., 3., 4., 5., 6.]))
+    """
+    check_series(obj, "interpmissing", _SERIES)
+    _method(method)
+    y = obj.y
+    x = obj.x
+    good = np.isfinite(y)
+    if good.sum() < 2:
+        raise ParameterError(f"interpmissing: {obj.name!r} has fewer than 2 finite samples")
+    xnew = x
+    if d is not None and isinstance(obj, TimeSeries) and obj.fs is None and len(obj) >= 3:
+        dt = np.diff(x)
+        step = float(np.median(dt))
+        gaps = np.flatnonzero(dt > float(d) * step)
+        if gaps.size:
+            missing = np.rint(dt[gaps] / step).astype(np.int64) - 1
+            extra = np.concatenate([x[g] + step * np.arange(1, m + 1) for g, m in zip(gaps, missing, strict=True)
+                                    if m > 0] or [np.empty(0)])
+            xnew = np.sort(np.concatenate([x, extra]))
+    if good.all() and xnew is x:
+        return obj._replace()
+    xs, ys = x[good], y[good]
+    if not extrapolate and (not good[0] or not good[-1]):
+        i = int(np.flatnonzero(~good)[0]) if not good[0] else int(np.flatnonzero(~good)[-1])
+        raise ParameterError(f"interpmissing: sample {i} (x = {float(x[i]):g}) at the edge is missing "
+                             "and cannot be interpolated; pass extrapolate=True")
+    ynew = K.interpolate(xs, ys, xnew, method, extrapolate)
+    if xnew is x:
+        ynew = np.where(good, y, ynew)
+        return like(obj, ynew, x=None if isinstance(obj, TimeSeries) and obj.fs else x,
+                    dy=None if obj.dy is None else np.where(good, obj.dy, np.nan))
+    return like(obj, ynew, x=xnew)
+
+
+def _rate(ts: TimeSeries) -> float:
+    if ts.fs is not None:
+        return ts.fs
+    if len(ts) < 2:
+        raise ParameterError(f"{ts.name!r} has fewer than 2 samples: no sampling rate")
+    return 1.0 / float(np.median(np.diff(ts.x)))
+
+
+def _factor(fs_in: float, fs_out: Any, opname: str) -> tuple[int, int]:
+    try:
+        f = float(fs_out)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{opname}: fs={fs_out!r} must be a frequency in Hz") from None
+    if not np.isfinite(f) or f <= 0:
+        raise ParameterError(f"{opname}: fs={fs_out!r} must be a positive frequency in Hz")
+    try:
+        return K.rational_factor(f / fs_in, name=f"fs/fs_in = {f:g}/{fs_in:g}")
+    except ValueError as exc:
+        raise ParameterError(f"{opname}: {exc}; use fixfs to interpolate instead") from None
+
+
+@operation("resample", category="preprocessing", methods=(TimeSeries,))
+def resample(ts: TimeSeries, fs: float, *, atten: float = DEFAULT_ATTEN,
+             passband: float = DEFAULT_PASSBAND, padtype: str = "line") -> TimeSeries:
+    """Resample to ``fs`` by a rational factor up/down, with an anti-alias filter.
+
+    Polyphase filtering (:func:`scipy.signal.resample_poly`) with a linear-phase
+    Kaiser-window FIR: stop band from the lower Nyquist frequency on, attenuated
+    by ``atten`` dB; pass band up to ``passband`` × that Nyquist frequency.  The
+    filter has no delay: the first sample keeps its time.  ``padtype`` is how the
+    data is extended beyond its ends for the filter ("line", "constant" (zeros,
+    as MATLAB), "mean", "edge", ...).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> ts = lt.TimeSeries.sine(fs=10, nsecs=100, f=0.5, yunits="m")
+    >>> r = ts.resample(4)
+    >>> r.fs, len(r), r.yunits
+    (4.0, 400, Unit("m"))
+    """
+    check_even(ts, "resample")
+    check_finite(ts, "resample")
+    up, down = _factor(ts.fs, fs, "resample")
+    if not 0 < passband < 1:
+        raise ParameterError(f"resample: passband={passband!r} must be in (0, 1)")
+    taps = K.antialias_taps(up, down, atten=atten, passband=passband)
+    y = K.resample_rational(ts.y, up, down, taps, padtype)
+    return like(ts, y, fs=ts.fs * up / down, procinfo={"up": up, "down": down, "ntaps": int(taps.size)})
+
+
+def _check_int(value: Any, name: str, opname: str, minimum: int) -> int:
+    try:
+        k = int(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{opname}: {name}={value!r} must be an integer") from None
+    if k != value or k < minimum:
+        raise ParameterError(f"{opname}: {name}={value!r} must be an integer >= {minimum}")
+    return k
+
+
+@operation("downsample", category="preprocessing", methods=(TimeSeries,))
+def downsample(ts: TimeSeries, factor: int, *, offset: int = 0, antialias: bool = False,
+               atten: float = DEFAULT_ATTEN, passband: float = DEFAULT_PASSBAND) -> TimeSeries:
+    """Keep every ``factor``-th sample, starting at sample ``offset`` (LTPDA ``downsample``).
+
+    Without ``antialias`` the samples are simply picked (as LTPDA); with it,
+    the data is first low-passed as in :func:`resample`.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> ts = lt.TimeSeries([0.0, 1.0, 2.0, 3.0, 4.0, 5.0], fs=1)
+    >>> d = ts.downsample(2, offset=1)
+    >>> d.y, d.fs, d.toffset
+    (array([1., 3., 5.]), 0.5, 1.0)
+    """
+    check_even(ts, "downsample")
+    k = _check_int(factor, "factor", "downsample", 1)
+    off = _check_int(offset, "offset", "downsample", 0)
+    if off >= len(ts):
+        raise ParameterError(f"downsample: offset={offset!r} must be < len={len(ts)}")
+    if not antialias:
+        dy = None if ts.dy is None else ts.dy[off::k]
+        return like(ts, ts.y[off::k], dy=dy, fs=ts.fs / k, toffset=ts.toffset + off / ts.fs)
+    check_finite(ts, "downsample")
+    taps = K.antialias_taps(1, k, atten=atten, passband=passband)
+    y = K.resample_rational(ts.y[off:], 1, k, taps)
+    return like(ts, y, fs=ts.fs / k, toffset=ts.toffset + off / ts.fs)
+
+
+@operation("upsample", category="preprocessing", methods=(TimeSeries,))
+def upsample(ts: TimeSeries, factor: int, *, method: str = "zeros", phase: int = 0) -> TimeSeries:
+    """Raise the sampling frequency by an integer ``factor``.
+
+    ``method="zeros"`` inserts ``factor - 1`` zeros after each sample (LTPDA /
+    MATLAB ``upsample``; ``phase`` shifts the samples within each group),
+    ``"hold"`` repeats each sample, ``"filter"`` interpolates with the
+    anti-alias filter of :func:`resample`.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.TimeSeries([1.0, 2.0], fs=1).upsample(2).y
+    array([1., 0., 2., 0.])
+    >>> lt.TimeSeries([1.0, 2.0], fs=1).upsample(2, method="hold").y
+    array([1., 1., 2., 2.])
+    """
+    check_even(ts, "upsample")
+    k = _check_int(factor, "factor", "upsample", 1)
+    ph = _check_int(phase, "phase", "upsample", 0)
+    if ph >= k:
+        raise ParameterError(f"upsample: phase={phase!r} must be < factor={k}")
+    fs = ts.fs * k
+    if method == "zeros":
+        y = np.zeros(len(ts) * k, dtype=ts.y.dtype)
+        y[ph::k] = ts.y
+        return like(ts, y, fs=fs, toffset=ts.toffset - ph / fs)
+    if method == "hold":
+        return like(ts, np.repeat(ts.y, k), fs=fs)
+    if method == "filter":
+        check_finite(ts, "upsample")
+        y = K.resample_rational(ts.y, k, 1, K.antialias_taps(k, 1))
+        return like(ts, y, fs=fs)
+    raise ParameterError(f"upsample: method={method!r} must be 'zeros', 'hold' or 'filter'")
+
+
+def _lowpass_even(y: np.ndarray, fs: float, fcut: float, atten: float, passband: float) -> np.ndarray:
+    """Zero-phase FIR low-pass with its stop band from ``fcut`` (Hz) on."""
+    width = (1 - passband) * fcut / (fs / 2)
+    ntaps, beta = _signal.kaiserord(atten, width)
+    ntaps |= 1
+    taps = _signal.firwin(ntaps, fcut * (1 + passband) / 2, window=("kaiser", beta), fs=fs)
+    half = ntaps // 2
+    padded = np.pad(y, half, mode="reflect") if y.size > half else np.pad(y, half, mode="edge")
+    return _signal.oaconvolve(padded, taps, mode="valid")
+
+
+@operation("fixfs", category="preprocessing", methods=(TimeSeries,))
+def fixfs(ts: TimeSeries, fs: float | None = None, *, method: str = "linear", antialias: bool = False,
+          atten: float = DEFAULT_ATTEN, passband: float = DEFAULT_PASSBAND) -> TimeSeries:
+    """Make a series evenly sampled at ``fs`` by interpolation (LTPDA ``fixfs``).
+
+    The new grid starts at the first sample and ends at or before the last.
+    ``fs=None`` takes the median sampling rate.  With ``antialias`` and a rate
+    lower than the data's, the data is low-passed first (zero-phase FIR).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> ts = lt.TimeSeries([0.0, 1.0, 2.0, 3.0], x=[0.0, 0.9, 2.1, 3.0])
+    >>> f = ts.fixfs(1.0)
+    >>> f.fs, len(f)
+    (1.0, 4)
+    """
+    check_series(ts, "fixfs", (TimeSeries,))
+    _method(method)
+    check_finite(ts, "fixfs")
+    target = _rate(ts) if fs is None else float(fs)
+    if not np.isfinite(target) or target <= 0:
+        raise ParameterError(f"fixfs: fs={fs!r} must be a positive frequency")
+    src = ts
+    if antialias and target < _rate(ts) * (1 - 1e-9):
+        rate = _rate(ts)
+        if ts.fs is None:
+            xe = _grid(float(ts.x[0]), float(ts.x[-1]), rate)
+            src = like(ts, K.interpolate(ts.x, ts.y, xe, method, False), fs=rate, toffset=float(xe[0]))
+        src = like(src, _lowpass_even(src.y, rate, target / 2, atten, passband))
+    xnew = _grid(float(ts.x[0]), float(ts.x[-1]), target)
+    return like(ts, _interp_values(src, xnew, method, False, "fixfs"), fs=target, toffset=float(xnew[0]))
+
+
+@operation("consolidate", category="preprocessing")
+def consolidate(objects: Sequence[Any], *, fs: float | None = None, method: str = "linear",
+                atten: float = DEFAULT_ATTEN, passband: float = DEFAULT_PASSBAND) -> list[TimeSeries]:
+    """Bring several time series to one sampling frequency and one time grid.
+
+    Each series is brought to ``fs`` (default: the highest rate among them) —
+    by :func:`resample` when the ratio is rational and the series even, else
+    by interpolation (:func:`fixfs`) — then all are cut to their common time
+    span on one grid.  The results share ``t0`` (the first series'), ``fs``,
+    ``toffset`` and length (LTPDA ``consolidate``).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries.randn(fs=0.5, nsecs=400, t0=10.0, seed=1)
+    >>> b = lt.TimeSeries.randn(fs=0.4, nsecs=400, t0=12.0, seed=2)
+    >>> c, d = lt.consolidate([a, b])
+    >>> (c.fs, d.fs), len(c) == len(d), c.t0 == d.t0
+    ((0.5, 0.5), True, True)
+    """
+    items = list(objects)
+    if not items:
+        raise ParameterError("consolidate: objects=[] is empty")
+    for i, o in enumerate(items):
+        if not isinstance(o, TimeSeries):
+            raise ParameterTypeError(f"consolidate: objects[{i}] is a {type(o).__name__}, not a TimeSeries")
+        check_finite(o, "consolidate")
+    _method(method)
+    target = max(_rate(o) for o in items) if fs is None else float(fs)
+    if not np.isfinite(target) or target <= 0:
+        raise ParameterError(f"consolidate: fs={fs!r} must be a positive frequency")
+    ref = items[0].t0
+    converted = []
+    for o in items:
+        shift = seconds_between(ref, o.t0)
+        if o.fs is not None and abs(o.fs - target) <= 1e-12 * target:
+            c = o
+        else:
+            try:
+                up, down = K.rational_factor(target / o.fs) if o.fs is not None else (0, 0)
+            except ValueError:
+                up = 0
+            if up:
+                taps = K.antialias_taps(up, down, atten=atten, passband=passband)
+                c = like(o, K.resample_rational(o.y, up, down, taps), fs=o.fs * up / down)
+                # keep the samples within the original span
+                last = float(o.x[-1])
+                c = c if c.x[-1] <= last + 1e-9 else _head(c, last)
+            else:
+                xnew = _grid(float(o.x[0]), float(o.x[-1]), target)
+                c = like(o, _interp_values(o, xnew, method, False, "consolidate"), fs=target,
+                         toffset=float(xnew[0]))
+        converted.append((c, shift))
+    start = max(float(c.x[0]) + s for c, s in converted)
+    stop = min(float(c.x[-1]) + s for c, s in converted)
+    if stop < start:
+        raise XAxisError(f"consolidate: the series have no common time span (latest start {start:g} s, "
+                         f"earliest end {stop:g} s from the t0 of objects[0])")
+    grid = _grid(start, stop, target)
+    out = []
+    for c, s in converted:
+        xs = c.x + s
+        pos = (start - float(xs[0])) * target
+        k = round(pos)
+        if abs(pos - k) < 1e-6 and k + grid.size <= len(c):
+            y = c.y[k:k + grid.size]
+        else:
+            y = K.interpolate(xs, c.y, np.clip(grid, xs[0], xs[-1]), method, False)
+        out.append(like(c._replace(t0=ref), y, fs=target, toffset=start))
+    return out
+
+
+def _head(ts: TimeSeries, last: float) -> TimeSeries:
+    n = int(np.searchsorted(ts.x, last + 1e-9, side="right"))
+    return like(ts, ts.y[:n])
+
+
+@operation("heterodyne", category="preprocessing", methods=(TimeSeries,))
+def heterodyne(ts: TimeSeries, f0: float, *, bandwidth: float | None = None, order: int = 8,
+               output: str = "complex", downsample: int = 1) -> Any:
+    """Mix down at ``f0`` and low-pass: the complex baseband, or I and Q.
+
+    ``z(t) = LP[2 y(t) exp(-2πi f0 t)]`` with t the sample time from ``t0``, so
+    ``y = A cos(2π f0 t + φ)`` gives ``z = A e^{iφ}``.  The low-pass is a
+    zero-phase Butterworth of ``order`` at ``bandwidth`` Hz (default ``f0 / 2``).
+    ``output="iq"`` returns ``[I, Q]`` (real and imaginary parts) instead.
+    ``downsample`` keeps every k-th sample of the band-limited result.
+
+    Examples
+    --------
+    >>> import pyltpda as lt, numpy as np
+    >>> ts = lt.TimeSeries.from_expression("3*cos(2*pi*1.0*t + 0.5)", fs=20, nsecs=200)
+    >>> z = ts.heterodyne(1.0, bandwidth=0.1)
+    >>> bool(abs(z.y[2000] - 3 * np.exp(0.5j)) < 1e-3)
+    True
+    """
+    check_even(ts, "heterodyne")
+    check_finite(ts, "heterodyne")
+    f0 = float(f0)
+    if not 0 < f0 < ts.fs / 2:
+        raise ParameterError(f"heterodyne: f0={f0!r} Hz must be between 0 and fs/2={ts.fs / 2:g} Hz")
+    bw = f0 / 2 if bandwidth is None else float(bandwidth)
+    k = _check_int(downsample, "downsample", "heterodyne", 1)
+    if not 0 < bw < ts.fs / (2 * k):
+        raise ParameterError(f"heterodyne: bandwidth={bw!r} Hz must be between 0 and "
+                             f"fs/(2·downsample)={ts.fs / (2 * k):g} Hz")
+    if output not in ("complex", "iq"):
+        raise ParameterError(f"heterodyne: output={output!r} must be 'complex' or 'iq'")
+    z = 2.0 * ts.y * np.exp(-2j * np.pi * f0 * ts.x)
+    sos = _signal.butter(int(order), bw, btype="low", fs=ts.fs, output="sos")
+    z = _signal.sosfiltfilt(sos, z.real) + 1j * _signal.sosfiltfilt(sos, z.imag)
+    z = z[::k]
+    fs_out = ts.fs / k
+    if output == "complex":
+        return like(ts, z, fs=fs_out, dy=None, name=f"heterodyne({ts.name}, {f0:g} Hz)")
+    return [like(ts, z.real, fs=fs_out, name=f"I({ts.name}, {f0:g} Hz)"),
+            like(ts, z.imag, fs=fs_out, name=f"Q({ts.name}, {f0:g} Hz)")]
+
+
+@operation("delay", category="preprocessing", methods=(TimeSeries,))
+def delay(ts: TimeSeries, delay: float, *, method: str = "fft", order: int = 31) -> TimeSeries:
+    """Delay the data by ``delay`` seconds on a fixed time axis: ``z(t) = y(t − delay)``.
+
+    ``method="fft"`` (any delay; the data is treated as periodic, so what
+    leaves one end re-enters at the other — exact for band-limited periodic
+    signals), ``"lagrange"`` (fractional, order-``order`` Lagrange
+    interpolation FIR, zeros assumed outside the data) or ``"zero"`` (whole
+    samples only, zeros shifted in; LTPDA's time-domain delay).  A negative
+    delay advances the data.  To relabel times instead, use :func:`timeshift`.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> lt.TimeSeries([1.0, 2.0, 3.0, 4.0], fs=1).delay(1.0, method="zero").y
+    array([0., 1., 2., 3.])
+    """
+    check_even(ts, "delay")
+    check_finite(ts, "delay")
+    shift = float(delay) * ts.fs
+    if not np.isfinite(shift):
+        raise ParameterError(f"delay: delay={delay!r} must be finite")
+    if method == "zero":
+        k = round(shift)
+        if abs(shift - k) > 1e-9 * max(1.0, abs(shift)):
+            raise ParameterError(f"delay: delay={delay!r} s is {shift:g} samples; method='zero' "
+                                 "needs whole samples (use 'fft' or 'lagrange')")
+        y = np.zeros_like(ts.y)
+        if 0 <= k < len(ts):
+            y[k:] = ts.y[:len(ts) - k]
+        elif -len(ts) < k < 0:
+            y[:k] = ts.y[-k:]
+    elif method == "fft":
+        y = K.fractional_delay_fft(ts.y, shift)
+    elif method == "lagrange":
+        o = _check_int(order, "order", "delay", 1)
+        y = K.fractional_delay_lagrange(ts.y, shift, o)
+    else:
+        raise ParameterError(f"delay: method={method!r} must be 'fft', 'lagrange' or 'zero'")
+    return like(ts, y, dy=None)
