@@ -20,7 +20,7 @@ PARTS = [
     # "spectral",
     # "filters",
     # "ssm",
-    # "repository",
+    "repository",
 ]
 
 

@@ -1,0 +1,319 @@
+"""Queries: parameterised SQL only (no user text ever becomes SQL), LIKE wildcards escaped."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import Connection, and_, exists, select
+
+from pyltpda.errors import ParameterError, RepositoryError
+from pyltpda.repository.metadata import fold
+from pyltpda.repository.schema import (
+    collection_keywords,
+    collection_members,
+    collections,
+    node_parents,
+    nodes,
+    objects,
+)
+
+__all__ = ["CollectionRecord", "Lineage", "ObjectRecord", "run_query"]
+
+
+@dataclass(frozen=True)
+class ObjectRecord:
+    """The searchable metadata of one stored object (``repo.retrieve(rec.uuid)`` gives the object)."""
+
+    id: int
+    uuid: str
+    type: str
+    name: str
+    description: str
+    yunits: str | None
+    xunits: str | None
+    nsamples: int | None
+    fs: float | None
+    t0: str | None
+    nsecs: float | None
+    fmin: float | None
+    fmax: float | None
+    model_type: str | None
+    submitted: datetime
+    submitter: str
+    history: str
+
+    def __str__(self) -> str:
+        extra = []
+        if self.t0 is not None:
+            extra.append(f"t0={self.t0}")
+        if self.fs is not None:
+            extra.append(f"fs={self.fs:g} Hz")
+        if self.nsecs is not None:
+            extra.append(f"nsecs={self.nsecs:g}")
+        if self.fmin is not None:
+            extra.append(f"f=[{self.fmin:g}, {self.fmax:g}] Hz")
+        if self.model_type:
+            extra.append(f"model={self.model_type}")
+        return (f"{self.id:>6}  {self.uuid}  {self.type:<16} {self.name!r}  "
+                f"{self.submitted.isoformat()}Z {self.submitter}  " + " ".join(extra)).rstrip()
+
+
+@dataclass(frozen=True)
+class CollectionRecord:
+    """One submission: provenance and LTPDA's descriptive fields."""
+
+    id: int
+    submitted: datetime
+    submitter: str
+    host: str
+    os: str
+    package_version: str
+    experiment_title: str
+    experiment_description: str
+    analysis_description: str
+    quantity: str | None
+    keywords: tuple[str, ...]
+    reference_ids: tuple[str, ...]
+    additional_authors: str | None
+    additional_comments: str | None
+    object_ids: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Lineage:
+    """Stored objects made from (ancestors) or into (descendants) one object."""
+
+    uuid: str
+    ancestors: tuple[ObjectRecord, ...]
+    descendants: tuple[ObjectRecord, ...]
+    steps: int  #: history nodes behind the object (its own included)
+
+
+_RECORD_COLS = [objects.c.id, objects.c.uuid, objects.c.type, objects.c.name, objects.c.description,
+                objects.c.yunits, objects.c.xunits, objects.c.nsamples, objects.c.fs, objects.c.t0,
+                objects.c.nsecs, objects.c.fmin, objects.c.fmax, objects.c.model_type,
+                objects.c.submitted, objects.c.submitter, objects.c.history]
+
+
+def _record(row: Any) -> ObjectRecord:
+    return ObjectRecord(*row)
+
+
+def _escape_like(text: str) -> str:
+    return text.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
+
+
+def _when(name: str, value: Any) -> datetime:
+    if isinstance(value, datetime):
+        return value.astimezone(UTC).replace(tzinfo=None) if value.tzinfo else value
+    if isinstance(value, str):
+        try:
+            return _when(name, datetime.fromisoformat(value.replace("Z", "+00:00")))
+        except ValueError:
+            raise ParameterError(f"{name}={value!r} is not an ISO date/time") from None
+    if hasattr(value, "datetime") and hasattr(value, "utc"):  # astropy Time
+        return value.utc.datetime
+    raise ParameterError(f"{name}={value!r} must be a datetime, an ISO string or an astropy Time")
+
+
+def _unix(name: str, value: Any) -> float:
+    from astropy.time import Time
+
+    if isinstance(value, bool):
+        raise ParameterError(f"{name}={value!r} must be a time")
+    try:
+        if isinstance(value, Time):
+            return float(value.unix)
+        if isinstance(value, datetime):
+            v = value if value.tzinfo else value.replace(tzinfo=UTC)
+            return v.timestamp()
+        if isinstance(value, str):
+            return float(Time(value, scale="utc").unix)
+    except ValueError:
+        raise ParameterError(f"{name}={value!r} is not a time") from None
+    raise ParameterError(f"{name}={value!r} must be an astropy Time, a datetime or an ISO string")
+
+
+def _check_str(name: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise ParameterError(f"{name}={value!r} must be a string")
+    return value
+
+
+def run_query(conn: Connection, *, type: Any = None, name: Any = None,
+              keywords: Any = None, text: Any = None, submitted_after: Any = None,
+              submitted_before: Any = None, overlaps: Any = None, submitter: Any = None,
+              limit: Any = 1000) -> list[ObjectRecord]:
+    conds = []
+    impossible = False  # a criterion that no stored row can meet (text with NUL)
+    if type is not None:
+        tname = type.type_name if hasattr(type, "type_name") else _check_str("type", type)
+        conds.append(objects.c.type == tname)
+        impossible |= "\0" in tname
+    if name is not None:
+        _check_str("name", name)
+        conds.append(objects.c.name == name)
+        impossible |= "\0" in name
+    if submitter is not None:
+        _check_str("submitter", submitter)
+        conds.append(objects.c.submitter == submitter)
+        impossible |= "\0" in submitter
+    if keywords is not None:
+        kws = [keywords] if isinstance(keywords, str) else list(keywords)
+        for kw in kws:
+            k = fold(_check_str("keywords", kw).strip())
+            impossible |= "\0" in k
+            conds.append(exists(select(collection_keywords.c.keyword).join(
+                collection_members, collection_members.c.collection_id == collection_keywords.c.collection_id
+            ).where(collection_members.c.object_id == objects.c.id, collection_keywords.c.keyword == k)))
+    if text is not None:
+        t = fold(_check_str("text", text))
+        impossible |= "\0" in t
+        pattern = f"%{_escape_like(t)}%"
+        in_coll = exists(select(collections.c.id).join(
+            collection_members, collection_members.c.collection_id == collections.c.id
+        ).where(collection_members.c.object_id == objects.c.id,
+                collections.c.search.like(pattern, escape="\\")))
+        conds.append(objects.c.search.like(pattern, escape="\\") | in_coll)
+    if submitted_after is not None:
+        conds.append(objects.c.submitted >= _when("submitted_after", submitted_after))
+    if submitted_before is not None:
+        conds.append(objects.c.submitted < _when("submitted_before", submitted_before))
+    if overlaps is not None:
+        try:
+            start, end = overlaps
+        except (TypeError, ValueError):
+            raise ParameterError(f"overlaps={overlaps!r} must be a pair (t_start, t_end)") from None
+        a, b = _unix("overlaps[0]", start), _unix("overlaps[1]", end)
+        if b < a:
+            raise ParameterError(f"overlaps={overlaps!r}: the end is before the start")
+        conds.append(and_(objects.c.t_start.is_not(None), objects.c.t_start <= b, objects.c.t_end >= a))
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
+        raise ParameterError(f"limit={limit!r} must be a positive integer or None")
+    if impossible:
+        return []  # nothing stored contains NUL (submit refuses it)
+    stmt = select(*_RECORD_COLS).where(and_(True, *conds)).order_by(objects.c.id)
+    if limit is not None:
+        stmt = stmt.limit(limit)
+    return [_record(r) for r in conn.execute(stmt)]
+
+
+def _object_row(conn: Connection, key: Any, url: str) -> Any:
+    if isinstance(key, bool) or not isinstance(key, int | str):
+        raise ParameterError(f"{key!r}: give an integer id or a uuid string")
+    col = objects.c.id if isinstance(key, int) else objects.c.uuid
+    row = conn.execute(select(*_RECORD_COLS).where(col == key)).first()
+    if row is None:
+        raise RepositoryError(f"{key!r} is not in {url}")
+    return row
+
+
+def record(conn: Connection, key: Any, url: str) -> ObjectRecord:
+    return _record(_object_row(conn, key, url))
+
+
+def collection_record(conn: Connection, cid: Any, url: str) -> CollectionRecord:
+    if isinstance(cid, bool) or not isinstance(cid, int):
+        raise ParameterError(f"collection id {cid!r} must be an integer")
+    row = conn.execute(select(collections).where(collections.c.id == cid)).first()
+    if row is None:
+        raise RepositoryError(f"collection {cid} is not in {url}")
+    kws = conn.execute(select(collection_keywords.c.keyword).where(
+        collection_keywords.c.collection_id == cid).order_by(collection_keywords.c.keyword)).scalars().all()
+    ids = conn.execute(select(collection_members.c.object_id).where(
+        collection_members.c.collection_id == cid).order_by(collection_members.c.position)).scalars().all()
+    return CollectionRecord(
+        id=row.id, submitted=row.submitted, submitter=row.submitter, host=row.host, os=row.os,
+        package_version=row.package_version, experiment_title=row.experiment_title,
+        experiment_description=row.experiment_description,
+        analysis_description=row.analysis_description, quantity=row.quantity, keywords=tuple(kws),
+        reference_ids=tuple(json.loads(row.reference_ids)), additional_authors=row.additional_authors,
+        additional_comments=row.additional_comments, object_ids=tuple(ids))
+
+
+def first_collections(conn: Connection, uuids: list[str]) -> list[tuple[int, list[str]]]:
+    """Group ``uuids`` by the first collection each was submitted with."""
+    rows = conn.execute(select(objects.c.uuid, collection_members.c.collection_id).join(
+        collection_members, collection_members.c.object_id == objects.c.id).where(
+        objects.c.uuid.in_(uuids)).order_by(collection_members.c.collection_id)).all()
+    first: dict[str, int] = {}
+    for u, c in rows:
+        first.setdefault(u, c)
+    groups: dict[int, list[str]] = {}
+    for u in uuids:
+        groups.setdefault(first[u], []).append(u)
+    return sorted(groups.items())
+
+
+def _ancestor_cte(roots: list[str]) -> Any:
+    base = select(nodes.c.id.label("id")).where(nodes.c.id.in_(roots)).cte("anc", recursive=True)
+    return base.union(select(node_parents.c.parent_id).join(base, node_parents.c.node_id == base.c.id))
+
+
+def _descendant_cte(root: str) -> Any:
+    base = select(nodes.c.id.label("id")).where(nodes.c.id == root).cte("desc", recursive=True)
+    return base.union(select(node_parents.c.node_id).join(base, node_parents.c.parent_id == base.c.id))
+
+
+def history_nodes(conn: Connection, roots: list[str]) -> list[dict[str, Any]]:
+    """Every stored node behind ``roots`` in the file format's JSON form, parents first."""
+    from pyltpda.errors import IntegrityError
+
+    anc = _ancestor_cte(sorted(set(roots)))
+    ids = select(anc.c.id)
+    rows = {r.id: r for r in conn.execute(select(nodes).where(nodes.c.id.in_(ids)))}
+    parents: dict[str, list[tuple[int, str]]] = {}
+    for r in conn.execute(select(node_parents).where(node_parents.c.node_id.in_(ids))):
+        parents.setdefault(r.node_id, []).append((r.position, r.parent_id))
+    for root in roots:
+        if root not in rows:
+            raise IntegrityError(f"history node {root[:12]} is missing from the repository")
+    out: list[dict[str, Any]] = []
+    done: set[str] = set()
+    for root in roots:
+        stack: list[tuple[str, bool]] = [(root, False)]
+        while stack:
+            nid, expanded = stack.pop()
+            if expanded:
+                if nid not in done:
+                    done.add(nid)
+                    r = rows[nid]
+                    plist = [p for _pos, p in sorted(parents.get(nid, []))]
+                    try:
+                        out.append({"id": nid, "op": r.op, "version": r.version,
+                                    "params": json.loads(r.params), "parents": plist,
+                                    "output": json.loads(r.output), "package_version": r.package_version,
+                                    "time": r.time})
+                    except ValueError:
+                        raise IntegrityError(f"history node {nid[:12]}: stored parameters are not JSON") from None
+                continue
+            if nid in done:
+                continue
+            if nid not in rows:
+                raise IntegrityError(f"history node {nid[:12]} is missing from the repository")
+            stack.append((nid, True))
+            for _pos, p in sorted(parents.get(nid, []), reverse=True):
+                if p not in done:
+                    stack.append((p, False))
+    return out
+
+
+def lineage(conn: Connection, key: Any, url: str) -> Lineage:
+    row = _object_row(conn, key, url)
+    anc = _ancestor_cte([row.history])
+    desc = _descendant_cte(row.history)
+    steps = len(conn.execute(select(anc.c.id)).all())
+    ancestors = conn.execute(select(*_RECORD_COLS).where(
+        objects.c.history.in_(select(anc.c.id)), objects.c.history != row.history).order_by(objects.c.id)).all()
+    descendants = conn.execute(select(*_RECORD_COLS).where(
+        objects.c.history.in_(select(desc.c.id)), objects.c.history != row.history).order_by(objects.c.id)).all()
+    return Lineage(uuid=row.uuid, ancestors=tuple(_record(r) for r in ancestors),
+                   descendants=tuple(_record(r) for r in descendants), steps=steps)
+
+
+def iter_records(rows: Iterable[Any]) -> list[ObjectRecord]:
+    return [_record(r) for r in rows]

@@ -1,0 +1,516 @@
+"""The :class:`Repository`: submit, retrieve, query, lineage, copy, fsck."""
+
+from __future__ import annotations
+
+import getpass
+import hashlib
+import json
+import os
+import platform
+import random
+import socket
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+import numpy as np
+from sqlalchemy import Connection, select
+from sqlalchemy.dialects import postgresql as pg_dialect
+from sqlalchemy.dialects import sqlite as sqlite_dialect
+from sqlalchemy.exc import DBAPIError, OperationalError
+from sqlalchemy.exc import IntegrityError as SAIntegrityError
+
+from pyltpda._version import __version__
+from pyltpda.errors import IntegrityError, InvalidObjectError, ParameterError, RepositoryError
+from pyltpda.history.node import canonical_json
+from pyltpda.objects.base import LTPDAObject
+from pyltpda.repository import query as _query
+from pyltpda.repository.blobs import insert_blobs, read_blobs
+from pyltpda.repository.engine import check_schema, init_repository, make_engine, resolve_url
+from pyltpda.repository.metadata import fold, searchable
+from pyltpda.repository.schema import (
+    collection_keywords,
+    collection_members,
+    collections,
+    node_arrays,
+    node_parents,
+    nodes,
+    object_arrays,
+    objects,
+)
+
+__all__ = ["Repository", "SubmitResult"]
+
+_RETRIES = 8
+
+
+@dataclass(frozen=True)
+class SubmitResult:
+    """What :meth:`Repository.submit` returns."""
+
+    ids: tuple[int, ...]
+    uuids: tuple[str, ...]
+    collection_id: int
+    new: tuple[bool, ...]  #: per object: stored by this submit (False: already present, idempotent)
+
+
+def _content_sha(entry: dict[str, Any]) -> str:
+    content = {k: entry[k] for k in ("type", "meta", "arrays", "procinfo", "history")}
+    return hashlib.sha256(canonical_json(content).encode()).hexdigest()
+
+
+def _text(name: str, value: Any, *, minimum: int = 0, optional: bool = False) -> str | None:
+    if value is None and optional:
+        return None
+    if not isinstance(value, str):
+        raise ParameterError(f"{name}={value!r} must be a string")
+    if "\0" in value:
+        raise ParameterError(f"{name}={value!r} contains a NUL character")
+    if len(value.strip()) < minimum:
+        raise ParameterError(f"{name}={value!r} must have at least {minimum} characters")
+    return value
+
+
+def _strings(name: str, value: Any) -> list[str]:
+    if value is None:
+        return []
+    if isinstance(value, str):
+        value = list(value.split(","))
+    out = []
+    for v in value:
+        if isinstance(v, bool) or not isinstance(v, str | int):
+            raise ParameterError(f"{name}: {v!r} must be a string (or an integer id)")
+        s = str(v).strip()
+        if "\0" in s:
+            raise ParameterError(f"{name}: {v!r} contains a NUL character")
+        if s:
+            out.append(s)
+    return out
+
+
+def _is_transient(exc: DBAPIError) -> bool:
+    msg = str(getattr(exc, "orig", exc)).lower()
+    return ("locked" in msg or "deadlock" in msg or "could not serialize" in msg or "busy" in msg
+            or (isinstance(exc, SAIntegrityError) and ("unique" in msg or "duplicate" in msg)))
+
+
+class Repository:
+    """A shared store of pyltpda objects with their histories.
+
+    Parameters
+    ----------
+    url
+        ``None``: the embedded default (``$PYLTPDA_REPOSITORY`` or an SQLite
+        file in the user's data directory); ``"sqlite:///path/file.db"`` or a
+        plain path; ``"postgresql://user@host/dbname"`` (psycopg 3; the
+        password comes from the server's authentication, a pg service file or
+        ``PGPASSWORD`` — pyltpda stores none).
+
+    The database must have been created with ``pyltpda repo init URL``
+    (or :meth:`Repository.init`); migrations never run on connect.
+
+    Examples
+    --------
+    >>> import pyltpda as lt, tempfile, os
+    >>> url = "sqlite:///" + os.path.join(tempfile.mkdtemp(), "r.db")
+    >>> repo = lt.Repository.init(url)
+    >>> ts = lt.TimeSeries.sine(fs=10, nsecs=10, f=1.0, yunits="m", name="x")
+    >>> rec = repo.submit(ts, experiment_title="a test", experiment_description="a sine wave",
+    ...                   analysis_description="none at all")
+    >>> repo.retrieve(ts.uuid).equals(ts)
+    True
+    >>> repo.close()
+    """
+
+    def __init__(self, url: str | os.PathLike[str] | None = None) -> None:
+        self._url = resolve_url(url)
+        self._engine = make_engine(self._url)
+        try:
+            check_schema(self._engine, self._url)
+        except BaseException:
+            self._engine.dispose()
+            raise
+        self._insert = (pg_dialect.insert if self._url.get_backend_name() == "postgresql"
+                        else sqlite_dialect.insert)
+
+    # -- life cycle ----------------------------------------------------------------------
+    @classmethod
+    def init(cls, url: str | os.PathLike[str] | None = None) -> Repository:
+        """Create the repository at ``url`` if needed (as ``pyltpda repo init``) and open it."""
+        init_repository(url)
+        return cls(url)
+
+    @property
+    def url(self) -> str:
+        """The database URL (without password)."""
+        return self._url.render_as_string(hide_password=True)
+
+    @property
+    def backend(self) -> str:
+        """``"sqlite"`` or ``"postgresql"``."""
+        return self._url.get_backend_name()
+
+    def close(self) -> None:
+        """Release the database connections."""
+        self._engine.dispose()
+
+    def __enter__(self) -> Repository:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Repository({self.url!r})"
+
+    def _read(self) -> Any:
+        return self._engine.connect()
+
+    def _ignore(self, table: Any) -> Any:
+        return self._insert(table).on_conflict_do_nothing()
+
+    def _write(self, func: Any) -> Any:
+        """Run ``func(conn)`` in one write transaction, retrying transient conflicts."""
+        for attempt in range(_RETRIES):
+            try:
+                with self._engine.connect().execution_options(pyltpda_write=True) as conn, \
+                        conn.begin():
+                    return func(conn)
+            except (OperationalError, SAIntegrityError) as exc:
+                if attempt + 1 < _RETRIES and _is_transient(exc):
+                    time.sleep(random.uniform(0.005, 0.05) * (attempt + 1))
+                    continue
+                raise RepositoryError(f"{self.url}: {getattr(exc, 'orig', exc)}") from None
+            except DBAPIError as exc:
+                raise RepositoryError(f"{self.url}: {getattr(exc, 'orig', exc)}") from None
+        raise AssertionError("unreachable")  # pragma: no cover
+
+    # -- submit --------------------------------------------------------------------------
+    def submit(self, objs: LTPDAObject | Iterable[LTPDAObject], *, experiment_title: str,
+               experiment_description: str, analysis_description: str, quantity: str | None = None,
+               keywords: Iterable[str] | str = (), reference_ids: Iterable[str | int] = (),
+               additional_authors: str | None = None,
+               additional_comments: str | None = None) -> SubmitResult:
+        """Store ``objs`` (with their full histories) in one transaction.
+
+        LTPDA's rules apply: ``experiment_title`` has at least 5 characters,
+        the two descriptions at least 10.  Resubmitting an object already
+        stored is idempotent; a different object under a stored uuid is refused.
+        Returns the objects' ids and uuids and the collection id.
+        """
+        from pyltpda.io.native import encode_objects
+
+        items = [objs] if isinstance(objs, LTPDAObject) else list(objs)
+        if not items:
+            raise ParameterError("objs=[] : nothing to submit")
+        for o in items:
+            if not isinstance(o, LTPDAObject):
+                raise ParameterError(f"objs: {type(o).__name__} is not a pyltpda object")
+        info = {
+            "experiment_title": _text("experiment_title", experiment_title, minimum=5),
+            "experiment_description": _text("experiment_description", experiment_description, minimum=10),
+            "analysis_description": _text("analysis_description", analysis_description, minimum=10),
+            "quantity": _text("quantity", quantity, optional=True),
+            "additional_authors": _text("additional_authors", additional_authors, optional=True),
+            "additional_comments": _text("additional_comments", additional_comments, optional=True),
+        }
+        kws = sorted({fold(k)[:200] for k in _strings("keywords", keywords)})
+        refs = _strings("reference_ids", reference_ids)
+        header, arrays = encode_objects(items)
+        entries = header["objects"]
+        rows = []
+        seen: dict[str, str] = {}
+        for obj, entry in zip(items, entries, strict=True):
+            _meta, arrs = obj._state()
+            cols = searchable(obj, entry["meta"], dict(arrs))
+            for key in ("name", "description"):
+                _text(f"{key} of object {obj.uuid}", cols[key])
+            sha = _content_sha(entry)
+            if seen.setdefault(entry["uuid"], sha) != sha:
+                raise RepositoryError(f"uuid {entry['uuid']} appears twice with different content")
+            rows.append((entry, cols, sha))
+        now = datetime.now(UTC).replace(tzinfo=None)
+        submitter = _submitter()
+        coll = {**info, "submitted": now, "submitter": submitter, "host": socket.gethostname()[:255],
+                "os": f"{platform.system()} {platform.release()} {platform.machine()}"[:255],
+                "package_version": __version__, "reference_ids": json.dumps(refs),
+                "search": "\x1f".join(fold(v) for v in (*[v for v in info.values() if v], *kws, *refs))}
+        node_rows = header["nodes"]
+
+        def work(conn: Connection) -> SubmitResult:
+            return self._submit_tx(conn, rows, node_rows, arrays, coll, kws, now, submitter)
+
+        return self._write(work)
+
+    def _submit_tx(self, conn: Connection, rows: list[Any], node_rows: list[dict[str, Any]],
+                   arrays: dict[str, np.ndarray], coll: dict[str, Any], kws: list[str],
+                   now: datetime, submitter: str) -> SubmitResult:
+        uuids = [e["uuid"] for e, _c, _s in rows]
+        existing = {r.uuid: r for r in conn.execute(
+            select(objects.c.id, objects.c.uuid, objects.c.content_sha256).where(objects.c.uuid.in_(uuids)))}
+        for entry, _cols, sha in rows:
+            old = existing.get(entry["uuid"])
+            if old is not None and old.content_sha256 != sha:
+                raise RepositoryError(f"uuid {entry['uuid']} is already stored with different content: "
+                                      "objects are immutable (operations give results new uuids)")
+        unique_uuids = list(dict.fromkeys(uuids))
+        if all(u in existing for u in unique_uuids):
+            ids = [existing[u].id for u in uuids]
+            found = _find_collection(conn, ids)
+            if found is not None:
+                return SubmitResult(tuple(ids), tuple(uuids), found, tuple(False for _ in ids))
+        insert_blobs(conn, arrays, self._ignore)
+        self._insert_nodes(conn, node_rows)
+        coll_id = conn.execute(collections.insert().values(**coll).returning(collections.c.id)).scalar_one()
+        ids: dict[str, int] = {u: r.id for u, r in existing.items()}
+        new_flags = []
+        for entry, cols, sha in rows:
+            uid = entry["uuid"]
+            if uid in ids:
+                new_flags.append(False)
+                continue
+            oid = conn.execute(objects.insert().values(
+                uuid=uid, content_sha256=sha, meta=json.dumps(entry["meta"], allow_nan=False),
+                procinfo=json.dumps(entry["procinfo"], allow_nan=False), history=entry["history"],
+                submitted=now, submitter=submitter,
+                search=fold(cols["name"]) + "\x1f" + fold(cols["description"]), **cols,
+            ).returning(objects.c.id)).scalar_one()
+            ids[uid] = oid
+            new_flags.append(True)
+            if entry["arrays"]:
+                conn.execute(object_arrays.insert(), [
+                    {"object_id": oid, "name": k, "sha256": v} for k, v in entry["arrays"].items()])
+        conn.execute(collection_members.insert(), [
+            {"collection_id": coll_id, "position": i, "object_id": ids[u]} for i, u in enumerate(uuids)])
+        if kws:
+            conn.execute(collection_keywords.insert(), [{"collection_id": coll_id, "keyword": k} for k in kws])
+        return SubmitResult(tuple(ids[u] for u in uuids), tuple(uuids), int(coll_id), tuple(new_flags))
+
+    def _insert_nodes(self, conn: Connection, node_rows: list[dict[str, Any]]) -> None:
+        all_ids = [n["id"] for n in node_rows]
+        present: set[str] = set()
+        for i in range(0, len(all_ids), 500):
+            present.update(conn.execute(select(nodes.c.id).where(nodes.c.id.in_(all_ids[i:i + 500]))).scalars())
+        todo = sorted((n for n in node_rows if n["id"] not in present), key=lambda n: n["id"])
+        if not todo:
+            return
+        conn.execute(self._ignore(nodes), [
+            {"id": n["id"], "op": n["op"], "version": n["version"],
+             "params": json.dumps(n["params"], allow_nan=False), "output": json.dumps(n["output"]),
+             "package_version": str(n.get("package_version", ""))[:64], "time": str(n.get("time", ""))[:64]}
+            for n in todo])
+        edges = [{"node_id": n["id"], "position": i, "parent_id": p}
+                 for n in todo for i, p in enumerate(n["parents"])]
+        if edges:
+            conn.execute(self._ignore(node_parents), edges)
+        refs = [{"node_id": n["id"], "sha256": s} for n in todo for s in sorted(set(_array_tags(n["params"])))]
+        if refs:
+            conn.execute(self._ignore(node_arrays), refs)
+
+    # -- retrieve ------------------------------------------------------------------------
+    def retrieve(self, key: int | str | None = None, *, id: int | None = None,
+                 uuid: str | None = None, collection: int | None = None) -> Any:
+        """The object stored under an id (int) or uuid (str), equal to the one submitted.
+
+        ``collection=`` returns the list of the objects of that submission, in order.
+        A stored array or history that does not match its checksum raises
+        :class:`~pyltpda.errors.IntegrityError` naming the object's uuid.
+        """
+        given = [k for k in (key, id, uuid, collection) if k is not None]
+        if len(given) != 1:
+            raise ParameterError("retrieve: give exactly one of an id, a uuid or collection=")
+        if collection is not None:
+            if isinstance(collection, bool) or not isinstance(collection, int):
+                raise ParameterError(f"collection={collection!r} must be an integer id")
+            with self._read() as conn:
+                ids = conn.execute(select(collection_members.c.object_id).where(
+                    collection_members.c.collection_id == collection).order_by(
+                    collection_members.c.position)).scalars().all()
+                if not ids:
+                    raise RepositoryError(f"collection={collection} is not in {self.url}")
+                return self._load(conn, objects.c.id.in_(ids), ids=list(ids))
+        if key is not None:
+            if isinstance(key, bool) or not isinstance(key, int | str):
+                raise ParameterError(f"retrieve({key!r}): give an integer id or a uuid string")
+            id, uuid = (key, None) if isinstance(key, int) else (None, key)
+        with self._read() as conn:
+            if id is not None:
+                if isinstance(id, bool) or not isinstance(id, int):
+                    raise ParameterError(f"id={id!r} must be an integer")
+                return self._load(conn, objects.c.id == id, ids=[id])[0]
+            if not isinstance(uuid, str):
+                raise ParameterError(f"uuid={uuid!r} must be a string")
+            return self._load(conn, objects.c.uuid == uuid, uuid=uuid)[0]
+
+    def retrieve_many(self, keys: Sequence[int | str]) -> list[Any]:
+        """Several objects by id or uuid, in one read (histories shared)."""
+        keys = list(keys)
+        ints = [k for k in keys if isinstance(k, int) and not isinstance(k, bool)]
+        strs = [k for k in keys if isinstance(k, str)]
+        if len(ints) + len(strs) != len(keys):
+            raise ParameterError("retrieve_many: keys must be integer ids or uuid strings")
+        with self._read() as conn:
+            objs = self._load(conn, objects.c.id.in_(ints) | objects.c.uuid.in_(strs), allow_partial=True)
+        by = {}
+        for o, oid in objs:
+            by[o.uuid] = o
+            by[oid] = o
+        missing = [k for k in keys if k not in by]
+        if missing:
+            raise RepositoryError(f"{missing[0]!r} is not in {self.url}")
+        return [by[k] for k in keys]
+
+    def _load(self, conn: Connection, where: Any, *, ids: list[int] | None = None,
+              uuid: str | None = None, allow_partial: bool = False) -> Any:
+        from pyltpda.io.native import decode_objects
+
+        orows = conn.execute(select(objects).where(where)).all()
+        if not orows:
+            what = f"uuid {uuid!r}" if uuid is not None else f"id {ids[0] if ids else '?'}"
+            if allow_partial:
+                return []
+            raise RepositoryError(f"{what} is not in {self.url}")
+        if ids is not None:
+            order = {oid: i for i, oid in enumerate(ids)}
+            orows = sorted(orows, key=lambda r: order.get(r.id, 0))
+            byid = {r.id: r for r in orows}
+            orows = [byid[i] for i in ids if i in byid]
+        oarr: dict[int, dict[str, str]] = {}
+        for r in conn.execute(select(object_arrays).where(object_arrays.c.object_id.in_([o.id for o in orows]))):
+            oarr.setdefault(r.object_id, {})[r.name] = r.sha256
+        entries = []
+        for o in orows:
+            try:
+                entry = {"type": o.type, "uuid": o.uuid, "meta": json.loads(o.meta),
+                         "arrays": oarr.get(o.id, {}), "procinfo": json.loads(o.procinfo),
+                         "history": o.history}
+            except ValueError as exc:
+                raise IntegrityError(f"object {o.uuid}: stored metadata is not JSON ({exc})") from None
+            if _content_sha(entry) != o.content_sha256:
+                raise IntegrityError(f"object {o.uuid}: stored metadata or array list does not match "
+                                     "its checksum (the repository content was altered)")
+            entries.append(entry)
+        node_rows = _query.history_nodes(conn, [o.history for o in orows])
+        shas = {s for e in entries for s in e["arrays"].values()}
+        for n in node_rows:
+            shas.update(_array_tags(n["params"]))
+        names = ", ".join(o.uuid for o in orows[:3]) + (" ..." if len(orows) > 3 else "")
+        try:
+            arrays = read_blobs(conn, shas)
+            header = {"format": "pyltpda", "format_version": 1, "objects": entries, "nodes": node_rows}
+            out = decode_objects(header, arrays)
+        except IntegrityError as exc:
+            raise IntegrityError(f"object {names}: {exc}") from None
+        except InvalidObjectError as exc:
+            raise IntegrityError(f"object {names}: {exc}") from None
+        if allow_partial:
+            return list(zip(out, [o.id for o in orows], strict=True))
+        return out
+
+    # -- query, lineage, copy, fsck ------------------------------------------------------
+    def query(self, *, type: Any = None, name: str | None = None,
+              keywords: Iterable[str] | str | None = None, text: str | None = None,
+              submitted_after: Any = None, submitted_before: Any = None, overlaps: Any = None,
+              submitter: str | None = None, limit: int | None = 1000) -> list[_query.ObjectRecord]:
+        """Records of the stored objects matching every given criterion (newest id last).
+
+        ``type`` a type name or class; ``name`` exact; ``keywords`` all present
+        (case-insensitive); ``text`` a case-insensitive substring of the names,
+        descriptions and submission texts (``%`` and ``_`` are literal);
+        ``submitted_after/before`` datetimes or ISO strings (UTC);
+        ``overlaps=(t_start, t_end)`` time series whose span overlaps the interval.
+        Only parameterised SQL is run: no user text ever becomes SQL.
+        """
+        with self._read() as conn:
+            return _query.run_query(conn, type=type, name=name, keywords=keywords, text=text,
+                                    submitted_after=submitted_after, submitted_before=submitted_before,
+                                    overlaps=overlaps, submitter=submitter, limit=limit)
+
+    def record(self, key: int | str) -> _query.ObjectRecord:
+        """The searchable record of one stored object (by id or uuid)."""
+        with self._read() as conn:
+            return _query.record(conn, key, self.url)
+
+    def collection(self, collection_id: int) -> _query.CollectionRecord:
+        """The provenance and descriptive fields of one submission."""
+        with self._read() as conn:
+            return _query.collection_record(conn, collection_id, self.url)
+
+    def lineage(self, key: int | str) -> _query.Lineage:
+        """Stored ancestors and descendants of an object (through their history nodes)."""
+        with self._read() as conn:
+            return _query.lineage(conn, key, self.url)
+
+    def copy_to(self, target: Repository, keys: Iterable[int | str]) -> list[SubmitResult]:
+        """Copy objects (with their histories, uuids preserved) into ``target``.
+
+        Objects are grouped by the submission they first came with here, and
+        each group is submitted to ``target`` with that submission's texts.
+        """
+        keys = list(keys)
+        objs = self.retrieve_many(keys)
+        with self._read() as conn:
+            groups = _query.first_collections(conn, [o.uuid for o in objs])
+        out = []
+        for coll_id, uuids in groups:
+            info = self.collection(coll_id)
+            members = [o for o in objs if o.uuid in set(uuids)]
+            out.append(target.submit(
+                members, experiment_title=info.experiment_title,
+                experiment_description=info.experiment_description,
+                analysis_description=info.analysis_description, quantity=info.quantity,
+                keywords=info.keywords, reference_ids=info.reference_ids,
+                additional_authors=info.additional_authors,
+                additional_comments=info.additional_comments))
+        return out
+
+    def fsck(self, *, progress: bool = False) -> Any:
+        """Re-hash every payload; report corrupt, orphaned or missing rows (see :class:`FsckReport`)."""
+        from pyltpda.repository.fsck import fsck
+
+        with self._read() as conn:
+            return fsck(conn, progress=progress)
+
+    def count(self) -> int:
+        """How many objects are stored."""
+        from sqlalchemy import func
+
+        with self._read() as conn:
+            return int(conn.execute(select(func.count()).select_from(objects)).scalar_one())
+
+
+def _find_collection(conn: Connection, ids: list[int]) -> int | None:
+    cands = conn.execute(select(collection_members.c.collection_id).where(
+        collection_members.c.object_id == ids[0], collection_members.c.position == 0)).scalars().all()
+    for cid in cands:
+        members = conn.execute(select(collection_members.c.object_id).where(
+            collection_members.c.collection_id == cid).order_by(collection_members.c.position)).scalars().all()
+        if list(members) == ids:
+            return int(cid)
+    return None
+
+
+def _array_tags(value: Any) -> list[str]:
+    out = []
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, dict):
+            if len(v) == 1 and "__array__" in v and isinstance(v["__array__"], str):
+                out.append(v["__array__"])
+            else:
+                stack.extend(v.values())
+        elif isinstance(v, list):
+            stack.extend(v)
+    return out
+
+
+def _submitter() -> str:
+    try:
+        return getpass.getuser()[:200]
+    except (KeyError, OSError):  # pragma: no cover - no login name
+        return "unknown"
+
+
