@@ -39,10 +39,11 @@ def sample_objects():
             lt.FrequencySeries(np.array([1 + 1j, 2 - 1j]), f=[0.1, 0.2], yunits="m N^-1", enbw=0.01,
                                navs=np.array([3, 4])),
             lt.XYData([1.0, 2.0], x=[3.0, 4.0], xunits="K", yunits="m"),
-            lt.CData(np.eye(3), yunits="kg", name="I")]
+            lt.CData(np.eye(3), yunits="kg", name="I"),
+            lt.CData(2.5, yunits="m", dy=0.5)]
 
 
-@pytest.mark.parametrize("index", range(5))
+@pytest.mark.parametrize("index", range(6))
 def test_round_trip_each_type(tmp_path, index):
     obj = sample_objects()[index]
     path = tmp_path / "o.lt"

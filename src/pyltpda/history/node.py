@@ -59,9 +59,16 @@ class ArrayRef:
         return f"ArrayRef(shape={self._array.shape}, dtype={self._array.dtype})"
 
 
+def c_order(array: np.ndarray) -> np.ndarray:
+    """``array`` in C order, keeping 0-d arrays 0-d (``np.ascontiguousarray`` makes them 1-d)."""
+    array = np.asarray(array)
+    return array if array.flags.c_contiguous else array.copy(order="C")
+
+
+
 def array_sha256(array: np.ndarray) -> str:
     """SHA-256 of an array's dtype, shape and C-ordered bytes."""
-    arr = np.ascontiguousarray(array)
+    arr = c_order(array)
     h = hashlib.sha256()
     h.update(f"{arr.dtype.str}|{arr.shape}|".encode())
     h.update(memoryview(arr.reshape(-1)).cast("B"))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Mapping
 from typing import Any
 
@@ -64,6 +65,10 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
     results: dict[str, Any] = {}
     calls: dict[str, Any] = {}
     bar = _progress(len(nodes), progress if progress is not None else (None if len(nodes) > 200 else False))
+    # The replay creates no reference cycles; pausing the cyclic collector keeps long
+    # histories linear (its full passes otherwise scan every node made so far).
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
     try:
         for node in nodes:
             op = ops[node.id]
@@ -79,6 +84,8 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
             bar.update(1)
     finally:
         bar.close()
+        if gc_was_enabled:
+            gc.enable()
     return results[root.id]
 
 

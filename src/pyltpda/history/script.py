@@ -10,6 +10,7 @@ import numpy as np
 
 from pyltpda.errors import HistoryError
 from pyltpda.history.node import ArrayRef, Node, ParentRef, topological
+from pyltpda.history.node import c_order as _c_order
 from pyltpda.history.registry import get_operation
 
 __all__ = ["to_script"]
@@ -48,7 +49,7 @@ if __name__ == "__main__" and len(sys.argv) > 1:
 
 def _npy_b64(array: np.ndarray) -> str:
     buf = io.BytesIO()
-    np.save(buf, np.ascontiguousarray(array), allow_pickle=False)
+    np.save(buf, _c_order(array), allow_pickle=False)
     return base64.b64encode(buf.getvalue()).decode("ascii")
 
 

@@ -16,9 +16,8 @@ import os
 from collections.abc import Iterable
 from typing import Any
 
-import numpy as np
-
 from pyltpda.errors import InvalidObjectError, ParameterError
+from pyltpda.history.node import c_order as _c_order
 from pyltpda.io.native import decode_objects, encode_objects
 from pyltpda.objects.base import LTPDAObject
 
@@ -60,7 +59,7 @@ def export_hdf5(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLi
             f.create_dataset("pyltpda_header", data=json.dumps(header, allow_nan=False))
             arrays = f.create_group("arrays")
             for sha, arr in store.items():
-                arrays.create_dataset(sha, data=np.ascontiguousarray(arr))
+                arrays.create_dataset(sha, data=_c_order(arr))
             objects = f.create_group("objects")
             for i, (obj, entry) in enumerate(zip(items, header["objects"], strict=True)):
                 g = objects.create_group(str(i))

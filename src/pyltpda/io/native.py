@@ -41,6 +41,7 @@ from pyltpda.errors import HistoryError, InvalidObjectError, ParameterError
 from pyltpda.history.encoding import Encoder, from_jsonable, to_jsonable
 from pyltpda.history.history import History
 from pyltpda.history.node import ArrayRef, Node, array_sha256, topological
+from pyltpda.history.node import c_order as _c_order
 from pyltpda.objects.base import LTPDAObject, object_types
 
 __all__ = ["FORMAT_VERSION", "MAGIC", "load", "load_all", "read_bytes", "save", "write_bytes"]
@@ -123,7 +124,7 @@ def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
     layout = {}
     offset = 0
     for sha, arr in store.items():
-        arr_c = np.ascontiguousarray(arr)
+        arr_c = _c_order(arr)
         dtype = arr_c.dtype.newbyteorder("<") if arr_c.dtype.byteorder == ">" else arr_c.dtype
         layout[sha] = {"dtype": dtype.str, "shape": list(arr_c.shape), "offset": offset,
                        "nbytes": int(arr_c.nbytes)}
@@ -135,7 +136,7 @@ def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
     fh.write(text)
     fh.write(b"\0" * _pad(_PREAMBLE.size + len(text)))
     for arr in store.values():
-        arr_c = np.ascontiguousarray(arr)
+        arr_c = _c_order(arr)
         if arr_c.dtype.byteorder == ">":
             arr_c = arr_c.astype(arr_c.dtype.newbyteorder("<"))
         flat = memoryview(arr_c.reshape(-1)).cast("B") if arr_c.size else memoryview(b"")
