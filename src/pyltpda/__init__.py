@@ -96,3 +96,6 @@ __all__ += ["Timespan", "bin_data", "common_interval", "consolidate", "delay", "
 # --- state-space models (issue 6) ---
 
 # --- repository (issue 7) ---
+from pyltpda.repository import Repository  # noqa: E402
+
+__all__ += ["Repository"]
