@@ -112,6 +112,8 @@ def like(obj: Series | CData, y: np.ndarray, *, x: Any = None, fs: Any = "keep",
     nm = obj.name if name is None else name
     pi = {} if procinfo is None else procinfo
     if isinstance(obj, TimeSeries):
+        if x is None and obj.fs is None and isinstance(fs, str):
+            x = obj.x  # an uneven series keeps its sample times
         if x is not None:
             return TimeSeries._build(y, x=frozen(x, np.float64), t0=obj.t0, yunits=units, name=nm,
                                      description=obj.description, dy=dy, procinfo=pi)
