@@ -133,3 +133,21 @@ def test_quantity_input_and_data_property():
     ts = lt.TimeSeries([1.0, 2.0] * u.m, fs=1.0, yunits="m")
     q = ts.data
     assert q.unit == u.m and q[1].value == 2.0
+
+
+def test_testing_helpers():
+    from hypothesis import given
+
+    from pyltpda.testing import assert_allclose, assert_equal, timeseries_strategy
+
+    a = lt.TimeSeries([1.0, 2.0], fs=1.0, yunits="m")
+    with pytest.raises(AssertionError, match="values differ"):
+        assert_equal(a * 2.0, a)
+    with pytest.raises(AssertionError, match="units differ"):
+        assert_allclose(a.set_yunits("s"), a)
+
+    @given(timeseries_strategy())
+    def check(ts):
+        assert_equal(lt.rebuild(ts), ts)
+
+    check()
