@@ -4,11 +4,14 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 STAMP_TEST := $(VENV)/.installed-test
+STAMP_BENCH := $(VENV)/.installed-bench
 
 .PHONY: demo test lint bench docs catalogue clean
 
 $(PY):
-	$(PYTHON) -m venv $(VENV)
+	$(PYTHON) -m venv $(VENV) || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv && \
+		rm -rf $(VENV) && $(PYTHON) -m venv $(VENV); }
 	$(PY) -m pip install --quiet --upgrade pip
 
 $(STAMP): $(PY) pyproject.toml
@@ -19,6 +22,10 @@ $(STAMP_TEST): $(PY) pyproject.toml
 	$(PY) -m pip install --quiet -e ".[test,hdf5,postgres]"
 	touch $(STAMP) $(STAMP_TEST)
 
+$(STAMP_BENCH): $(STAMP_TEST)
+	$(PY) -m pip install --quiet -e ".[test,hdf5,postgres,bench]"
+	touch $(STAMP_BENCH)
+
 demo: $(STAMP)
 	MPLBACKEND=Agg $(VENV)/bin/pyltpda demo --output demo-output
 
@@ -26,9 +33,10 @@ lint: $(STAMP_TEST)
 	$(VENV)/bin/ruff check src tests benchmarks
 
 test: lint
+	scripts/ensure-postgres.sh
 	MPLBACKEND=Agg $(VENV)/bin/pytest -n 2 --dist loadgroup tests
 
-bench: $(STAMP_TEST)
+bench: $(STAMP_BENCH)
 	MPLBACKEND=Agg $(PY) benchmarks/run_all.py
 
 catalogue: $(STAMP)
