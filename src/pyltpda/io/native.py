@@ -313,9 +313,10 @@ def _nodes(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef]) -> dict[st
 def _decode_procinfo(value: Any, arrays: Mapping[str, ArrayRef]) -> Any:
     from pyltpda.history.encoding import decode
 
-    enc = from_jsonable(value, arrays)
-    return decode(enc, parent=lambda i: (_ for _ in ()).throw(_bad("procinfo refers to an object")),
-                  array=lambda ref: ref.array)
+    def no_parent(index: int) -> Any:
+        raise _bad(f"procinfo refers to object {index}; procinfo holds only values and arrays")
+
+    return decode(from_jsonable(value, arrays), parent=no_parent, array=lambda ref: ref.array)
 
 
 def _objects(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef],
