@@ -92,6 +92,10 @@ __all__ += ["Timespan", "bin_data", "common_interval", "consolidate", "delay", "
 # --- spectral (issue 4) ---
 
 # --- models and filters (issue 5) ---
+from pyltpda.filters import MFIR, MIIR, FilterBank
+from pyltpda.models import ParFrac, PZModel, Rational
+
+__all__ += ["FilterBank", "MFIR", "MIIR", "PZModel", "ParFrac", "Rational"]
 
 # --- state-space models (issue 6) ---
 

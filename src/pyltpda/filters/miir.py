@@ -1,0 +1,323 @@
+"""Infinite-impulse-response filters (LTPDA ``miir``), stored as second-order sections."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from scipy import signal
+
+from pyltpda.errors import InvalidObjectError, ParameterError
+from pyltpda.filters import _design
+from pyltpda.history.registry import operation
+from pyltpda.models.base import TransferObject
+from pyltpda.objects.base import readonly
+from pyltpda.units import parse_unit
+
+__all__ = ["MIIR"]
+
+
+class DigitalFilter(TransferObject):
+    """Base of digital filters: a sampling frequency and a state vector."""
+
+    __slots__ = ("_fs",)
+
+    @property
+    def fs(self) -> float:
+        """Sampling frequency (Hz) the filter is designed for."""
+        return self._fs
+
+    def _default_band(self) -> tuple[float, float]:
+        return self._fs / 1e4, self._fs / 2
+
+    def _fs_of_response(self) -> float | None:
+        return self._fs
+
+    @property
+    def state_size(self) -> int:  # pragma: no cover - overridden
+        """Length of the flat state vector ``filter`` reports in ``procinfo["state"]``."""
+        raise NotImplementedError
+
+    def _apply(self, x: np.ndarray, state: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError  # pragma: no cover
+
+    def _steady_state(self, x0: Any) -> np.ndarray:
+        raise NotImplementedError  # pragma: no cover
+
+    def _dc_gain(self) -> complex:
+        return complex(self._response(np.array([0.0]))[0])
+
+
+class MIIR(DigitalFilter):
+    """A digital IIR filter, stored and applied as second-order sections (``sos``).
+
+    Each row of ``sos`` is ``[b0, b1, b2, a0, a1, a2]`` (scipy's layout): the
+    section is ``(b0 + b1 z⁻¹ + b2 z⁻²) / (a0 + a1 z⁻¹ + a2 z⁻²)``; ``b`` is the
+    numerator and ``a`` the denominator, as in scipy and MATLAB.  LTPDA's
+    ``miir`` names them the other way round (its ``a`` is the numerator, its
+    ``b`` the denominator): LTPDA ``miir.a`` = ``MIIR.b``, LTPDA ``miir.b`` = ``MIIR.a``.
+
+    Parameters
+    ----------
+    sos : array_like, shape (n, 6), optional
+        Second-order sections.
+    b, a : array_like, optional
+        Numerator and denominator in z⁻¹ (scipy naming), instead of ``sos``.
+    fs : float
+        Sampling frequency (Hz).
+    iunits, ounits : str or unit
+    name, description : str
+
+    Attributes
+    ----------
+    sos : ndarray (n, 6)
+    b, a : ndarray
+        Numerator and denominator polynomials in z⁻¹ (computed from ``sos``).
+    numerator, denominator : ndarray
+        The same as ``b`` and ``a``.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> f = lt.MIIR(b=[0.5, 0.5], a=[1.0], fs=10.0)
+    >>> f.resp([0.0]).y[0]
+    np.complex128(1+0j)
+    >>> lp = lt.MIIR.lowpass(order=4, fc=1.0, fs=10.0)
+    >>> lp.sos.shape
+    (2, 6)
+    """
+
+    __slots__ = ("_sos",)
+
+    def __new__(cls, sos: Any = None, *, b: Any = None, a: Any = None, fs: float, iunits: Any = "",
+                ounits: Any = "", name: str = "", description: str = "") -> MIIR:
+        return _miir_op(_arr(sos), b=_arr(b), a=_arr(a), fs=fs, iunits=iunits, ounits=ounits, name=name,
+                        description=description)
+
+    @classmethod
+    def _build(cls, *, sos: Any, fs: float, iunits: Any = "", ounits: Any = "", name: str = "",
+               description: str = "") -> MIIR:
+        arr = np.atleast_2d(np.asarray(sos, dtype=float))
+        if arr.ndim != 2 or arr.shape[1] != 6 or arr.shape[0] < 1:
+            raise ParameterError(f"sos must have shape (n, 6), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ParameterError("sos contains a non-finite coefficient")
+        if np.any(arr[:, 3] == 0):
+            raise ParameterError("sos: every section needs a0 != 0")
+        arr = arr.copy()
+        arr[:, :3] /= arr[:, 3:4]
+        arr[:, 3:] /= arr[:, 3:4]
+        return cls._make(sos=readonly(arr), fs=_design.check_fs(fs), iunits=parse_unit(iunits),
+                         ounits=parse_unit(ounits), name=name, description=description)
+
+    @property
+    def sos(self) -> np.ndarray:
+        """Second-order sections ``[b0, b1, b2, 1, a1, a2]`` per row (read-only)."""
+        return self._sos
+
+    @property
+    def b(self) -> np.ndarray:
+        """Numerator polynomial in z⁻¹ (scipy/MATLAB ``b``; LTPDA's ``miir.a``)."""
+        return _trim_trailing(signal.sos2tf(self._sos)[0])
+
+    @property
+    def a(self) -> np.ndarray:
+        """Denominator polynomial in z⁻¹ (scipy/MATLAB ``a``; LTPDA's ``miir.b``)."""
+        return _trim_trailing(signal.sos2tf(self._sos)[1])
+
+    numerator = b
+    denominator = a
+
+    @property
+    def order(self) -> int:
+        """Number of poles (nonzero denominator degree summed over sections)."""
+        n = 0
+        for row in self._sos:
+            n += 2 if row[5] != 0 else (1 if row[4] != 0 else 0)
+        return n
+
+    def zpk(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """Digital (z-plane) zeros, poles and gain, scipy's ``sos2zpk``."""
+        z, p, k = signal.sos2zpk(self._sos)
+        return z, p, float(k)
+
+    @property
+    def state_size(self) -> int:
+        return 2 * self._sos.shape[0]
+
+    def _response(self, f: np.ndarray) -> np.ndarray:
+        return _design.sos_response(self._sos, f, self._fs)
+
+    def _apply(self, x: np.ndarray, state: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        zi = None if state is None else np.asarray(state).reshape(self._sos.shape[0], 2)
+        y, zf = _design.apply_sos(self._sos, x, zi)
+        return y, zf.reshape(-1)
+
+    def _steady_state(self, x0: Any) -> np.ndarray:
+        return (signal.sosfilt_zi(self._sos) * x0).reshape(-1)
+
+    def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        meta = self._common_meta()
+        meta["fs"] = self._fs
+        return meta, {"sos": self._sos}
+
+    @classmethod
+    def _from_state(cls, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> MIIR:
+        try:
+            return cls._build(sos=arrays["sos"], fs=meta["fs"], **cls._common_from_meta(meta))
+        except (KeyError, ParameterError) as exc:
+            raise InvalidObjectError(f"bad MIIR state: {exc}") from None
+
+    def _summary(self) -> dict[str, Any]:
+        s = super()._summary()
+        s.update(fs=f"{self._fs:g} Hz", order=self.order, sections=self._sos.shape[0])
+        return s
+
+    def __repr__(self) -> str:
+        return (f"<MIIR {self.name!r}: order {self.order}, {self._sos.shape[0]} sections, "
+                f"fs={self._fs:g} Hz, {self._units_text()}>")
+
+
+def _trim_trailing(c: np.ndarray) -> np.ndarray:
+    nz = np.flatnonzero(c)
+    return c[: nz[-1] + 1] if nz.size else c[:1]
+
+
+def _arr(value: Any) -> Any:
+    if value is None or (isinstance(value, np.ndarray) and not value.flags.writeable):
+        return value
+    if isinstance(value, list | tuple | np.ndarray):
+        arr = np.asarray(value)
+        if arr.dtype.kind in "biuf":
+            return readonly(arr.astype(float))
+    return value
+
+
+@operation("MIIR", category="filters", script="function:lt.MIIR")
+def _miir_op(sos: Any = None, *, b: Any = None, a: Any = None, fs: float, iunits: Any = "",
+             ounits: Any = "", name: str = "", description: str = "") -> MIIR:
+    """Make an IIR filter from second-order sections or b/a (see :class:`pyltpda.MIIR`)."""
+    if sos is None:
+        if b is None:
+            raise ParameterError("MIIR: give sos, or b (numerator) and a (denominator)")
+        bb = np.atleast_1d(np.asarray(b, dtype=float))
+        aa = np.atleast_1d(np.asarray(a if a is not None else [1.0], dtype=float))
+        if not (np.all(np.isfinite(bb)) and np.all(np.isfinite(aa))):
+            raise ParameterError("MIIR: b and a must be finite")
+        if aa[0] == 0:
+            raise ParameterError(f"MIIR: a[0]={aa[0]!r} must be non-zero")
+        n = max(bb.size, aa.size)
+        if n <= 3:
+            bb = np.pad(bb, (0, 3 - bb.size))
+            aa = np.pad(aa, (0, 3 - aa.size))
+            sos = np.concatenate([bb, aa])[None, :]
+        else:
+            sos = signal.tf2sos(bb, aa)
+    elif b is not None or a is not None:
+        raise ParameterError("MIIR: give either sos or b/a, not both")
+    return MIIR._build(sos=sos, fs=fs, iunits=iunits, ounits=ounits, name=name, description=description)
+
+
+def _designed(kind: str, btype: str, ncorners: int):
+    def design(*, order: int, fc: Any, fs: float, gain: float = 1.0, type: str = "butter",
+               ripple: float = 0.5, attenuation: float = 60.0, iunits: Any = "", ounits: Any = "",
+               name: str = "") -> MIIR:
+        fs_v = _design.check_fs(fs)
+        n = _design.check_order(order)
+        corners = _design.check_corners(fc, fs_v, ncorners)
+        g = float(gain)
+        if not np.isfinite(g):
+            raise ParameterError(f"gain={gain!r} must be finite")
+        sos = _design.iir_design(n, corners, fs_v, btype, type, ripple, attenuation)
+        sos[0, :3] *= g
+        return MIIR._build(sos=sos, fs=fs_v, iunits=iunits, ounits=ounits,
+                           name=name or f"{kind}({type}, order {n})")
+
+    design.__name__ = kind
+    design.__doc__ = f"""A {kind} IIR filter (Butterworth by default).
+
+    Parameters
+    ----------
+    order : int
+        Filter order (of the prototype; band filters have twice as many poles).
+    fc : {'float' if ncorners == 1 else '(float, float)'}
+        Corner frequenc{'y' if ncorners == 1 else 'ies (f1, f2)'} in Hz, below fs/2.
+    fs : float
+        Sampling frequency (Hz).
+    gain : float
+        Pass-band gain.
+    type : str
+        ``"butter"``, ``"cheby1"`` (pass-band ``ripple`` dB), ``"cheby2"``
+        (stop-band ``attenuation`` dB), ``"ellip"`` (both) or ``"bessel"``.
+    iunits, ounits, name
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> f = lt.MIIR.{kind}(order=2, fc={'1.0' if ncorners == 1 else '(1.0, 2.0)'}, fs=10.0)
+    >>> f.fs
+    10.0
+    """
+    return design
+
+
+miir_lowpass = operation("miir_lowpass", category="filters", script="function:lt.MIIR.lowpass")(
+    _designed("lowpass", "lowpass", 1))
+miir_highpass = operation("miir_highpass", category="filters", script="function:lt.MIIR.highpass")(
+    _designed("highpass", "highpass", 1))
+miir_bandpass = operation("miir_bandpass", category="filters", script="function:lt.MIIR.bandpass")(
+    _designed("bandpass", "bandpass", 2))
+miir_bandreject = operation("miir_bandreject", category="filters", script="function:lt.MIIR.bandreject")(
+    _designed("bandreject", "bandstop", 2))
+
+
+def discretise(model: Any, fs: float, prewarp: float | None = None, *, ignore_delay: bool = False) -> MIIR:
+    """Bilinear transform of a continuous model (no history; used by ``filter`` too)."""
+    from pyltpda.models.base import TransferModel
+
+    if not isinstance(model, TransferModel):
+        raise ParameterError(f"model must be a PZModel, Rational or ParFrac, got {type(model).__name__}")
+    fs_v = _design.check_fs(fs)
+    z, p, k = model.zpk()
+    nd = 0
+    if model.delay and not ignore_delay:
+        samples = model.delay * fs_v
+        if samples < 0 or abs(samples - round(samples)) > 1e-9 * max(1.0, abs(samples)):
+            raise ParameterError(f"the model's delay={model.delay!r} s is not a whole number of samples at "
+                                 f"fs={fs_v:g} Hz; pass ignore_delay=True or use an MFIR")
+        nd = round(samples)
+    sos = _design.bilinear_sos(z, p, k, fs_v, prewarp, nd)
+    return MIIR._build(sos=sos, fs=fs_v, iunits=model.iunits, ounits=model.ounits,
+                       name=model.name, description=model.description)
+
+
+@operation("miir_from_model", category="filters", script="function:lt.MIIR.from_model")
+def from_model(model: Any, *, fs: float, prewarp: float | None = None, ignore_delay: bool = False,
+               name: str = "") -> MIIR:
+    """An IIR filter from a PZModel, Rational or ParFrac by the bilinear transform.
+
+    With ``prewarp=f_w`` (Hz, below fs/2) the frequency axis is pre-warped so the
+    digital response equals the analog one exactly at f_w; without it the plain
+    bilinear transform is used (exact at DC).  Elsewhere the bilinear transform
+    maps analog frequency f_a = (fs/π) tan(π f/fs) (scaled by the pre-warp) to f,
+    so the relative error grows as the slope of the response times (π f/fs)²/3.
+    A delay that is a whole number of samples becomes z⁻ⁿ sections.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> m = lt.PZModel(gain=1.0, poles=[(0.5, 2.0)])
+    >>> f = lt.MIIR.from_model(m, fs=10.0, prewarp=0.5)
+    >>> bool(abs(f.resp([0.5]).y[0] - m.resp([0.5]).y[0]) < 1e-12)
+    True
+    """
+    out = discretise(model, fs, prewarp, ignore_delay=ignore_delay)
+    return out._replace(name=name or out.name or "from_model")
+
+
+MIIR.lowpass = staticmethod(miir_lowpass)  # type: ignore[attr-defined]
+MIIR.highpass = staticmethod(miir_highpass)  # type: ignore[attr-defined]
+MIIR.bandpass = staticmethod(miir_bandpass)  # type: ignore[attr-defined]
+MIIR.bandreject = staticmethod(miir_bandreject)  # type: ignore[attr-defined]
+MIIR.from_model = staticmethod(from_model)  # type: ignore[attr-defined]
