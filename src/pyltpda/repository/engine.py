@@ -204,23 +204,29 @@ def init_repository(url: str | os.PathLike[str] | None) -> str:
 # -- PostgreSQL roles -----------------------------------------------------------------------
 
 def _setup_roles(conn: Connection, *, create_roles: bool) -> None:
-    existing = set(conn.execute(text("SELECT rolname FROM pg_roles WHERE rolname = ANY(:r)"),
+    def existing() -> set[str]:
+        return set(conn.execute(text("SELECT rolname FROM pg_roles WHERE rolname = ANY(:r)"),
                                 {"r": list(ROLES)}).scalars())
-    for role in ROLES:
-        if role not in existing:
-            if not create_roles:
-                continue
+
+    if create_roles:
+        for role in sorted(set(ROLES) - existing()):
             conn.execute(text(f"CREATE ROLE {role} NOLOGIN"))
+    have = existing()
     tables = ", ".join((*CONTENT_TABLES, "alembic_version"))
     content = ", ".join(CONTENT_TABLES)
     conn.execute(text(f"REVOKE ALL ON {tables} FROM PUBLIC"))
-    conn.execute(text(f"GRANT SELECT ON {tables} TO pyltpda_reader, pyltpda_writer"))
-    # Writers insert only: no UPDATE or DELETE, so the server enforces immutability.
-    conn.execute(text(f"GRANT INSERT ON {content} TO pyltpda_writer"))
-    conn.execute(text("GRANT USAGE ON ALL SEQUENCES IN SCHEMA public TO pyltpda_writer"))
-    conn.execute(text(f"GRANT ALL PRIVILEGES ON {tables} TO pyltpda_admin"))
-    conn.execute(text("GRANT ALL PRIVILEGES ON ALL SEQUENCES IN SCHEMA public TO pyltpda_admin"))
-    conn.execute(text("GRANT USAGE ON SCHEMA public TO pyltpda_reader, pyltpda_writer, pyltpda_admin"))
+    readers = [r for r in ("pyltpda_reader", "pyltpda_writer") if r in have]
+    if readers:
+        conn.execute(text(f"GRANT SELECT ON {tables} TO {', '.join(readers)}"))
+    if "pyltpda_writer" in have:
+        # Writers insert only: no UPDATE or DELETE, so the server enforces immutability.
+        conn.execute(text(f"GRANT INSERT ON {content} TO pyltpda_writer"))
+        conn.execute(text("GRANT USAGE ON ALL SEQUENCES IN SCHEMA public TO pyltpda_writer"))
+    if "pyltpda_admin" in have:
+        conn.execute(text(f"GRANT ALL PRIVILEGES ON {tables} TO pyltpda_admin"))
+        conn.execute(text("GRANT ALL PRIVILEGES ON ALL SEQUENCES IN SCHEMA public TO pyltpda_admin"))
+    if have:
+        conn.execute(text(f"GRANT USAGE ON SCHEMA public TO {', '.join(sorted(have))}"))
 
 
 def grant_role(url: str | os.PathLike[str] | None, user: str, role: str) -> None:

@@ -218,7 +218,13 @@ class Repository:
         }
         kws = sorted({fold(k)[:200] for k in _strings("keywords", keywords)})
         refs = _strings("reference_ids", reference_ids)
+        for o in items:
+            _check_arrays(o)
         header, arrays = encode_objects(items)
+        for sha, arr in arrays.items():
+            if np.asarray(arr).dtype.kind not in _PLAIN_KINDS:
+                raise InvalidObjectError(f"array {sha[:12]} in a history has dtype {arr.dtype}: "
+                                         "only plain numeric arrays can be stored")
         entries = header["objects"]
         rows = []
         seen: dict[str, str] = {}
@@ -479,6 +485,18 @@ class Repository:
 
         with self._read() as conn:
             return int(conn.execute(select(func.count()).select_from(objects)).scalar_one())
+
+
+_PLAIN_KINDS = frozenset("biufc")
+
+
+def _check_arrays(obj: LTPDAObject) -> None:
+    _meta, arrays = obj._state()
+    for key, arr in arrays.items():
+        a = np.asarray(arr)
+        if a.dtype.kind not in _PLAIN_KINDS or a.dtype.hasobject:
+            raise InvalidObjectError(f"object {obj.uuid}: array {key!r} has dtype {a.dtype}; only plain "
+                                     "numeric arrays can be stored (no object arrays, no pickles)")
 
 
 def _find_collection(conn: Connection, ids: list[int]) -> int | None:

@@ -1,0 +1,48 @@
+"""Child-process bodies of the reliability tests (run through multiprocessing's forkserver)."""
+
+from __future__ import annotations
+
+import os
+import traceback
+
+INFO = {"experiment_title": "stress test", "experiment_description": "concurrent writers",
+        "analysis_description": "small objects, many submits"}
+
+
+def writer(url: str, worker: int, count: int, out_path: str) -> None:
+    """Submit ``count`` small objects; write one line ``uuid id`` per submit, or ``ERROR ...``."""
+    import pyltpda as lt
+    from pyltpda.repository import Repository
+
+    lines = []
+    try:
+        with Repository(url) as repo:
+            for i in range(count):
+                ts = lt.TimeSeries([float(worker), float(i), 1.0], fs=1.0, name=f"w{worker}-{i}")
+                res = repo.submit(ts, **INFO, keywords=[f"worker{worker}"])
+                lines.append(f"{res.uuids[0]} {res.ids[0]}")
+    except Exception:
+        lines.append("ERROR " + traceback.format_exc().replace("\n", " | "))
+    with open(out_path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def doomed(url: str, ack_path: str, seed: int) -> None:
+    """Submit forever, appending each acknowledged uuid to ``ack_path`` (until killed)."""
+    import numpy as np
+
+    import pyltpda as lt
+    from pyltpda.repository import Repository
+
+    rng = np.random.default_rng(seed)
+    fd = os.open(ack_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    repo = Repository(url)
+    i = 0
+    while True:
+        n = int(rng.integers(1, 4))
+        objs = [lt.TimeSeries(rng.standard_normal(int(rng.integers(2, 2000))), fs=1.0,
+                              name=f"s{seed}-{i}-{k}") for k in range(n)]
+        objs.append((objs[0] * 2.0).set_name(f"s{seed}-{i}-derived"))
+        res = repo.submit(objs, **INFO)
+        os.write(fd, ("".join(f"{u}\n" for u in res.uuids)).encode())
+        i += 1

@@ -1,0 +1,89 @@
+"""Concurrent writers and kill -9 of submitting processes, on SQLite and on PostgreSQL."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import sqlite3
+import time
+
+import numpy as np
+import pytest
+import sqlalchemy as sa
+
+from pyltpda.repository import Repository
+
+pytestmark = pytest.mark.xdist_group("repository")
+
+WRITERS, SUBMITS = 8, 200
+
+
+def _context():
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["pyltpda", "pyltpda.repository", "_repo_workers"])
+    return ctx
+
+
+def test_concurrent_writers(repo_url, tmp_path):
+    import _repo_workers
+
+    ctx = _context()
+    outs = [tmp_path / f"w{k}.txt" for k in range(WRITERS)]
+    procs = [ctx.Process(target=_repo_workers.writer, args=(repo_url, k, SUBMITS, str(outs[k])))
+             for k in range(WRITERS)]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join(timeout=240)
+        assert p.exitcode == 0
+    lines = [line for o in outs for line in o.read_text().splitlines()]
+    errors = [line for line in lines if line.startswith("ERROR")]
+    assert errors == []
+    assert len(lines) == WRITERS * SUBMITS
+    acked = dict(line.split() for line in lines)
+    assert len(acked) == WRITERS * SUBMITS and len(set(acked.values())) == WRITERS * SUBMITS
+    with Repository(repo_url) as repo:
+        assert repo.count() == WRITERS * SUBMITS
+        stored = {r.uuid: str(r.id) for r in repo.query(limit=None)}
+        assert stored == acked
+        for k in range(WRITERS):
+            recs = repo.query(keywords=f"worker{k}", limit=None)
+            assert sorted(r.name for r in recs) == sorted(f"w{k}-{i}" for i in range(SUBMITS))
+        got = repo.retrieve(next(iter(acked)))
+        assert got.y.size == 3
+        assert repo.fsck().clean
+
+
+def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
+    import _repo_workers
+
+    kills = 50 if backend == "sqlite" else 25  # PostgreSQL is crash-safe by design: fewer rounds
+    ctx = _context()
+    rng = np.random.default_rng(2016)
+    ack = tmp_path / "acks.txt"
+    killed = 0
+    for k in range(kills):
+        p = ctx.Process(target=_repo_workers.doomed, args=(repo_url, str(ack), k))
+        p.start()
+        time.sleep(float(rng.uniform(0.02, 0.35)))
+        assert p.is_alive(), f"child {k} died on its own (exit code {p.exitcode})"
+        os.kill(p.pid, signal.SIGKILL)
+        p.join(timeout=30)
+        assert p.exitcode == -signal.SIGKILL
+        killed += 1
+    assert killed >= kills
+    acked = [u for u in ack.read_text().splitlines() if u] if ack.exists() else []
+    assert len(acked) > kills  # most children got some submits acknowledged before being killed
+    if backend == "sqlite":
+        db = sqlite3.connect(sa.engine.make_url(repo_url).database)
+        assert db.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+        db.close()
+    with Repository(repo_url) as repo:
+        rep = repo.fsck()
+        assert rep.clean, str(rep)
+        stored = {r.uuid for r in repo.query(limit=None)}
+        missing = set(acked) - stored
+        assert not missing, f"{len(missing)} acknowledged submits lost"
+        for u in acked[:: max(1, len(acked) // 20)]:
+            assert repo.retrieve(u).uuid == u
