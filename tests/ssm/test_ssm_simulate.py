@@ -1,0 +1,165 @@
+"""Simulation: kernel vs plain loop, continuation, noise statistics, PSD prediction, bad input."""
+
+import numpy as np
+import pytest
+from scipy import signal
+
+import pyltpda as lt
+from pyltpda.errors import ParameterError, UnitsError, XAxisError
+from pyltpda.ssm import _simkernel
+
+POS = "HARMONIC_OSC_1D.position"
+
+
+def random_stable(n, m, p, seed, density=1.0):
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n)) * (rng.random((n, n)) < density)
+    np.fill_diagonal(A, rng.standard_normal(n))
+    A *= 0.97 / max(np.max(np.abs(np.linalg.eigvals(A))), 1e-3)
+    return A, rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m))
+
+
+@pytest.mark.parametrize(("n", "density", "sparse"), [(20, 1.0, False), (40, 0.08, True), (5, 1.0, True)])
+def test_kernel_equals_plain_numpy_loop(n, density, sparse):
+    A, B, C, D = random_stable(n, 3, 2, seed=n, density=density)
+    rng = np.random.default_rng(1)
+    U = rng.standard_normal((5000, 3))
+    x0 = rng.standard_normal(n)
+    Y, X, xf = _simkernel.simulate_arrays(A, B, C, D, U, x0, np.array([0, n - 1]), sparse=sparse,
+                                          chunk=777)
+    Yr, xr = _simkernel.simulate_loop(A, B, C, D, U, x0)
+    scale = np.max(np.abs(Yr))
+    np.testing.assert_allclose(Y, Yr, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(xf, xr, rtol=0, atol=1e-12 * np.max(np.abs(xr)))
+    # the stored states are x[k] (before the update at step k)
+    assert X[0, 0] == x0[0] and X[0, 1] == x0[n - 1]
+
+
+def model_d(dt=0.1):
+    return lt.ssm_model("HARMONIC_OSC_1D").discretize(dt)
+
+
+def test_split_simulation_equals_one_long_run():
+    m = model_d()
+    force = lt.TimeSeries.randn(fs=10, nsecs=400, sigma=0.3, seed=5, yunits="N", t0="2016-01-01")
+    readout = lt.TimeSeries.randn(fs=10, nsecs=400, sigma=1e-3, seed=6, yunits="m", t0="2016-01-01")
+    full = m.simulate({"COMMAND.Force": force, "NOISE.readout": readout}, states=["HARMONIC_OSC_1D"])
+    half = 2000
+    parts = []
+    x0 = None
+    for sl in (slice(0, half), slice(half, None)):
+        f = lt.TimeSeries(force.y[sl], fs=10, yunits="N")
+        r = lt.TimeSeries(readout.y[sl], fs=10, yunits="m")
+        out = m.simulate({"COMMAND.Force": f, "NOISE.readout": r}, x0=x0)
+        x0 = out[POS].procinfo["final_state"]
+        parts.append(out[POS].y)
+    joined = np.concatenate(parts)
+    np.testing.assert_allclose(joined, full[POS].y, rtol=0, atol=1e-12 * np.max(np.abs(full[POS].y)))
+    np.testing.assert_allclose(x0, full[POS].procinfo["final_state"], rtol=1e-12, atol=1e-15)
+    assert full[POS].t0 == force.t0
+    assert full["HARMONIC_OSC_1D.xdot"].yunits == lt.parse_unit("m s^-1")
+    assert tuple(full[POS].procinfo["state_names"]) == ("HARMONIC_OSC_1D.x", "HARMONIC_OSC_1D.xdot")
+
+
+def test_noise_is_seeded_recorded_and_rebuilds():
+    m = model_d()
+    a = m.simulate(noise={"COMMAND.Force": 2.0}, nsamples=1000, seed=11)
+    b = m.simulate(noise={"COMMAND.Force": 2.0}, nsamples=1000, seed=11)
+    c = m.simulate(noise={"COMMAND.Force": 2.0}, nsamples=1000)
+    assert np.array_equal(a[POS].y, b[POS].y)
+    assert not np.array_equal(a[POS].y, c[POS].y)
+    assert lt.rebuild(c[POS]).equals(c[POS])
+    ns = {}
+    exec(compile(a[POS].history.to_script(), "<script>", "exec"), ns)
+    assert ns["result"].equals(a[POS])
+
+
+def test_noise_covariance_statistics():
+    # static model: outputs = inputs, so the outputs are the generated noise
+    m = lt.SSM(D=np.eye(3), timestep=0.5, inputs=[lt.Block("N", [("a", "V"), ("b", "V"), ("c", "V")])],
+               outputs=[lt.Block("O", [("a", "V"), ("b", "V"), ("c", "V")])])
+    cov = np.array([[2.0, 0.6, 0.0], [0.6, 1.0, -0.3], [0.0, -0.3, 0.5]])
+    n = 200_000
+    out = m.simulate(noise=["N.a", "N.b", "N.c"], noise_cov=cov, nsamples=n, seed=3)
+    Y = np.column_stack([out[k].y for k in ("O.a", "O.b", "O.c")])
+    est = np.cov(Y.T)
+    # standard error of a sample covariance: sqrt((C_ii C_jj + C_ij²)/n)
+    se = np.sqrt((np.outer(np.diag(cov), np.diag(cov)) + cov**2) / n)
+    assert np.all(np.abs(est - cov) < 5 * se)
+    # one-sided PSD S per port → variance S fs / 2
+    out2 = m.simulate(noise_psd={"N.a": 0.25}, nsamples=n, seed=4)
+    var = np.var(out2["O.a"].y)
+    assert abs(var - 0.25 * 2.0 / 2) < 5 * 0.25 * np.sqrt(2 / n)
+    np.testing.assert_array_equal(out2["O.b"].y, 0.0)
+
+
+def test_simulated_noise_psd_matches_prediction():
+    m = model_d(0.1).select(inputs="COMMAND")
+    sigma2 = 0.5
+    n = 2**18
+    out = m.simulate(noise={"COMMAND.Force": sigma2}, nsamples=n, seed=2024)
+    nperseg = 2048
+    f, pxx = signal.welch(out[POS].y, fs=10.0, window="hann", nperseg=nperseg, detrend=False)
+    sel = (f > 5 * 10.0 / nperseg) & (f < 4.5)
+    pred = m.psd(noise={"COMMAND.Force": sigma2}, f=f[sel])[POS]
+    assert pred.yunits == lt.parse_unit("m^2 Hz^-1")
+    ratio = pxx[sel] / pred.y
+    # Welch with 50 % overlapped Hann segments: ~ (2 n / nperseg) * 0.95 equivalent averages
+    k_eff = 0.95 * 2 * n / nperseg
+    assert np.all(np.abs(ratio - 1) < 5 / np.sqrt(k_eff))
+    # the mean over ~900 bins is much tighter (bins are nearly independent)
+    assert abs(np.mean(ratio) - 1) < 5 / np.sqrt(k_eff * sel.sum() / 2)
+
+
+def test_psd_continuous_and_cross_spectra():
+    m = lt.ssm_model("HARMONIC_OSC_1D")
+    f = np.array([0.01, 0.1, 1.0])
+    s = 2j * np.pi * f
+    H = 1 / (s**2 + s + 1)
+    out = m.psd(noise_psd={"COMMAND.Force": 3.0, "NOISE.readout": 0.5}, f=f)
+    np.testing.assert_allclose(out[POS].y, 3.0 * np.abs(H) ** 2 + 0.5, rtol=1e-12)
+    with pytest.raises(ParameterError, match="continuous model needs noise_psd"):
+        m.psd(noise={"COMMAND.Force": 1.0}, f=f)
+    two = lt.SSM(D=[[1.0, 0.0], [2.0, 1.0]], inputs=[lt.Block("N", ["a", "b"])],
+                 outputs=[lt.Block("O", ["p", "q"])])
+    cs = two.psd(noise=["N.a", "N.b"], noise_psd=[[1.0, 0.0], [0.0, 4.0]], f=[1.0], cross=True)
+    np.testing.assert_allclose(cs["O.p"].y, [1.0])
+    np.testing.assert_allclose(cs["O.q"].y, [4.0 + 4.0])
+    np.testing.assert_allclose(cs["O.p,O.q"].y, [2.0 + 0j])
+
+
+def test_inputs_are_converted_to_port_units_and_outputs_selected():
+    m = model_d().select(inputs="COMMAND")
+    f_mn = lt.TimeSeries(np.ones(500) * 1000.0, fs=10, yunits="mN")
+    f_n = lt.TimeSeries(np.ones(500), fs=10, yunits="N")
+    a = m.simulate({"COMMAND.Force": f_mn})[POS]
+    b = m.simulate({"COMMAND.Force": f_n})[POS]
+    np.testing.assert_allclose(a.y, b.y, rtol=1e-14)
+    with pytest.raises(UnitsError, match=r"\[m\] but port COMMAND.Force needs \[N\]"):
+        m.simulate({"COMMAND.Force": lt.TimeSeries(np.ones(10), fs=10, yunits="m")})
+    only_state = m.simulate(constants={"COMMAND": 1.0}, nsecs=10, outputs=[],
+                            states=["HARMONIC_OSC_1D.x"], x0={"HARMONIC_OSC_1D.x": 0.5})
+    assert list(only_state) == ["HARMONIC_OSC_1D.x"]
+    assert only_state["HARMONIC_OSC_1D.x"].y[0] == 0.5
+    assert len(only_state["HARMONIC_OSC_1D.x"]) == 100
+
+
+def test_simulate_bad_input():
+    with pytest.raises(ParameterError, match="discretise it first"):
+        lt.ssm_model("HARMONIC_OSC_1D").simulate(nsamples=10)
+    m = model_d()
+    with pytest.raises(XAxisError, match="fs=5.0 Hz but the model's timestep 0.1 s needs fs=10.0 Hz"):
+        m.simulate({"COMMAND.Force": lt.TimeSeries(np.ones(10), fs=5.0, yunits="N")})
+    with pytest.raises(ParameterError, match="closest: COMMAND.Force"):
+        m.simulate({"COMMAND.Forse": lt.TimeSeries(np.ones(10), fs=10.0, yunits="N")})
+    with pytest.raises(XAxisError, match="different lengths"):
+        m.simulate({"COMMAND.Force": lt.TimeSeries(np.ones(10), fs=10.0, yunits="N"),
+                    "NOISE.readout": lt.TimeSeries(np.ones(11), fs=10.0, yunits="m")})
+    with pytest.raises(ParameterError, match="also given as"):
+        m.simulate(constants={"COMMAND.Force": 1.0}, noise={"COMMAND.Force": 1.0}, nsamples=10)
+    with pytest.raises(ParameterError, match="give input series, nsamples or nsecs"):
+        m.simulate()
+    with pytest.raises(ParameterError, match="x0 has 3 values"):
+        m.simulate(nsamples=10, x0=[0, 0, 0])
+    with pytest.raises(ParameterError, match="positive semi-definite"):
+        m.simulate(noise=["COMMAND.Force", "NOISE.readout"], noise_cov=[[1, 2], [2, 1]], nsamples=10)
