@@ -32,15 +32,13 @@ __all__ = [
 
 
 def frozen(arr: Any, dtype: Any = None) -> np.ndarray | None:
-    """``arr`` as a read-only array (no copy when it is a fresh array)."""
+    """``arr`` made read-only in place (no copy): pass only arrays this package made or owns."""
     if arr is None:
         return None
     a = np.asarray(arr, dtype=dtype)
     if a.dtype.kind in "biu" and dtype is None:
         a = a.astype(np.float64)
     if a.flags.writeable:
-        if a.base is not None:
-            a = a.copy()
         a.flags.writeable = False
     return a
 

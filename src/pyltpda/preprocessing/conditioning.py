@@ -188,6 +188,7 @@ def smoother(obj: Any, *, width: int = 20, method: str = "median") -> Any:
 
 
 _SPIKE_METHODS = ("linear", "mean", "previous", "random")
+_MAX_SPIKE_ITERATIONS = 50
 
 
 @operation("spikecleaning", category="preprocessing", methods=(TimeSeries,), random=True)
@@ -196,7 +197,10 @@ def spikecleaning(ts: TimeSeries, *, kspike: float = 3.3, fc: float | None = Non
     """Replace spikes: samples where a high-passed copy exceeds ``kspike`` × its standard deviation.
 
     The high-pass is a zero-phase Butterworth of ``order`` at ``fc`` Hz
-    (default 0.025 × fs, LTPDA's).  Spike samples are replaced by linear
+    (default 0.025 × fs, LTPDA's).  Because the filter spreads a spike onto its
+    neighbours, each run of samples above the threshold gives up only its
+    largest one; that sample is filled in and the filtering repeated (up to 50
+    times) until no sample exceeds the threshold (fixed by the first pass).  Spike samples are replaced by linear
     interpolation between their good neighbours (``"linear"``, default), the
     mean of the good data (``"mean"``), the previous good sample
     (``"previous"``), or Gaussian noise with the mean and standard deviation of
@@ -224,26 +228,40 @@ def spikecleaning(ts: TimeSeries, *, kspike: float = 3.3, fc: float | None = Non
     if not 0 < f < ts.fs / 2:
         raise ParameterError(f"spikecleaning: fc={fc!r} must be between 0 and fs/2={ts.fs / 2:g} Hz")
     sos = _signal.butter(int(order), f, btype="high", fs=ts.fs, output="sos")
-    hp = _signal.sosfiltfilt(sos, ts.y)
-    bad = np.abs(hp) > kspike * np.std(hp)
-    spikes = np.flatnonzero(bad)
-    y = np.array(ts.y)
-    if spikes.size:
-        good = ~bad
-        if not good.any():
+    y0, x = ts.y, ts.x
+    hp = _signal.sosfiltfilt(sos, y0)
+    threshold = float(kspike * np.std(hp))
+    bad = np.zeros(len(ts), dtype=bool)
+    y = y0
+    # The high-pass spreads a spike over its neighbours: flag only the largest sample of each run
+    # above the threshold, fill it in, filter again, until nothing is left above the threshold.
+    for _ in range(_MAX_SPIKE_ITERATIONS):
+        cand = (np.abs(hp) > threshold) & ~bad
+        if not cand.any():
+            break
+        runs = np.flatnonzero(np.diff(np.concatenate([[0], cand.astype(np.int8), [0]]))).reshape(-1, 2)
+        mag = np.abs(hp)
+        for i0, i1 in runs:
+            bad[i0 + int(np.argmax(mag[i0:i1]))] = True
+        if bad.all():
             raise ParameterError("spikecleaning: every sample is a spike")
-        idx = np.flatnonzero(good)
-        if method == "linear":
-            y[bad] = np.interp(ts.x[bad], ts.x[good], ts.y[good])
-        elif method == "mean":
-            y[bad] = ts.y[good].mean()
+        y = np.array(y0)
+        y[bad] = np.interp(x[bad], x[~bad], y0[~bad])
+        hp = _signal.sosfiltfilt(sos, y)
+    spikes = np.flatnonzero(bad)
+    if spikes.size and method != "linear":
+        good = ~bad
+        y = np.array(y0)
+        if method == "mean":
+            y[bad] = y0[good].mean()
         elif method == "previous":
+            idx = np.flatnonzero(good)
             prev = np.searchsorted(idx, spikes, side="left") - 1
-            y[bad] = ts.y[idx[np.maximum(prev, 0)]]
+            y[bad] = y0[idx[np.maximum(prev, 0)]]
         else:
             rng = np.random.default_rng(seed)
-            y[bad] = ts.y[good].mean() + ts.y[good].std() * rng.standard_normal(spikes.size)
-    return like(ts, y, dy=ts.dy, procinfo={"spikes": spikes, "threshold": float(kspike * np.std(hp))})
+            y[bad] = y0[good].mean() + y0[good].std() * rng.standard_normal(spikes.size)
+    return like(ts, y, dy=ts.dy, procinfo={"spikes": spikes, "threshold": threshold})
 
 
 @operation("gapfilling", category="preprocessing", methods=(TimeSeries,))

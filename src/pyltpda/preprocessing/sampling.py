@@ -107,7 +107,7 @@ def interp(obj: Any, *, x: Any = None, fs: float | None = None, method: str = "l
         if isinstance(x, TimeSeries) and isinstance(obj, TimeSeries):
             xnew = xnew + seconds_between(obj.t0, x.t0)
     else:
-        xnew = np.asarray(x, dtype=np.float64).reshape(-1)
+        xnew = np.array(x, dtype=np.float64).reshape(-1)  # a copy: the caller keeps theirs
     if xnew.size == 0 or not np.all(np.isfinite(xnew)):
         raise ParameterError("interp: x must be a non-empty array of finite values")
     if xnew.size > 1 and np.any(np.diff(xnew) <= 0):
@@ -301,7 +301,9 @@ def _lowpass_even(y: np.ndarray, fs: float, fcut: float, atten: float, passband:
     ntaps |= 1
     taps = _signal.firwin(ntaps, fcut * (1 + passband) / 2, window=("kaiser", beta), fs=fs)
     half = ntaps // 2
-    padded = np.pad(y, half, mode="reflect") if y.size > half else np.pad(y, half, mode="edge")
+    # odd extension (as filtfilt): continuous in value and slope at the ends
+    padded = np.pad(y, half, mode="reflect", reflect_type="odd") if y.size > half else \
+        np.pad(y, half, mode="edge")
     return _signal.oaconvolve(padded, taps, mode="valid")
 
 
@@ -449,7 +451,10 @@ def heterodyne(ts: TimeSeries, f0: float, *, bandwidth: float | None = None, ord
         raise ParameterError(f"heterodyne: output={output!r} must be 'complex' or 'iq'")
     z = 2.0 * ts.y * np.exp(-2j * np.pi * f0 * ts.x)
     sos = _signal.butter(int(order), bw, btype="low", fs=ts.fs, output="sos")
-    z = _signal.sosfiltfilt(sos, z.real) + 1j * _signal.sosfiltfilt(sos, z.imag)
+    # pad (even extension) by about the settling time of the filter, so the ends settle sooner
+    padlen = min(len(ts) - 1, int(np.ceil(2 * order * ts.fs / bw)))
+    z = (_signal.sosfiltfilt(sos, z.real, padtype="even", padlen=padlen)
+         + 1j * _signal.sosfiltfilt(sos, z.imag, padtype="even", padlen=padlen))
     z = z[::k]
     fs_out = ts.fs / k
     if output == "complex":
