@@ -16,7 +16,7 @@ __all__ = ["PARTS", "DemoContext", "run_demo"]
 #: Part modules in the order they run.
 PARTS = [
     "core",
-    # "preprocessing",
+    "preprocessing",
     # "spectral",
     # "filters",
     # "ssm",
