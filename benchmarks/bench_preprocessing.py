@@ -14,10 +14,10 @@ import numpy as np
 from scipy import signal
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _util import interleaved, report  # noqa: E402
+from _util import interleaved, report
 
-import pyltpda as lt  # noqa: E402
-from pyltpda.preprocessing._kernels import antialias_taps  # noqa: E402
+import pyltpda as lt
+from pyltpda.preprocessing._kernels import antialias_taps
 
 N = 10_000_000
 FS = 10.0

@@ -58,7 +58,7 @@ CASES = {
     "bin_data": (lambda d: _spectrum().bin_data(resolution=5, method="median"), M**2 / u.Hz),
     "bin_data_xy": (lambda d: _xy().bin_data(resolution=1.0, scale="lin", spread="sem"), M),
     "removeval": (lambda d: d.removeval(values=[float(d.y[3])]), M),
-    "find": (lambda d: d.find("y > 0 & t < 100"), M),
+    "find": (lambda d: d.find("(y > 0) & (t < 100)"), M),
     "sort": (lambda d: _xy().sort(by="y", descending=True), M),
     "offset": (lambda d: d.offset(3 * u.nm), M),
     "scale": (lambda d: d.scale(2 * u.s**-1), M / S),

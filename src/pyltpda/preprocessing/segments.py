@@ -447,7 +447,8 @@ def find(obj: Any, condition: str) -> Any:
 
     ``condition`` is a safe expression (never ``eval``-ed) of ``y``, ``x``
     (``t`` for time series, ``f`` for spectra), ``dy`` and ``n`` (sample index),
-    e.g. ``"abs(y) < 3e-9 & t > 100"``.
+    e.g. ``"(abs(y) < 3e-9) & (t > 100)"`` (``&``, ``|`` bind tighter than comparisons,
+    as in numpy: put comparisons in parentheses).
 
     Examples
     --------
