@@ -95,7 +95,8 @@ __all__ += ["Timespan", "bin_data", "common_interval", "consolidate", "delay", "
 from pyltpda.filters import MFIR, MIIR, FilterBank
 from pyltpda.models import ParFrac, PZModel, Rational
 
-__all__ += ["FilterBank", "MFIR", "MIIR", "PZModel", "ParFrac", "Rational"]
+__all__ += ["FilterBank", "MFIR", "MIIR", "PZModel", "ParFrac", "Rational", "sdomain_fit", "zdomain_fit"]
+from pyltpda.fitting import sdomain_fit, zdomain_fit
 
 # --- state-space models (issue 6) ---
 from pyltpda import ssm  # noqa: E402

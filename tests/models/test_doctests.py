@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["pyltpda.models._tf", "pyltpda.models.pzmodel", "pyltpda.models.rational", "pyltpda.models.ops",
+MODULES = ["pyltpda.fitting.vectfit", "pyltpda.models._tf", "pyltpda.models.pzmodel", "pyltpda.models.rational", "pyltpda.models.ops",
            "pyltpda.filters.miir", "pyltpda.filters.mfir", "pyltpda.filters.bank", "pyltpda.filters.apply",
            "pyltpda.filters.response"]
 
