@@ -90,13 +90,16 @@ __all__ += ["Timespan", "bin_data", "common_interval", "consolidate", "delay", "
             "timeshift", "upsample", "zeropad"]
 
 # --- spectral (issue 4) ---
+from pyltpda.spectral import Window, windows
+
+__all__ += ["Window", "windows"]
 
 # --- models and filters (issue 5) ---
 from pyltpda.filters import MFIR, MIIR, FilterBank
+from pyltpda.fitting import sdomain_fit, zdomain_fit
 from pyltpda.models import ParFrac, PZModel, Rational
 
 __all__ += ["FilterBank", "MFIR", "MIIR", "PZModel", "ParFrac", "Rational", "sdomain_fit", "zdomain_fit"]
-from pyltpda.fitting import sdomain_fit, zdomain_fit
 
 # --- state-space models (issue 6) ---
 from pyltpda import ssm  # noqa: E402

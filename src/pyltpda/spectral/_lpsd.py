@@ -1,0 +1,485 @@
+"""LPSD — log-frequency spectral estimation (Tröbs & Heinzel 2006), pure arrays.
+
+Two frequency planners (:func:`plan_paper`, :func:`plan_ltpda`) and one
+compiled kernel (:func:`lpsd_sums`).  Nothing here knows of units or history.
+
+The kernel, per frequency bin j (segment length L, bin number m, K segments):
+
+* builds the window-times-phasor ``c[n] = w[n] e^{-2πi m n / L}`` block by
+  block (phasor and window cosines from exact block starts times a small
+  table, so no trigonometric call per sample and no array of length L);
+* for every segment, accumulates ``Σ c[n] d[n]`` and the polynomial moments
+  ``Σ P_q[n] d[n]`` of ``d = x − μ̃`` (μ̃ the segment mean from prefix sums,
+  which removes the offset before any product: no cancellation);
+* removes the least-squares polynomial of degree ``order`` exactly through
+  the moments: ``y = Σ c d − Σ_q b_q Σ c P_q``;
+* averages ``|y|²`` (and ``conj(y_x) y_y`` for two series) with Welford's
+  update, so the mean and the spread come from one pass.
+
+Bins are distributed over threads by a greedy longest-first assignment of
+their cost ``K·L``; each bin is computed by one thread in a fixed order, so
+results do not depend on the number of threads.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["KIND_CODES", "Plan", "lpsd_sums", "plan_ltpda", "plan_paper", "segment_starts"]
+
+KIND_CODES = {"cosine": 0, "welch": 1, "bartlett": 2, "kaiser": 3}
+
+_BLOCK = 256
+_FAST = {"nsz", "contract", "reassoc"}
+
+
+class Plan:
+    """Per-bin frequency plan: f, r (resolution, Hz), m (bin number), L, K, shift (segment step)."""
+
+    __slots__ = ("K", "L", "f", "fs", "k_plan", "m", "r", "shift")
+
+    def __init__(self, f: np.ndarray, L: np.ndarray, K: np.ndarray, shift: np.ndarray, fs: float,
+                 k_plan: np.ndarray | None = None) -> None:
+        self.f = f
+        self.L = L.astype(np.int64)
+        self.K = K.astype(np.int64)
+        self.shift = shift.astype(np.float64)
+        self.fs = fs
+        self.r = fs / self.L
+        self.m = f / self.r
+        self.k_plan = self.K if k_plan is None else k_plan.astype(np.int64)
+
+    def __len__(self) -> int:
+        return int(self.f.size)
+
+
+def plan_paper(n: int, fs: float, *, kdes: int, jdes: int, kmin: int, lmin: int, olap: float,
+               fmin: float | None = None, fmax: float | None = None) -> Plan:
+    """Tröbs & Heinzel's planner (REFERENCES.md): log-spaced f_j, resolution from Kdes/Kmin.
+
+    Default band: ``fmin`` = the frequency of bin 1 with the longest segment
+    that still allows ``kmin`` averages, ``fmax = fs/2``.
+    """
+    xi = olap / 100.0
+    r_avg = fs / n * (1.0 + (1.0 - xi) * (kdes - 1))
+    r_min = fs / n * (1.0 + (1.0 - xi) * (kmin - 1))
+    if fmin is None:
+        fmin = r_min
+    if fmax is None:
+        fmax = fs / 2.0
+    if jdes == 1:
+        f = np.array([fmin])
+        ratio = 1.0
+    else:
+        g = math.log(fmax) - math.log(fmin)
+        f = fmin * np.exp(np.arange(jdes) * g / (jdes - 1))
+        ratio = math.exp(g / (jdes - 1)) - 1.0
+    r1 = f * ratio
+    r2 = np.where(r1 >= r_avg, r1, np.where(np.sqrt(r_avg * r1) > r_min, np.sqrt(r_avg * r1), r_min))
+    L = np.rint(fs / r2).astype(np.int64)
+    L = np.maximum(L, max(int(lmin), 1))
+    L = np.minimum(L, n)
+    D = np.maximum(np.rint((1.0 - xi) * L).astype(np.int64), 1)
+    K = np.floor((n - L) / D + 1).astype(np.int64)
+    return Plan(f, L, K, D.astype(np.float64), fs)
+
+
+def plan_ltpda(n: int, fs: float, *, kdes: int, jdes: int, lmin: int, olap: float,
+               bmin: float = 1.0) -> Plan:
+    """LTPDA's planner (``ltf_plan``) and its core's segment layout, quirk included.
+
+    Frequencies start at ``f₀ = bmin fs/N`` and step by the resolution,
+    ``f_{i+1} = f_i + r_i``.  LTPDA passes the overlap to its planner already
+    divided by 100 and divides again, so bins are planned as for ξ ≈ 0
+    (``k_plan``); its DFT core then spreads ``round((N − L)/((1 − ξ) L) + 1)``
+    segments evenly over the data with the true overlap ξ (``K``).
+    """
+    xov = 1.0 - (olap / 100.0) / 100.0  # the quirk: overlap divided by 100 twice
+    fmin = fs / n * bmin
+    fmax = fs / 2.0
+    fresmin = fs / n
+    freslim = fresmin * (1.0 + xov * (kdes - 1))
+    logfact = (n / 2.0) ** (1.0 / jdes) - 1.0
+    fl, Ll, kl = [], [], []
+    fi = fmin
+    while fi < fmax:
+        fres = fi * logfact
+        if fres <= freslim:
+            fres = math.sqrt(fres * freslim)
+        if fres < fresmin:
+            fres = fresmin
+        b = fi / fres
+        if b < bmin:
+            fres = fi / bmin
+        dftlen = int(_round_half_away(fs / fres))
+        dftlen = min(dftlen, n)
+        dftlen = max(dftlen, int(lmin))
+        dftlen = min(dftlen, n)
+        nseg = int(_round_half_away((n - dftlen) / (xov * dftlen) + 1))
+        if nseg == 1:
+            dftlen = n
+        fres = fs / dftlen
+        fl.append(fi)
+        Ll.append(dftlen)
+        kl.append(nseg)
+        fi = fi + fres
+    f = np.array(fl)
+    L = np.array(Ll, dtype=np.int64)
+    k_plan = np.array(kl, dtype=np.int64)
+    # the core's averaging, with the true overlap
+    ovfact = 1.0 / (1.0 - olap / 100.0)
+    navg = np.array([max(1, int(_round_half_away((n - li) * ovfact / li + 1))) for li in L], dtype=np.int64)
+    shift = np.where(navg > 1, (n - L) / np.maximum(navg - 1, 1), 1.0)
+    shift = np.maximum(shift, 1.0)
+    # never run past the data
+    last = np.floor((navg - 1) * shift + 0.5) + L
+    navg = np.where(last > n, np.floor((n - L) / shift).astype(np.int64) + 1, navg)
+    return Plan(f, L, navg, shift, fs, k_plan=k_plan)
+
+
+def _round_half_away(v: float) -> float:
+    return math.floor(v + 0.5) if v >= 0 else -math.floor(-v + 0.5)
+
+
+def segment_starts(K: int, shift: float) -> np.ndarray:
+    """Start indices ``round(k · shift)`` of a bin's segments."""
+    return np.floor(np.arange(K) * shift + 0.5).astype(np.int64)
+
+
+@numba.njit(cache=True, fastmath=True)
+def _i0(v: float) -> float:  # pragma: no cover - compiled
+    # power series of the modified Bessel function I0: all terms positive, exact to rounding
+    q = 0.25 * v * v
+    term = 1.0
+    total = 1.0
+    k = 1.0
+    while term > 1e-17 * total:
+        term *= q / (k * k)
+        total += term
+        k += 1.0
+    return total
+
+
+@numba.njit(cache=True, fastmath=_FAST)
+def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out):  # pragma: no cover
+    B = _BLOCK
+    nq = order + 1
+    ncoef = coeffs.size
+    starts = np.empty(K, dtype=np.int64)
+    mux = np.zeros(K)
+    muy = np.zeros(K)
+    for k in range(K):
+        s = np.int64(math.floor(k * shift + 0.5))
+        starts[k] = s
+        if order >= 0:
+            mux[k] = (cs_x[s + L] - cs_x[s]) / L
+            if two:
+                muy[k] = (cs_y[s + L] - cs_y[s]) / L
+    acc_xr = np.zeros(K)
+    acc_xi = np.zeros(K)
+    acc_yr = np.zeros(K)
+    acc_yi = np.zeros(K)
+    mom_x = np.zeros((K, max(nq, 1)))
+    mom_y = np.zeros((K, max(nq, 1)))
+    gram = np.zeros((max(nq, 1), max(nq, 1)))
+    cp_r = np.zeros(max(nq, 1))
+    cp_i = np.zeros(max(nq, 1))
+    # per-bin tables of the phasor and the window cosine for offsets j < B
+    er = np.empty(B)
+    ei = np.empty(B)
+    fr = np.empty(B)
+    fi = np.empty(B)
+    two_pi = 2.0 * math.pi
+    for j in range(B):
+        a = -two_pi * m * j / L
+        er[j] = math.cos(a)
+        ei[j] = math.sin(a)
+        b = two_pi * j / L
+        fr[j] = math.cos(b)
+        fi[j] = math.sin(b)
+    cr = np.empty(B)
+    ci = np.empty(B)
+    pt = np.empty((max(nq, 1), B))
+    s1 = 0.0
+    s2 = 0.0
+    i0a = _i0(math.pi * alpha) if kind == 3 else 1.0
+    tscale = 2.0 / (L - 1) if L > 1 else 0.0
+    wv = np.empty(B)
+    uu = np.empty(B)
+    t0 = np.empty(B)
+    t1 = np.empty(B)
+    for n0 in range(0, L, B):
+        nb = min(B, L - n0)
+        a = -two_pi * m * n0 / L
+        Er, Ei = math.cos(a), math.sin(a)
+        if kind == 0:
+            b = two_pi * n0 / L
+            Fr, Fi = math.cos(b), math.sin(b)
+            c0 = coeffs[0]
+            c1 = coeffs[1] if ncoef > 1 else 0.0
+            for j in range(nb):
+                u = Fr * fr[j] - Fi * fi[j]
+                uu[j] = u
+                t0[j] = 1.0
+                t1[j] = u
+                wv[j] = c0 + c1 * u
+            for kk in range(2, ncoef):
+                ck = coeffs[kk]
+                for j in range(nb):
+                    tn = 2.0 * uu[j] * t1[j] - t0[j]
+                    t0[j] = t1[j]
+                    t1[j] = tn
+                    wv[j] += ck * tn
+        elif kind == 1:
+            for j in range(nb):
+                t = 2.0 * (n0 + j) / L - 1.0
+                wv[j] = 1.0 - t * t
+        elif kind == 2:
+            for j in range(nb):
+                t = 2.0 * (n0 + j) / L - 1.0
+                wv[j] = 1.0 - abs(t)
+        else:
+            for j in range(nb):
+                t = 2.0 * (n0 + j) / L - 1.0
+                wv[j] = _i0(math.pi * alpha * math.sqrt(max(0.0, 1.0 - t * t))) / i0a
+        bs1 = 0.0
+        bs2 = 0.0
+        bcr = 0.0
+        bci = 0.0
+        for j in range(nb):
+            w = wv[j]
+            vr = w * (Er * er[j] - Ei * ei[j])
+            vi = w * (Er * ei[j] + Ei * er[j])
+            cr[j] = vr
+            ci[j] = vi
+            bs1 += w
+            bs2 += w * w
+            bcr += vr
+            bci += vi
+        s1 += bs1
+        s2 += bs2
+        if order == 0:
+            cp_r[0] += bcr
+            cp_i[0] += bci
+        elif order >= 1:
+            for j in range(nb):
+                tt = (n0 + j) * tscale - 1.0
+                pt[0, j] = 1.0
+                pt[1, j] = tt
+                for q in range(1, order):
+                    pt[q + 1, j] = ((2 * q + 1) * tt * pt[q, j] - q * pt[q - 1, j]) / (q + 1)
+            for q in range(nq):
+                sr = 0.0
+                si = 0.0
+                for j in range(nb):
+                    sr += cr[j] * pt[q, j]
+                    si += ci[j] * pt[q, j]
+                cp_r[q] += sr
+                cp_i[q] += si
+                for q2 in range(nq):
+                    sg = 0.0
+                    for j in range(nb):
+                        sg += pt[q, j] * pt[q2, j]
+                    gram[q, q2] += sg
+        for k in range(K):
+            base = starts[k] + n0
+            if two and order == 0:
+                mu = mux[k]
+                mv = muy[k]
+                sr = 0.0
+                si = 0.0
+                s0 = 0.0
+                tr = 0.0
+                ti = 0.0
+                t0s = 0.0
+                for j in range(nb):
+                    d = x[base + j] - mu
+                    e = y[base + j] - mv
+                    sr += cr[j] * d
+                    si += ci[j] * d
+                    s0 += d
+                    tr += cr[j] * e
+                    ti += ci[j] * e
+                    t0s += e
+                acc_xr[k] += sr
+                acc_xi[k] += si
+                mom_x[k, 0] += s0
+                acc_yr[k] += tr
+                acc_yi[k] += ti
+                mom_y[k, 0] += t0s
+                continue
+            for which in range(2 if two else 1):
+                data = x if which == 0 else y
+                mu = mux[k] if which == 0 else muy[k]
+                mom = mom_x if which == 0 else mom_y
+                sr = 0.0
+                si = 0.0
+                if order == 0:
+                    s0 = 0.0
+                    for j in range(nb):
+                        d = data[base + j] - mu
+                        sr += cr[j] * d
+                        si += ci[j] * d
+                        s0 += d
+                    mom[k, 0] += s0
+                elif order < 0:
+                    for j in range(nb):
+                        d = data[base + j]
+                        sr += cr[j] * d
+                        si += ci[j] * d
+                else:
+                    for j in range(nb):
+                        d = data[base + j] - mu
+                        sr += cr[j] * d
+                        si += ci[j] * d
+                    for q in range(nq):
+                        sq = 0.0
+                        for j in range(nb):
+                            sq += pt[q, j] * (data[base + j] - mu)
+                        mom[k, q] += sq
+                if which == 0:
+                    acc_xr[k] += sr
+                    acc_xi[k] += si
+                else:
+                    acc_yr[k] += sr
+                    acc_yi[k] += si
+    if order == 0:
+        gram[0, 0] = L
+    ginv = np.linalg.inv(gram) if order >= 1 else gram
+    # Welford over segments: xx, yy, xy
+    mxx = 0.0
+    m2xx = 0.0
+    myy = 0.0
+    m2yy = 0.0
+    mxr = 0.0
+    mxi = 0.0
+    m2xy = 0.0
+    for k in range(K):
+        xr = acc_xr[k]
+        xi_ = acc_xi[k]
+        if order == 0:
+            bq = mom_x[k, 0] / L
+            xr -= bq * cp_r[0]
+            xi_ -= bq * cp_i[0]
+        elif order >= 1:
+            for q in range(nq):
+                bq = 0.0
+                for q2 in range(nq):
+                    bq += ginv[q, q2] * mom_x[k, q2]
+                xr -= bq * cp_r[q]
+                xi_ -= bq * cp_i[q]
+        pxx = xr * xr + xi_ * xi_
+        cnt = k + 1.0
+        dlt = pxx - mxx
+        mxx += dlt / cnt
+        m2xx += dlt * (pxx - mxx)
+        if two:
+            yr = acc_yr[k]
+            yi = acc_yi[k]
+            if order == 0:
+                bq = mom_y[k, 0] / L
+                yr -= bq * cp_r[0]
+                yi -= bq * cp_i[0]
+            elif order >= 1:
+                for q in range(nq):
+                    bq = 0.0
+                    for q2 in range(nq):
+                        bq += ginv[q, q2] * mom_y[k, q2]
+                    yr -= bq * cp_r[q]
+                    yi -= bq * cp_i[q]
+            pyy = yr * yr + yi * yi
+            dlt = pyy - myy
+            myy += dlt / cnt
+            m2yy += dlt * (pyy - myy)
+            # conj(X) * Y
+            pr = xr * yr + xi_ * yi
+            pim = xr * yi - xi_ * yr
+            dr = pr - mxr
+            di = pim - mxi
+            mxr += dr / cnt
+            mxi += di / cnt
+            m2xy += dr * (pr - mxr) + di * (pim - mxi)
+    out[0] = mxx
+    out[1] = m2xx
+    out[2] = myy
+    out[3] = m2yy
+    out[4] = mxr
+    out[5] = mxi
+    out[6] = m2xy
+    out[7] = s1
+    out[8] = s2
+
+
+@numba.njit(cache=True, parallel=True)
+def _run(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, assign, counts, out):  # pragma: no cover
+    nthreads = counts.size
+    for t in numba.prange(nthreads):
+        for i in range(counts[t]):
+            j = assign[t, i]
+            _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], shift[j], kind, coeffs, alpha, order, out[j])
+
+
+def _assign(cost: np.ndarray, nthreads: int) -> tuple[np.ndarray, np.ndarray]:
+    """Greedy longest-processing-time assignment of bins to threads."""
+    order = np.argsort(-cost, kind="stable")
+    loads = np.zeros(nthreads)
+    lists: list[list[int]] = [[] for _ in range(nthreads)]
+    for j in order:
+        t = int(np.argmin(loads))
+        lists[t].append(int(j))
+        loads[t] += cost[j]
+    width = max(1, max(len(v) for v in lists))
+    assign = np.zeros((nthreads, width), dtype=np.int64)
+    counts = np.zeros(nthreads, dtype=np.int64)
+    for t, v in enumerate(lists):
+        assign[t, : len(v)] = v
+        counts[t] = len(v)
+    return assign, counts
+
+
+def _prefix(x: np.ndarray) -> np.ndarray:
+    cs = np.empty(x.size + 1)
+    cs[0] = 0.0
+    np.cumsum(x - x.mean(), out=cs[1:])
+    return cs
+
+
+def lpsd_sums(x: np.ndarray, y: np.ndarray | None, plan: Plan, *, kind: str, coeffs: tuple[float, ...],
+              alpha: float, order: int, chunks: int = 1, progress_bar: object = None) -> np.ndarray:
+    """Raw per-bin averages; returns an array (nbins, 9):
+
+    ``[⟨|X|²⟩, M2_xx, ⟨|Y|²⟩, M2_yy, Re⟨X̄Y⟩, Im⟨X̄Y⟩, M2_xy, Σw, Σw²]`` where ``M2`` is
+    the sum of squared deviations over the K segments (Welford).
+    """
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    two = y is not None
+    yy = np.ascontiguousarray(y, dtype=np.float64) if two else x
+    cs_x = _prefix(x) if order >= 0 else np.zeros(1)
+    cs_y = (_prefix(yy) if order >= 0 else np.zeros(1)) if two else cs_x
+    nbins = len(plan)
+    out = np.zeros((nbins, 9))
+    cost = plan.K * plan.L.astype(np.float64) + plan.L
+    nthreads = numba.get_num_threads()
+    c = np.asarray(coeffs if coeffs else (1.0,), dtype=np.float64)
+    code = KIND_CODES[kind]
+    # bins in chunks of comparable cost so a progress bar can advance
+    order_idx = np.arange(nbins)
+    if chunks > 1:
+        edges = np.searchsorted(np.cumsum(cost), np.linspace(0, cost.sum(), chunks + 1)[1:-1])
+        groups = np.split(order_idx, edges)
+    else:
+        groups = [order_idx]
+    for g in groups:
+        if g.size == 0:
+            continue
+        assign, counts = _assign(cost[g], nthreads)
+        sub = np.zeros((g.size, 9))
+        _run(x, yy, two, cs_x, cs_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c, float(alpha),
+             int(order), assign, counts, sub)
+        out[g] = sub
+        if progress_bar is not None:
+            progress_bar.update(int(g.size))  # type: ignore[attr-defined]
+    return out

@@ -1,0 +1,321 @@
+"""Welch-family estimators: ``psd``, ``asd``, ``cpsd``, ``tfe``, ``cohere``.
+
+Thin operation wrappers: they check parameters, call the pure-array code of
+:mod:`pyltpda.spectral._welch`, attach units and build
+:class:`~pyltpda.objects.frequencyseries.FrequencySeries` results.
+
+Conventions (LTPDA's, written out):
+
+* one-sided spectra, ``PSD = 2 ⟨|X|²⟩ / (fs Σw²)``, ``PS = 2 ⟨|X|²⟩ / (Σw)²``
+  (DC and, for even ``nfft``, Nyquist are not doubled), where
+  ``X = Σ w[n] x[n] e^{-2πikn/nfft}`` of each detrended segment;
+* ``cpsd(a, b) = 2 ⟨conj(A)·B⟩ / (fs Σw²)`` and ``tfe(a, b) = cpsd(a, b)/psd(a)``,
+  the response of ``b`` to ``a`` (other over self), as ``scipy.signal``;
+* ``dy`` is the standard deviation of the averaged estimate: the spread of
+  the segment periodograms over ``sqrt(navs)`` (a single segment: the
+  estimate itself, as for a χ² with 2 degrees of freedom).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import astropy.units as u
+import numpy as np
+
+from pyltpda._progress import progress as progress_bar
+from pyltpda.errors import ParameterError
+from pyltpda.history.registry import operation
+from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.timeseries import TimeSeries
+from pyltpda.spectral._common import (
+    accept_window_objects,
+    check_olap,
+    check_pair,
+    check_positive_int,
+    check_scale,
+    check_series,
+    scaled_units,
+    to_amplitude,
+)
+from pyltpda.spectral._detrend import check_order
+from pyltpda.spectral._welch import onesided_factor, plan_segments, welch_sums
+from pyltpda.spectral.windows import DEFAULT_WINDOW, Window, resolve_window
+
+__all__ = ["asd", "cohere", "cpsd", "plan_welch", "psd", "tfe"]
+
+_PROGRESS_SAMPLES = 1 << 25
+
+
+def plan_welch(n: int, *, nfft: int | None, navs: int | None, win: Any,
+               olap: float | None) -> tuple[Window, int, int, int, float]:
+    """Resolve segment length, overlap and number of averages.
+
+    Returns ``(window, nfft, noverlap, nseg, olap)``.  With neither ``nfft``
+    nor ``navs`` the whole series is one segment (LTPDA's default).  With
+    ``navs``, LTPDA's ``nfft = floor(N / (navs (1 − ξ) + ξ))``, shortened by as
+    many samples as the rounding of the overlap needs to fit ``navs`` segments.
+    """
+    if nfft is not None and navs is not None:
+        raise ParameterError(f"give nfft={nfft!r} or navs={navs!r}, not both")
+    probe = resolve_window(win, 8)
+    ov = check_olap(olap, probe)
+    if navs is not None:
+        navs = check_positive_int(navs, "navs")
+        xi = ov / 100.0
+        length = math.floor(n / (navs * (1.0 - xi) + xi))
+        while length >= 2:
+            noverlap = min(round(xi * length), length - 1)
+            _step, nseg = plan_segments(n, length, noverlap)
+            if nseg >= navs:
+                break
+            length -= 1
+        if length < 2:
+            raise ParameterError(f"navs={navs} cannot be met with {n} samples and olap={ov:g}%")
+        nfft = length
+    elif nfft is None:
+        nfft = n
+    nfft = check_positive_int(nfft, "nfft", 2)
+    if nfft > n:
+        raise ParameterError(f"nfft={nfft} must be <= len(data)={n}")
+    noverlap = min(round(ov / 100.0 * nfft), nfft - 1)
+    _, nseg = plan_segments(n, nfft, noverlap)
+    return resolve_window(win, nfft), nfft, noverlap, nseg, ov
+
+
+def _estimate(x: np.ndarray, y: np.ndarray | None, fs: float, want: tuple[str, ...], *, nfft: Any,
+              navs: Any, win: Any, olap: Any, order: Any, progress: Any, desc: str) -> tuple[Any, ...]:
+    order = check_order(order)
+    window, nfft, noverlap, nseg, ov = plan_welch(x.size, nfft=nfft, navs=navs, win=win, olap=olap)
+    if order > 0 and nfft <= order:
+        raise ParameterError(f"order={order} needs nfft > {order} (nfft={nfft})")
+    step = nfft - noverlap
+    enabled = None if progress is None else bool(progress)
+    if enabled is None and nseg * nfft < _PROGRESS_SAMPLES:
+        enabled = False
+    with progress_bar(total=nseg, desc=desc, enabled=enabled) as bar:
+        sums = welch_sums(x, y, nfft=nfft, step=step, nseg=nseg, w=window.values, order=order,
+                          want=want, progress_bar=bar)
+    info = {"win": window.name, "win_params": dict(window.params), "nfft": nfft, "olap": ov,
+            "noverlap": noverlap, "order": order, "navs": nseg, "method": "welch"}
+    f = np.fft.rfftfreq(nfft, 1.0 / fs)
+    return sums, window, f, info
+
+
+def _density(sums: Any, key: str, window: Window, fs: float, scale: str) -> tuple[np.ndarray, np.ndarray]:
+    fac = onesided_factor(window.n)
+    norm = fac / (fs * window.s2) if scale in ("PSD", "ASD") else fac / window.s1**2
+    return sums[key].mean * norm, sums[key].std_of_mean() * norm
+
+
+@operation("psd", category="spectral", methods=(TimeSeries,))
+def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win: Any = DEFAULT_WINDOW,
+        olap: float | None = None, order: int = 0, scale: str = "PSD",
+        progress: bool | None = None) -> FrequencySeries:
+    """Welch-averaged one-sided power spectral density (LTPDA ``ao/psd``).
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Real, evenly sampled, finite data.
+    nfft : int, optional
+        Segment length.  Default: the whole series (LTPDA's default), or
+        as set by ``navs``.
+    navs : int, optional
+        Desired number of averages; sets ``nfft = N / (navs (1 − ξ) + ξ)``
+        (ξ the overlap), so that at least ``navs`` segments fit.  Give
+        ``nfft`` or ``navs``, not both.
+    win : str, dict or Window
+        Window (default ``"BH92"``, Blackman-Harris 92 dB: −92 dB side lobes
+        keep leakage far below the noise of steep spectra).  A window with
+        parameters is a dict, e.g. ``{"name": "Kaiser", "psll": 150}``.
+    olap : float, optional
+        Segment overlap in percent, [0, 100); default the window's
+        recommended overlap (ROV).
+    order : int
+        Detrend each segment with a polynomial of this degree (−1: none,
+        0: mean (default), 1: line, ... 10).
+    scale : {"PSD", "ASD", "PS", "AS"}
+        Spectral density (units²/Hz), its square root (units/√Hz), power
+        spectrum (units²: a sine of amplitude ``A`` peaks at ``A²/2``) or
+        amplitude spectrum (units: the sine peaks at its rms ``A/√2``).
+    progress : bool, optional
+        Show a progress bar (default: only for long estimates on a terminal).
+
+    Returns
+    -------
+    FrequencySeries
+        With ``enbw`` (Hz), ``navs``, ``dy`` (standard deviation of the
+        estimate) and ``procinfo`` holding the window, nfft, overlap, order.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> x = lt.TimeSeries.randn(fs=10, nsecs=2000, seed=1, yunits="m")
+    >>> s = x.psd(navs=10)
+    >>> s.yunits, s.navs
+    (Unit("m2 / Hz"), 10)
+    >>> bool(abs(s.y[1:-1].mean() / 0.2 - 1) < 0.05)   # white noise: 2 sigma^2 / fs
+    True
+    """
+    scale = check_scale(scale)
+    x = check_series(ts, "psd")
+    sums, window, f, info = _estimate(x, None, ts.fs, ("xx",), nfft=nfft, navs=navs, win=win, olap=olap,
+                                      order=order, progress=progress, desc="psd")
+    p, dp = _density(sums, "xx", window, ts.fs, "PSD" if scale in ("PSD", "ASD") else "PS")
+    if scale in ("ASD", "AS"):
+        p, dp = to_amplitude(p, dp)
+    info["scale"] = scale
+    return FrequencySeries._build(p, f=f, yunits=scaled_units(ts.yunits, scale), fs=ts.fs, dy=dp,
+                                  enbw=window.enbw(ts.fs), navs=info["navs"],
+                                  name=f"{scale.lower()}({ts.name})", procinfo=info)
+
+
+psd = accept_window_objects(psd)
+TimeSeries.psd = psd
+
+
+@operation("asd", category="spectral", methods=(TimeSeries,))
+def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win: Any = DEFAULT_WINDOW,
+        olap: float | None = None, order: int = 0, progress: bool | None = None) -> FrequencySeries:
+    """Amplitude spectral density: ``psd(..., scale="ASD")`` (units/√Hz).
+
+    Parameters are those of :func:`psd`.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> x = lt.TimeSeries.randn(fs=10, nsecs=1000, seed=2, yunits="m")
+    >>> x.asd(navs=4).yunits
+    Unit("m / Hz(1/2)")
+    """
+    return psd.operation.func(ts, nfft=nfft, navs=navs, win=win, olap=olap, order=order, scale="ASD",
+                              progress=progress)._replace(name=f"asd({ts.name})")
+
+
+asd = accept_window_objects(asd)
+TimeSeries.asd = asd
+
+
+@operation("cpsd", category="spectral", methods=(TimeSeries,))
+def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
+         win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0, scale: str = "PSD",
+         progress: bool | None = None) -> FrequencySeries:
+    """Cross-spectral density ``2 ⟨conj(X)·Y⟩ / (fs Σw²)`` of ``ts`` (X) and ``other`` (Y).
+
+    Parameters are those of :func:`psd`; ``scale`` is ``"PSD"`` or ``"PS"``.
+    Units: ``ts.yunits · other.yunits / Hz``.  ``cpsd(a, a)`` equals ``psd(a)``.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries.randn(fs=10, nsecs=500, seed=3, yunits="m")
+    >>> b = lt.TimeSeries.randn(fs=10, nsecs=500, seed=4, yunits="V")
+    >>> c = a.cpsd(b, navs=8)
+    >>> c.yunits, c.is_complex
+    (Unit("m V / Hz"), True)
+    """
+    scale = check_scale(scale, ("PSD", "PS"))
+    x, y = check_pair(ts, other, "cpsd")
+    sums, window, f, info = _estimate(x, y, ts.fs, ("xy",), nfft=nfft, navs=navs, win=win, olap=olap,
+                                      order=order, progress=progress, desc="cpsd")
+    p, dp = _density(sums, "xy", window, ts.fs, scale)
+    info["scale"] = scale
+    unit = ts.yunits * other.yunits / (u.Hz if scale == "PSD" else 1)
+    return FrequencySeries._build(p, f=f, yunits=unit, fs=ts.fs, dy=dp, enbw=window.enbw(ts.fs),
+                                  navs=info["navs"], name=f"cpsd({ts.name},{other.name})", procinfo=info)
+
+
+cpsd = accept_window_objects(cpsd)
+TimeSeries.cpsd = cpsd
+
+
+def _three(ts: TimeSeries, other: TimeSeries, where: str, **kw: Any) -> tuple[Any, ...]:
+    x, y = check_pair(ts, other, where)
+    return _estimate(x, y, ts.fs, ("xx", "yy", "xy"), desc=where, **kw)
+
+
+def _coherence_sq(sums: Any) -> np.ndarray:
+    sxx, syy, sxy = sums["xx"].mean, sums["yy"].mean, sums["xy"].mean
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g2 = (sxy.real**2 + sxy.imag**2) / (sxx * syy)
+    return np.where(np.isfinite(g2), np.minimum(g2, 1.0), 0.0)
+
+
+@operation("tfe", category="spectral", methods=(TimeSeries,))
+def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
+        win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0,
+        progress: bool | None = None) -> FrequencySeries:
+    """Transfer-function estimate from ``ts`` (input) to ``other`` (output): ``Sxy / Sxx``.
+
+    Complex, in ``other.yunits / ts.yunits``.  ``dy`` is the standard
+    deviation of the magnitude from the coherence γ² (Bendat & Piersol):
+    ``|T| sqrt((1 − γ²) / (2 navs γ²))``.  Parameters as :func:`psd`.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries.randn(fs=10, nsecs=500, seed=5, yunits="N")
+    >>> t = a.tfe(a * lt.CData(3.0, yunits="m N^-1"), navs=8)
+    >>> bool(abs(t.y - 3).max() < 1e-9), t.yunits
+    (True, Unit("m / N"))
+    """
+    sums, window, f, info = _three(ts, other, "tfe", nfft=nfft, navs=navs, win=win, olap=olap,
+                                   order=order, progress=progress)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = sums["xy"].mean / sums["xx"].mean
+    t = np.where(np.isfinite(t), t, 0.0)
+    g2 = _coherence_sq(sums)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dy = np.abs(t) * np.sqrt((1.0 - g2) / (2.0 * info["navs"] * g2))
+    dy = np.where(np.isfinite(dy), dy, 0.0)
+    return FrequencySeries._build(t, f=f, yunits=other.yunits / ts.yunits, fs=ts.fs, dy=dy,
+                                  enbw=window.enbw(ts.fs), navs=info["navs"],
+                                  name=f"tfe({ts.name},{other.name})", procinfo=info)
+
+
+tfe = accept_window_objects(tfe)
+TimeSeries.tfe = tfe
+
+
+@operation("cohere", category="spectral", methods=(TimeSeries,))
+def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
+           win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0, type: str = "MS",
+           progress: bool | None = None) -> FrequencySeries:
+    """Coherence of ``ts`` and ``other``: magnitude-squared (``type="MS"``) or complex (``"C"``).
+
+    ``MS``: ``|Sxy|² / (Sxx Syy)`` in [0, 1], with ``dy = √2 γ (1 − γ²) / √navs``
+    (Bendat & Piersol); ``C``: ``Sxy / sqrt(Sxx Syy)`` (no ``dy``).
+    Parameters as :func:`psd`.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> a = lt.TimeSeries.randn(fs=10, nsecs=500, seed=6)
+    >>> c = a.cohere(a, navs=8)
+    >>> bool(abs(c.y - 1).max() < 1e-12)
+    True
+    """
+    if not isinstance(type, str) or type.upper() not in ("MS", "C"):
+        raise ParameterError(f"type={type!r} must be 'MS' (magnitude squared) or 'C' (complex)")
+    kind = type.upper()
+    sums, window, f, info = _three(ts, other, "cohere", nfft=nfft, navs=navs, win=win, olap=olap,
+                                   order=order, progress=progress)
+    g2 = _coherence_sq(sums)
+    info["type"] = kind
+    if kind == "MS":
+        y = g2
+        dy = np.sqrt(2.0) * np.sqrt(g2) * (1.0 - g2) / np.sqrt(info["navs"])
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            y = sums["xy"].mean / np.sqrt(sums["xx"].mean * sums["yy"].mean)
+        y = np.where(np.isfinite(y), y, 0.0)
+        dy = None
+    return FrequencySeries._build(y, f=f, yunits="", fs=ts.fs, dy=dy, enbw=window.enbw(ts.fs),
+                                  navs=info["navs"], name=f"cohere({ts.name},{other.name})",
+                                  procinfo=info)
+
+
+cohere = accept_window_objects(cohere)
+TimeSeries.cohere = cohere

@@ -1,0 +1,256 @@
+"""LPSD family against an independent plain-numpy implementation, and reference cases 2, 3, 4, 5, 7."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.special import i0
+
+import pyltpda as lt
+from pyltpda.errors import ParameterError, XAxisError
+
+FS = 10.0
+BH92 = (0.35875, -0.48829, 0.14128, -0.01168)
+
+
+# ---------------------------------------------------------------------------------------------
+# An independent, deliberately plain reference: Tröbs & Heinzel (2006) as written in REFERENCES.md
+def ref_plan(n, fs, kdes, jdes, kmin, olap):
+    xi = olap / 100
+    r_avg = fs / n * (1 + (1 - xi) * (kdes - 1))
+    r_min = fs / n * (1 + (1 - xi) * (kmin - 1))
+    fmin, fmax = r_min, fs / 2  # pyltpda's default band: bin 1 of the longest segment
+    g = math.log(fmax) - math.log(fmin)
+    bins = []
+    for j in range(jdes):
+        f = fmin * math.exp(j * g / (jdes - 1))
+        r1 = f * (math.exp(g / (jdes - 1)) - 1)
+        if r1 >= r_avg:
+            r2 = r1
+        elif math.sqrt(r_avg * r1) > r_min:
+            r2 = math.sqrt(r_avg * r1)
+        else:
+            r2 = r_min
+        L = min(round(fs / r2), n)
+        r = fs / L
+        D = round((1 - xi) * L)
+        K = math.floor((n - L) / D + 1)
+        bins.append((f, r, f / r, L, D, K))
+    return bins
+
+
+def ref_window(name, L, psll=None):
+    j = np.arange(L)
+    if name == "BH92":
+        return sum(c * np.cos(k * 2 * np.pi * j / L) for k, c in enumerate(BH92))
+    if name == "Welch":
+        return 1 - (2 * j / L - 1) ** 2
+    if name == "Kaiser":
+        alpha = -0.0821377 + 4.71469 * (psll / 100) - 0.493285 * (psll / 100) ** 2 + 0.0889732 * (psll / 100) ** 3
+        return i0(np.pi * alpha * np.sqrt(1 - (2 * j / L - 1) ** 2)) / i0(np.pi * alpha)
+    raise AssertionError(name)
+
+
+def ref_lpsd(x, y, fs, *, kdes, jdes, kmin, olap, order, win, psll=None):
+    out = []
+    for f, r, m, L, D, K in ref_plan(len(x), fs, kdes, jdes, kmin, olap):
+        w = ref_window(win, L, psll)
+        e = np.exp(-2j * np.pi * m * np.arange(L) / L)
+        pxx, pxy = [], []
+        for k in range(K):
+            a = np.array(x[k * D:k * D + L], dtype=float)
+            b = np.array(y[k * D:k * D + L], dtype=float)
+            if order >= 0:
+                t = np.linspace(-1, 1, L)
+                a = a - np.polynomial.polynomial.polyval(t, np.polynomial.polynomial.polyfit(t, a, order))
+                b = b - np.polynomial.polynomial.polyval(t, np.polynomial.polynomial.polyfit(t, b, order))
+            ya, yb = np.sum(w * a * e), np.sum(w * b * e)
+            pxx.append(abs(ya) ** 2)
+            pxy.append(np.conj(ya) * yb)
+        s2 = np.sum(w * w)
+        psd = 2 * np.mean(pxx) / (fs * s2)
+        sd = 2 * np.std(pxx, ddof=1) / np.sqrt(K) / (fs * s2) if K > 1 else psd
+        out.append((f, r, m, L, K, psd, sd, 2 * np.mean(pxy) / (fs * s2)))
+    return out
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def small():
+    rng = np.random.default_rng(42)
+    x = np.cumsum(rng.standard_normal(3000)) * 0.1 + rng.standard_normal(3000) + 7.0
+    y = 0.5 * x + rng.standard_normal(3000)
+    return lt.TimeSeries(x, fs=FS, yunits="m", name="x"), lt.TimeSeries(y, fs=FS, yunits="V", name="y")
+
+
+@pytest.mark.parametrize("win,psll", [("BH92", None), ("Welch", None), ("Kaiser", 130.0)])
+@pytest.mark.parametrize("order", [-1, 0, 1, 2])
+def test_matches_plain_reference(small, win, psll, order):
+    x, y = small
+    spec = win if psll is None else {"name": win, "psll": psll}
+    olap = 50.0
+    s = x.lpsd(kdes=20, jdes=30, kmin=2, win=spec, olap=olap, order=order)
+    c = x.lcpsd(y, kdes=20, jdes=30, kmin=2, win=spec, olap=olap, order=order)
+    ref = ref_lpsd(x.y, y.y, FS, kdes=20, jdes=30, kmin=2, olap=olap, order=order, win=win, psll=psll)
+    f, r, m, L, K, p, sd, cx = (np.array(v) for v in zip(*ref, strict=True))
+    np.testing.assert_allclose(s.f, f, rtol=1e-14)
+    np.testing.assert_array_equal(s.procinfo["L"], L)
+    np.testing.assert_array_equal(s.navs, K)
+    np.testing.assert_allclose(s.procinfo["r"], r, rtol=1e-14)
+    np.testing.assert_allclose(s.procinfo["m"], m, rtol=1e-13)
+    np.testing.assert_allclose(s.y, p, rtol=1e-9)
+    np.testing.assert_allclose(s.dy, sd, rtol=1e-7)
+    np.testing.assert_allclose(c.y, cx, rtol=1e-8, atol=1e-10 * np.abs(cx).max())
+
+
+@pytest.fixture(scope="module")
+def white():
+    return lt.TimeSeries.randn(fs=FS, nsecs=20000, seed=424242, yunits="m")
+
+
+def test_white_noise_level(white):
+    # reference case 2: BH92, jdes 500, kdes 100, bins with K >= 20 average 2/fs within 3 %
+    s = white.lpsd(jdes=500, kdes=100)
+    good = s.navs >= 20
+    assert good.sum() > 100
+    assert s.y[good].mean() == pytest.approx(2 / FS, rel=0.03)
+    assert isinstance(s.navs, np.ndarray) and isinstance(s.enbw, np.ndarray)
+    np.testing.assert_allclose(s.enbw, lt.Window("BH92", 8).nenbw * FS / s.procinfo["L"], rtol=2e-3)
+    # dy: standard deviation of the mean, about estimate/sqrt(K) for well-averaged bins
+    well = s.navs >= 200
+    assert np.median(s.dy[well] / s.y[well] * np.sqrt(s.navs[well])) == pytest.approx(1.0, rel=0.3)
+
+
+def test_sine_peak_at_nearest_bin():
+    # reference case 3: PS with HFT95 at the bin nearest 1.234 Hz is 1/2 within 0.01 dB
+    t = np.arange(20000) / FS
+    x = lt.TimeSeries(np.sin(2 * np.pi * 1.234 * t), fs=FS, yunits="m")
+    s = x.lpsd(scale="PS", win="HFT95")
+    j = int(np.argmin(np.abs(s.f - 1.234)))
+    assert abs(10 * np.log10(s.y[j] / 0.5)) < 0.01
+    assert str(s.yunits) == "m2"
+
+
+def test_scaling_by_1e_minus_21(white):
+    # reference case 4
+    a = white.lpsd(jdes=200)
+    b = (white * 1e-21).lpsd(jdes=200)
+    np.testing.assert_allclose(b.y, a.y * 1e-42, rtol=1e-12)
+
+
+def test_transfer_coherence_cross(white):
+    # reference case 5, log-frequency versions
+    out = white * lt.CData(-4.0, yunits="V m^-1")
+    t = white.ltfe(out, jdes=200)
+    np.testing.assert_allclose(t.y, -4.0, rtol=1e-6)
+    assert str(t.yunits) == "V / m"
+    np.testing.assert_allclose(white.lcohere(white, jdes=200).y, 1.0, rtol=1e-12)
+    c = white.lcpsd(white, jdes=200)
+    np.testing.assert_allclose(c.y.real, white.lpsd(jdes=200).y, rtol=1e-12)
+
+
+def test_random_walk_follows_one_over_f_squared():
+    # reference case 7: integrated white noise; its exact PSD (1/f² at low f) is
+    # S(f) = (2 σ²/fs) / (4 sin²(π f/fs)) for y[n] = y[n-1] + x[n]
+    x = lt.TimeSeries.randn(fs=FS, nsecs=40000, seed=77)
+    walk = lt.TimeSeries(np.cumsum(x.y), fs=FS)
+    s = walk.lpsd(jdes=500)
+    band = s.f > 1e-3
+    analytic = (2 / FS) / (4 * np.sin(np.pi * s.f[band] / FS) ** 2)
+    assert np.median(s.y[band] / analytic) == pytest.approx(1.0, abs=0.03)
+
+
+def test_ltpda_plan_layout(white):
+    n, olap, kdes, jdes = len(white), 66.1, 100, 1000
+    s = white.lpsd(plan="ltpda")
+    f, L, kp = s.f, s.procinfo["L"], s.procinfo["K_plan"]
+    # LTPDA's steps f_{i+1} = f_i + fs/L_i from f_0 = fs/N, below fs/2
+    assert f[0] == pytest.approx(FS / n)
+    np.testing.assert_allclose(np.diff(f), FS / L[:-1], rtol=1e-12)
+    assert f[-1] < FS / 2 <= f[-1] + FS / L[-1]
+    # the planner's averages with the overlap divided by 100 twice (xov = 1 - 0.661/100)
+    xov = 1 - olap / 100 / 100
+    expect = np.floor((n - L) / (xov * L) + 1 + 0.5)
+    np.testing.assert_array_equal(kp, expect)
+    # resolution rule of ltf_plan (r >= fs/N, sqrt-blend below the averaging limit)
+    logfact = (n / 2) ** (1 / jdes) - 1
+    freslim = FS / n * (1 + xov * (kdes - 1))
+    for i in (5, 50, len(f) // 2, len(f) - 1):
+        fres = f[i] * logfact
+        if fres <= freslim:
+            fres = math.sqrt(fres * freslim)
+        fres = max(fres, FS / n)
+        assert L[i] == min(n, math.floor(FS / fres + 0.5)) or kp[i] == 1
+    # the core averages with the true overlap, segments spread over the data
+    K = s.navs
+    np.testing.assert_array_equal(K, np.maximum(1, np.floor((n - L) / ((1 - olap / 100) * L) + 1 + 0.5)))
+    assert np.all(kp <= K)
+
+
+def test_ltpda_plan_white_level(white):
+    s = white.lpsd(plan="ltpda")
+    good = s.navs >= 20
+    assert s.y[good].mean() == pytest.approx(2 / FS, rel=0.03)
+
+
+def test_band_and_asd(white):
+    s = white.lpsd(jdes=50, fmin=0.01, fmax=1.0, scale="ASD")
+    assert s.f[0] == pytest.approx(0.01) and s.f[-1] == pytest.approx(1.0)
+    assert str(s.yunits) == "m / Hz(1/2)"
+    assert np.median(s.y) == pytest.approx(math.sqrt(0.2), rel=0.05)
+
+
+def test_results_do_not_depend_on_threads(white):
+    import numba
+
+    a = white.lpsd(jdes=100)
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        b = white.lpsd(jdes=100)
+    finally:
+        numba.set_num_threads(old)
+    np.testing.assert_array_equal(a.y, b.y)
+
+
+@pytest.mark.parametrize("call", [
+    lambda x, y: x.lpsd(jdes=40, order=1, win=lt.Window("Kaiser", 3, psll=100)),
+    lambda x, y: x.lpsd(jdes=40, plan="ltpda", scale="AS"),
+    lambda x, y: x.lcpsd(y, jdes=40),
+    lambda x, y: x.ltfe(y, jdes=40),
+    lambda x, y: x.lcohere(y, jdes=40, type="C"),
+])
+def test_rebuild_and_script(call):
+    x = lt.TimeSeries.randn(fs=FS, nsecs=300, seed=1, yunits="m")
+    y = lt.TimeSeries.randn(fs=FS, nsecs=300, seed=2, yunits="N")
+    r = call(x, y)
+    assert lt.rebuild(r).equals(r)
+    ns = {"__name__": "rebuilt"}
+    exec(r.history.to_script(), ns)
+    assert ns["result"].equals(r)
+
+
+@pytest.mark.parametrize("kw,match", [
+    ({"kdes": 0}, "kdes=0"), ({"jdes": 0}, "jdes=0"), ({"kmin": 0}, "kmin=0"),
+    ({"olap": 100.0}, "olap=100"), ({"olap": -5}, "olap=-5"), ({"order": -2}, "order=-2"),
+    ({"plan": "x"}, "plan='x'"), ({"fmin": 2.0, "fmax": 1.0}, "fmin=2.0"),
+    ({"fmax": 7.0}, "fmax=7.0"), ({"plan": "ltpda", "fmin": 1.0}, "fmin"),
+    ({"lmin": 10**7}, "lmin=10000000"), ({"scale": "x"}, "scale='x'"),
+    ({"order": 5, "jdes": 2, "kdes": 1}, "order=5"),
+])
+def test_bad_parameters(kw, match):
+    x = lt.TimeSeries.randn(fs=FS, nsecs=100, seed=1)
+    with pytest.raises(ParameterError, match=match):
+        x.lpsd(**kw)
+
+
+def test_bad_data_and_pairs():
+    y = np.ones(500)
+    y[3] = np.inf
+    with pytest.raises(ParameterError, match="non-finite"):
+        lt.TimeSeries(y, fs=FS).lpsd()
+    a = lt.TimeSeries.randn(fs=FS, nsecs=100, seed=1)
+    with pytest.raises(XAxisError, match="fs=10.0"):
+        a.lcpsd(lt.TimeSeries.randn(fs=5, nsecs=200, seed=1))
+    with pytest.raises(XAxisError, match="len"):
+        a.ltfe(lt.TimeSeries(np.ones(999), fs=FS))
