@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import traceback
+from typing import Any
 
 INFO = {"experiment_title": "stress test", "experiment_description": "concurrent writers",
         "analysis_description": "small objects, many submits"}
@@ -27,7 +28,7 @@ def writer(url: str, worker: int, count: int, out_path: str) -> None:
         fh.write("\n".join(lines) + "\n")
 
 
-def doomed(url: str, ack_path: str, seed: int) -> None:
+def doomed(url: str, ack_path: str, seed: int, ready: Any) -> None:
     """Submit forever, appending each acknowledged uuid to ``ack_path`` (until killed)."""
     import numpy as np
 
@@ -37,6 +38,7 @@ def doomed(url: str, ack_path: str, seed: int) -> None:
     rng = np.random.default_rng(seed)
     fd = os.open(ack_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
     repo = Repository(url)
+    ready.set()
     i = 0
     while True:
         n = int(rng.integers(1, 4))

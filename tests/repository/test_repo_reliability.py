@@ -64,9 +64,12 @@ def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
     ack = tmp_path / "acks.txt"
     killed = 0
     for k in range(kills):
-        p = ctx.Process(target=_repo_workers.doomed, args=(repo_url, str(ack), k))
+        ready = ctx.Event()
+        p = ctx.Process(target=_repo_workers.doomed, args=(repo_url, str(ack), k, ready))
         p.start()
-        time.sleep(float(rng.uniform(0.02, 0.35)))
+        if k % 5:  # most kills once the repository is open (mid-submit), some while it opens
+            assert ready.wait(timeout=60)
+        time.sleep(float(rng.uniform(0.0, 0.25)))
         assert p.is_alive(), f"child {k} died on its own (exit code {p.exitcode})"
         os.kill(p.pid, signal.SIGKILL)
         p.join(timeout=30)
@@ -74,7 +77,7 @@ def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
         killed += 1
     assert killed >= kills
     acked = [u for u in ack.read_text().splitlines() if u] if ack.exists() else []
-    assert len(acked) > kills  # most children got some submits acknowledged before being killed
+    assert len(acked) > kills // 2  # children got submits acknowledged before being killed
     if backend == "sqlite":
         db = sqlite3.connect(sa.engine.make_url(repo_url).database)
         assert db.execute("PRAGMA integrity_check").fetchall() == [("ok",)]

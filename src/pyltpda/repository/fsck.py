@@ -70,11 +70,12 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
     # blobs: re-hash every stored array, chunk by chunk
     blob_rows = conn.execute(select(blobs)).all()
     blob_ids = {r.sha256 for r in blob_rows}
-    it = bar(blob_rows, desc="fsck arrays", total=len(blob_rows)) if progress else blob_rows
-    for row in it:
-        problem = verify_blob(conn, row)
-        if problem:
-            rep.corrupt.append(problem)
+    with bar(total=len(blob_rows), desc="fsck arrays", enabled=None if progress else False) as pbar:
+        for row in blob_rows:
+            problem = verify_blob(conn, row)
+            if problem:
+                rep.corrupt.append(problem)
+            pbar.update(1)
     for sha in conn.execute(select(blob_chunks.c.sha256).distinct()).scalars():
         if sha not in blob_ids:
             rep.orphaned.append(f"chunks of blob {sha[:12]} without their blob row")
