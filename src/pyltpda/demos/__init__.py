@@ -18,7 +18,7 @@ PARTS = [
     "core",
     "preprocessing",
     # "spectral",
-    # "filters",
+    "filters",
     # "ssm",
     "repository",
 ]
