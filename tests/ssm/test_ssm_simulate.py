@@ -19,20 +19,32 @@ def random_stable(n, m, p, seed, density=1.0):
     return A, rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m))
 
 
-@pytest.mark.parametrize(("n", "density", "sparse"), [(20, 1.0, False), (40, 0.08, True), (5, 1.0, True)])
-def test_kernel_equals_plain_numpy_loop(n, density, sparse):
+def _states(A, B, U, x0):
+    x = np.array(x0)
+    out = []
+    for k in range(U.shape[0]):
+        out.append(x)
+        x = A @ x + B @ U[k]
+    return out
+
+
+@pytest.mark.parametrize(("n", "density", "method"), [(20, 1.0, "dense"), (40, 0.08, "csr"), (5, 1.0, "csr"),
+                                                    (20, 1.0, "modal"), (30, 0.3, "modal"), (3, 1.0, "auto")])
+def test_kernel_equals_plain_numpy_loop(n, density, method):
     A, B, C, D = random_stable(n, 3, 2, seed=n, density=density)
     rng = np.random.default_rng(1)
     U = rng.standard_normal((5000, 3))
     x0 = rng.standard_normal(n)
-    Y, X, xf = _simkernel.simulate_arrays(A, B, C, D, U, x0, np.array([0, n - 1]), sparse=sparse,
+    Y, X, xf = _simkernel.simulate_arrays(A, B, C, D, U, x0, np.array([0, n - 1]), method=method,
                                           chunk=777)
     Yr, xr = _simkernel.simulate_loop(A, B, C, D, U, x0)
     scale = np.max(np.abs(Yr))
     np.testing.assert_allclose(Y, Yr, rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(xf, xr, rtol=0, atol=1e-12 * np.max(np.abs(xr)))
     # the stored states are x[k] (before the update at step k)
-    assert X[0, 0] == x0[0] and X[0, 1] == x0[n - 1]
+    np.testing.assert_allclose(X[0], [x0[0], x0[n - 1]], rtol=1e-12)
+    np.testing.assert_allclose(X[1:, 0], np.array([xr_k[0] for xr_k in _states(A, B, U, x0)[1:]]),
+                               rtol=0, atol=1e-12 * np.max(np.abs(xr)) * 10)
 
 
 def model_d(dt=0.1):

@@ -297,9 +297,11 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
                 "seed": seed}
     result: dict[str, TimeSeries] = {}
     oports = port_list(model.outputs)
+    Yt, Xt = np.ascontiguousarray(Y.T), np.ascontiguousarray(X.T)  # rows are the series, no copies
+    Yt.flags.writeable = Xt.flags.writeable = False
     for k, i in enumerate(out_idx):
         key = model.output_names[i]
-        result[key] = TimeSeries._build(np.ascontiguousarray(Y[:, k]), fs=fs, t0=start,
+        result[key] = TimeSeries._build(Yt[k], fs=fs, t0=start,
                                         toffset=toffset, yunits=oports[i].units, name=key,
                                         description=oports[i].description, procinfo=procinfo)
     sports = port_list(model.states)
@@ -307,7 +309,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         key = model.state_names[i]
         if key in result:
             raise ParameterError(f"state {key!r} has the same name as an output; request it alone")
-        result[key] = TimeSeries._build(np.ascontiguousarray(X[:, k]), fs=fs, t0=start,
+        result[key] = TimeSeries._build(Xt[k], fs=fs, t0=start,
                                         toffset=toffset, yunits=sports[i].units, name=key,
                                         description=sports[i].description, procinfo=procinfo)
     return result
