@@ -17,7 +17,7 @@ __all__ = ["PARTS", "DemoContext", "run_demo"]
 PARTS = [
     "core",
     "preprocessing",
-    # "spectral",
+    "spectral",
     "filters",
     # "ssm",
     "repository",

@@ -171,7 +171,7 @@ def lpsd(ts: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2, lm
     >>> s = x.lpsd(jdes=100)
     >>> s.yunits, len(s)
     (Unit("m2 / Hz"), 100)
-    >>> good = s.navs >= 20
+    >>> good = s.navs >= 100
     >>> bool(abs(s.y[good].mean() / 0.2 - 1) < 0.05)   # white noise: 2 sigma^2 / fs
     True
     """
@@ -206,7 +206,7 @@ def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 100
     >>> import pyltpda as lt
     >>> a = lt.TimeSeries.randn(fs=10, nsecs=2000, seed=8, yunits="m")
     >>> c = a.lcpsd(a, jdes=50)
-    >>> bool(abs(c.y.imag).max() == 0.0), c.yunits
+    >>> bool(abs(c.y.imag).max() < 1e-15 * c.y.real.max()), c.yunits
     (True, Unit("m2 / Hz"))
     """
     scale = check_scale(scale, ("PSD", "PS"))

@@ -213,8 +213,8 @@ def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: in
     >>> a = lt.TimeSeries.randn(fs=10, nsecs=500, seed=3, yunits="m")
     >>> b = lt.TimeSeries.randn(fs=10, nsecs=500, seed=4, yunits="V")
     >>> c = a.cpsd(b, navs=8)
-    >>> c.yunits, c.is_complex
-    (Unit("m V / Hz"), True)
+    >>> c.yunits == lt.parse_unit("m V Hz^-1"), c.is_complex
+    (True, True)
     """
     scale = check_scale(scale, ("PSD", "PS"))
     x, y = check_pair(ts, other, "cpsd")
