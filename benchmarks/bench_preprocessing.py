@@ -49,7 +49,7 @@ def main() -> None:
                                                                          padtype="line"))
     report("resample_10to1_1e7_vs_scipy_resample_poly", t["pyltpda"] / t["scipy"], "<= 1.5",
            f"pyltpda {t['pyltpda']:.3f} s, scipy same filter {t['scipy']:.3f} s; scipy's default "
-           f"(Kaiser beta 5, 201 taps, ~-45 dB stop band) {t['scipy_default']:.3f} s; ours "
+           f"(Kaiser beta 5, 201 taps, ~-54 dB side lobes) {t['scipy_default']:.3f} s; ours "
            f"{taps.size} taps, -100 dB")
 
     small = lt.TimeSeries(rng.standard_normal(1_000_000), fs=FS, yunits="m")

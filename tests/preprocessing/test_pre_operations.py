@@ -310,3 +310,29 @@ def test_property_detrend_removes_any_polynomial_of_its_order(order, offset, spa
     y = offset + np.polynomial.polynomial.polyval(x / span, coef)
     ts = lt.TimeSeries(y, fs=199 / span)
     assert np.abs(ts.detrend(order=order).y).max() <= 1e-9 * max(1.0, np.abs(y).max())
+
+
+@given(st.floats(-5.0, 30.0), st.floats(0.05, 40.0), st.sampled_from([1.0, 4.0, 10.0]))
+def test_property_split_times_selects_exactly_the_half_open_interval(start, width, fs):
+    ts = lt.TimeSeries(np.arange(100.0), fs=fs, t0=T0, toffset=1.0)
+    lo, hi = start, start + width
+    inside = (ts.x >= lo - 1e-9) & (ts.x < hi - 1e-9)
+    if not inside.any():
+        with pytest.raises(lt.errors.ParameterError, match="outside"):
+            ts.split(times=[lo, hi])
+        return
+    seg, = ts.split(times=[lo, hi])
+    assert np.array_equal(seg.y, ts.y[inside])
+    # the same cut in absolute time
+    t_lo, t_hi = ts.t0 + lo * u.s, ts.t0 + hi * u.s
+    same, = ts.split(times=[t_lo, t_hi])
+    assert np.array_equal(same.y, seg.y) and same.toffset == seg.toffset
+
+
+def test_xydata_needs_sorted_x_for_diff_and_describe_documents():
+    xy = lt.XYData([1.0, 9.0, 4.0], x=[1.0, 3.0, 2.0])  # y = x^2, unsorted
+    with pytest.raises(lt.errors.ParameterError, match="strictly increasing"):
+        xy.diff()
+    assert np.allclose(xy.sort().diff(method="2point").y, [3.0, 5.0])
+    text = lt.describe("split", file=open("/dev/null", "w"))  # noqa: SIM115
+    assert "timespans" in text and "Method of: TimeSeries, FrequencySeries, XYData" in text

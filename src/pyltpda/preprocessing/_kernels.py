@@ -45,7 +45,7 @@ def detrend_poly(y: np.ndarray, order: int, x: np.ndarray | None = None) -> tupl
         def u_of(a: int, b: int) -> np.ndarray:
             return np.arange(a, b, dtype=np.float64) * scale - 1.0
     else:
-        lo, hi = float(x[0]), float(x[-1])
+        lo, hi = float(np.min(x)), float(np.max(x))
         c, h = 0.5 * (lo + hi), 0.5 * (hi - lo) if hi > lo else 1.0
 
         def u_of(a: int, b: int) -> np.ndarray:

@@ -105,6 +105,8 @@ def diff(ts: Any, *, order: int = 1, method: str = "3point", m: float = 2.0 / 7.
     xunit = ts.xunits
     units = ts.yunits / xunit**order
     x = ts.x
+    if np.any(np.diff(x) <= 0):
+        raise ParameterError(f"diff: x of {ts.name!r} must be strictly increasing (sort it first)")
     even = isinstance(ts, TimeSeries) and ts.fs is not None
     if not even:
         dx = np.diff(x)
