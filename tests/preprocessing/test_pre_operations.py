@@ -28,6 +28,11 @@ def test_split_pieces_are_views_and_keep_times():
         assert p.y[0] == 100 * k
     assert [len(p) for p in ramp(1003).split(chunks=10, remainder="drop")] == [100] * 10
     assert len(ramp(1003).split(chunks=10)[-1]) == 103
+    assert [len(p) for p in ramp(1003).split(chunks=10, remainder="keep")] == [100] * 10 + [3]
+    by_time = ramp(1003).split(duration=25.0)
+    assert [len(p) for p in by_time] == [250, 250, 250, 253] and by_time[1].x[0] == 25.0
+    with pytest.raises(lt.errors.ParameterError, match="whole number of samples"):
+        ramp(100).split(duration=0.25)
 
 
 def test_split_samples_timespans_and_frequencies():

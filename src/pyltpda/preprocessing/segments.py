@@ -92,7 +92,7 @@ def _interval_slice(obj: Series, lo: float, hi: float, closed: bool, strict: boo
 @operation("split", category="preprocessing", methods=_SERIES)
 def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any = None,
           x: Any = None, timespans: Any = None, chunks: int | None = None,
-          remainder: str = "last", strict: bool = False) -> list[Any]:
+          duration: float | None = None, remainder: str = "last", strict: bool = False) -> list[Any]:
     """Cut a series into segments; returns a list with one object per segment.
 
     Exactly one way of cutting is given:
@@ -108,8 +108,15 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
     ``timespans``
         A :class:`Timespan` or a list of them.
     ``chunks``
-        N contiguous pieces of ``len // N`` samples; ``remainder="last"`` gives the
-        left-over samples to the last piece (LTPDA's ``match``), ``"drop"`` drops them.
+        N contiguous pieces of ``len // N`` samples.
+    ``duration``
+        Contiguous pieces of ``duration`` seconds (a whole number of samples) of
+        an evenly sampled series.
+
+    With ``chunks`` and ``duration``, ``remainder`` says what happens to the
+    samples left over: ``"last"`` gives them to the last piece (LTPDA's
+    ``match``), ``"keep"`` makes them a shorter piece of their own, ``"drop"``
+    drops them.
 
     A split keeps ``t0`` and sets ``toffset``: segment samples keep their times.
     Segments of evenly sampled data are views, not copies.  An interval that
@@ -125,24 +132,39 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
     (array([2., 3.]), array([7., 8.]))
     >>> [len(p) for p in ts.split(chunks=3)]
     [3, 3, 4]
+    >>> [len(p) for p in ts.split(duration=4, remainder="keep")]
+    [4, 4, 2]
     """
     check_series(obj, "split", _SERIES)
     given = {k: v for k, v in (("times", times), ("samples", samples), ("frequencies", frequencies),
-                               ("x", x), ("timespans", timespans), ("chunks", chunks)) if v is not None}
+                               ("x", x), ("timespans", timespans), ("chunks", chunks),
+                               ("duration", duration)) if v is not None}
     if len(given) != 1:
         raise ParameterError("split: give exactly one of times, samples, frequencies, x, timespans, "
-                             f"chunks (got {', '.join(given) or 'none'})")
+                             f"chunks, duration (got {', '.join(given) or 'none'})")
     n = len(obj)
-    if chunks is not None:
-        k = int(chunks)
-        if k != chunks or not 1 <= k <= n:
-            raise ParameterError(f"split: chunks={chunks!r} must be an integer in 1..len={n}")
-        if remainder not in ("last", "drop"):
-            raise ParameterError(f"split: remainder={remainder!r} must be 'last' or 'drop'")
-        size = n // k
+    if chunks is not None or duration is not None:
+        if remainder not in ("last", "keep", "drop"):
+            raise ParameterError(f"split: remainder={remainder!r} must be 'last', 'keep' or 'drop'")
+        if chunks is not None:
+            k = int(chunks)
+            if k != chunks or not 1 <= k <= n:
+                raise ParameterError(f"split: chunks={chunks!r} must be an integer in 1..len={n}")
+            size = n // k
+        else:
+            check_even(obj, "split(duration=...)")
+            fsamples = float(duration) * obj.fs
+            size = round(fsamples)
+            if abs(fsamples - size) > 1e-9 * max(1.0, fsamples) or not 1 <= size <= n:
+                raise ParameterError(f"split: duration={duration!r} s must be a whole number of samples "
+                                     f"between 1 and {n} at fs={obj.fs:g} Hz")
+            k = n // size
         bounds = [(i * size, (i + 1) * size) for i in range(k)]
-        if remainder == "last":
-            bounds[-1] = (bounds[-1][0], n)
+        if k * size < n:
+            if remainder == "last":
+                bounds[-1] = (bounds[-1][0], n)
+            elif remainder == "keep":
+                bounds.append((k * size, n))
         return [subset(obj, slice(a, b)) for a, b in bounds]
     if samples is not None:
         out = []
