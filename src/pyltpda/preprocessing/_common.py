@@ -25,6 +25,7 @@ __all__ = [
     "raise_nonfinite",
     "frozen",
     "like",
+    "pairs",
     "seconds_between",
     "subset",
     "to_x",
@@ -41,6 +42,22 @@ def frozen(arr: Any, dtype: Any = None) -> np.ndarray | None:
     if a.flags.writeable:
         a.flags.writeable = False
     return a
+
+
+def pairs(value: Any, name: str) -> list[tuple[Any, Any]]:
+    """``[a, b]``, ``[a, b, c, d]`` or ``[(a, b), (c, d)]`` → list of pairs."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple) or not value:
+        raise ParameterError(f"{name}={value!r} must be a list of [start, end] pairs")
+    if all(isinstance(v, list | tuple | np.ndarray) for v in value):
+        pairs = [tuple(v) for v in value]
+        if any(len(p) != 2 for p in pairs):
+            raise ParameterError(f"{name}={value!r}: every interval needs [start, end]")
+        return pairs  # type: ignore[return-value]
+    if len(value) % 2:
+        raise ParameterError(f"{name}={value!r} has an odd number of values; give [start, end] pairs")
+    return [(value[i], value[i + 1]) for i in range(0, len(value), 2)]
 
 
 def check_series(obj: Any, opname: str, kinds: tuple[type, ...] = (Series,)) -> None:

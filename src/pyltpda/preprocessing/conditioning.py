@@ -23,6 +23,7 @@ from pyltpda.preprocessing._common import (
     check_finite,
     check_series,
     like,
+    pairs,
     raise_nonfinite,
     to_x,
 )
@@ -286,8 +287,6 @@ def gapfilling(ts: TimeSeries, *, gaps: Any = None, method: str = "linear",
     >>> ts.gapfilling(method="spline", npoints=2).y
     array([0., 1., 2., 3., 4., 5.])
     """
-    from pyltpda.preprocessing.segments import _pairs
-
     check_series(ts, "gapfilling", (TimeSeries,))
     if method not in ("linear", "spline"):
         raise ParameterError(f"gapfilling: method={method!r} must be 'linear' or 'spline'")
@@ -297,7 +296,7 @@ def gapfilling(ts: TimeSeries, *, gaps: Any = None, method: str = "linear",
         bad = ~np.isfinite(y0)
     else:
         bad = np.zeros(n, dtype=bool)
-        for a, b in _pairs(gaps, "gaps"):
+        for a, b in pairs(gaps, "gaps"):
             lo, hi = to_x(ts, a, "gaps"), to_x(ts, b, "gaps")
             bad[(x >= lo) & (x < hi)] = True
     if not bad.any():
@@ -347,15 +346,13 @@ def timeaverage(ts: TimeSeries, *, times: Any = None, start: Any = None, duratio
     >>> a.y, a.x
     (array([ 2.,  7., 12., 17.]), array([ 2.5,  7.5, 12.5, 17.5]))
     """
-    from pyltpda.preprocessing.segments import _pairs
-
     check_series(ts, "timeaverage", (TimeSeries,))
     if method not in ("mean", "median"):
         raise ParameterError(f"timeaverage: method={method!r} must be 'mean' or 'median'")
     if (times is None) == (start is None):
         raise ParameterError("timeaverage: give either times or start/duration/repetitions")
     if times is not None:
-        windows = [(to_x(ts, a, "times"), to_x(ts, b, "times")) for a, b in _pairs(times, "times")]
+        windows = [(to_x(ts, a, "times"), to_x(ts, b, "times")) for a, b in pairs(times, "times")]
     else:
         if duration is None or not float(duration) > 0:
             raise ParameterError(f"timeaverage: duration={duration!r} must be positive")

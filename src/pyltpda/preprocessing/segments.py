@@ -20,6 +20,7 @@ from pyltpda.preprocessing._common import (
     check_even,
     check_series,
     like,
+    pairs,
     seconds_between,
     subset,
     to_x,
@@ -30,22 +31,6 @@ from pyltpda.units import format_unit
 __all__ = ["find", "join", "pad", "removeval", "select", "sort", "split", "timeshift", "zeropad"]
 
 _SERIES = (TimeSeries, FrequencySeries, XYData)
-
-
-def _pairs(value: Any, name: str) -> list[tuple[Any, Any]]:
-    """``[a, b]``, ``[a, b, c, d]`` or ``[(a, b), (c, d)]`` → list of pairs."""
-    if isinstance(value, np.ndarray):
-        value = value.tolist()
-    if not isinstance(value, list | tuple) or not value:
-        raise ParameterError(f"{name}={value!r} must be a list of [start, end] pairs")
-    if all(isinstance(v, list | tuple | np.ndarray) for v in value):
-        pairs = [tuple(v) for v in value]
-        if any(len(p) != 2 for p in pairs):
-            raise ParameterError(f"{name}={value!r}: every interval needs [start, end]")
-        return pairs  # type: ignore[return-value]
-    if len(value) % 2:
-        raise ParameterError(f"{name}={value!r} has an odd number of values; give [start, end] pairs")
-    return [(value[i], value[i + 1]) for i in range(0, len(value), 2)]
 
 
 def _span_text(obj: Series) -> str:
@@ -168,7 +153,7 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
         return [subset(obj, slice(a, b)) for a, b in bounds]
     if samples is not None:
         out = []
-        for a, b in _pairs(samples, "samples"):
+        for a, b in pairs(samples, "samples"):
             i0, i1 = int(a), int(b)
             if i0 != a or i1 != b:
                 raise ParameterError(f"split: samples interval ({a!r}, {b!r}) must be integers")
@@ -191,7 +176,7 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
                 intervals.append((lo, lo + s.duration, f"{s.start.isot} – {s.end.isot} UTC"))
         else:
             intervals = []
-            for a, b in _pairs(times, "times"):
+            for a, b in pairs(times, "times"):
                 lo, hi = to_x(obj, a, "times"), to_x(obj, b, "times")
                 intervals.append((lo, hi, f"[{a!s}, {b!s}) = x {lo:g} s to {hi:g} s"))
         return [subset(obj, _interval_slice(obj, lo, hi, False, strict, what))
@@ -199,9 +184,9 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
     if isinstance(obj, TimeSeries):
         raise ParameterTypeError("split: frequencies/x intervals are for spectra and XYData; "
                                  "use times= for a TimeSeries")
-    pairs = _pairs(frequencies if frequencies is not None else x, "frequencies" if x is None else "x")
+    ranges = pairs(frequencies if frequencies is not None else x, "frequencies" if x is None else "x")
     return [subset(obj, _interval_slice(obj, float(a), float(b), True, strict, f"[{a!r}, {b!r}]"))
-            for a, b in pairs]
+            for a, b in ranges]
 
 
 @operation("select", category="preprocessing", methods=_SERIES)
