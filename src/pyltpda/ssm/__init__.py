@@ -7,6 +7,7 @@ PSDs, and a registry of built-in models (:func:`ssm_model`,
 """
 
 from pyltpda.ssm import analysis as _analysis  # noqa: F401 - registers simulate/bode/psd
+from pyltpda.ssm import convert as _convert  # noqa: F401 - registers from_model/to_pzmodel/to_rational
 from pyltpda.ssm.blocks import Block, Parameter, Port
 from pyltpda.ssm.builtin import register_ssm_model
 from pyltpda.ssm.model import SSM

@@ -1,0 +1,214 @@
+"""Conversions between state-space models and transfer-function models (issue 5's objects).
+
+* :func:`from_model` — ``SSM.from_model(PZModel | Rational | ParFrac | MIIR)``: a
+  one-input, one-output realisation (continuous for s-domain models, discrete
+  for MIIR filters).
+* :func:`to_pzmodel` / :func:`to_rational` — the transfer function of one
+  input → output path of a continuous model, from its poles (eigenvalues of
+  the structurally minimal A), its invariant zeros (finite generalised
+  eigenvalues of the Rosenbrock matrix) and its gain (matched at a test
+  frequency); pole/zero pairs closer than ``tol`` cancel.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import numpy as np
+from scipy import linalg, signal
+
+from pyltpda.errors import ParameterError, ParameterTypeError
+from pyltpda.history.registry import operation
+from pyltpda.ssm import _core
+from pyltpda.ssm.blocks import Block, port_list, resolve
+from pyltpda.ssm.model import SSM
+
+__all__ = ["from_model", "to_pzmodel", "to_rational"]
+
+
+def _split_address(address: str, what: str) -> tuple[str, str]:
+    if not isinstance(address, str) or address.count(".") != 1:
+        raise ParameterError(f"{what}={address!r} must be 'BLOCK.port'")
+    block, port = address.split(".")
+    return block, port
+
+
+def _balance(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Diagonal similarity scaling of A (LAPACK gebal), for better conditioned responses."""
+    if A.shape[0] == 0:
+        return A, B, C
+    _, (s, _perm) = linalg.matrix_balance(A, permute=False, separate=True)
+    return (A * s[None, :]) / s[:, None], B / s[:, None], C * s[None, :]
+
+
+@operation("ssm_from_model", category="ssm", script="function:lt.SSM.from_model")
+def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.out",
+               states: str | None = None, ignore_delay: bool = False, name: str = "") -> SSM:
+    """A state-space realisation of a transfer-function model or IIR filter.
+
+    ``PZModel``, ``Rational`` and ``ParFrac`` give a continuous model, ``MIIR`` a
+    discrete one with ``timestep = 1/fs``.  The model gets one input port
+    (``inputs``, ``"BLOCK.port"``, in the model's input units), one output
+    port (``outputs``, output units) and a state block named ``states``
+    (default: the model's name, or ``"STATE"``).  A pure delay cannot be
+    realised exactly: it is an error unless ``ignore_delay=True``.
+
+    Examples
+    --------
+    >>> import numpy as np, pyltpda as lt
+    >>> pz = lt.PZModel(gain=2.0, poles=[(1.0, 5.0)], iunits="V", ounits="m")
+    >>> m = lt.SSM.from_model(pz, inputs="DRIVE.v", outputs="POS.x")
+    >>> m.input_names, m.output_names, m.nstates
+    (('DRIVE.v',), ('POS.x',), 2)
+    >>> h = m.bode(f=[0.0])["DRIVE.v->POS.x"]
+    >>> np.round(h.y.real, 12), h.yunits
+    (array([2.]), Unit("m / V"))
+    """
+    from pyltpda.filters.miir import MIIR
+    from pyltpda.models.base import TransferModel
+
+    if isinstance(model, MIIR):
+        z, p, k = model.zpk()
+        timestep = 1.0 / model.fs
+    elif isinstance(model, TransferModel):
+        if model.delay and not ignore_delay:
+            raise ParameterError(f"the model has a delay of {model.delay!r} s, which a finite "
+                                 "state-space model cannot represent; pass ignore_delay=True")
+        z, p, k = model.zpk()
+        timestep = 0.0
+    else:
+        raise ParameterTypeError(f"from_model: a {type(model).__name__} is not a PZModel, Rational, "
+                                 "ParFrac or MIIR")
+    if len(z) > len(p):
+        raise ParameterError(f"the model has {len(z)} zeros and {len(p)} poles: an improper transfer "
+                             "function has no state-space realisation")
+    ib, ip = _split_address(inputs, "inputs")
+    ob, op = _split_address(outputs, "outputs")
+    if timestep and len(p) == 0:
+        A, B, C, D = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[float(k)]])
+    else:
+        A, B, C, D = signal.zpk2ss(np.asarray(z), np.asarray(p), float(k))
+        A, B, C = _balance(np.real(A), np.real(B), np.real(C))
+        D = np.real(D)
+    n = A.shape[0]
+    sblock = states if states is not None else (re.sub(r"[^A-Za-z0-9_]+", "_", model.name).strip("_")
+                                                or "STATE")
+    core = _core.make_core(
+        A, B, C, D, timestep=timestep,
+        inputs=(Block(ib, [(ip, model.iunits)]),),
+        states=(Block(sblock, [f"x{i + 1}" for i in range(n)]),) if n else (),
+        outputs=(Block(ob, [(op, model.ounits)]),))
+    return SSM._from_core(core, name=name or model.name, description=model.description)
+
+
+def _path_zpk(model: SSM, inputs: Any, outputs: Any, tol: float) -> tuple[np.ndarray, np.ndarray, float, Any, Any]:
+    if not model.is_continuous:
+        raise ParameterError("to_pzmodel/to_rational need a continuous model (timestep 0); this one "
+                             f"is discrete (timestep={model.timestep!r} s)")
+    i_idx = resolve(inputs, model.inputs, "input")
+    o_idx = resolve(outputs, model.outputs, "output")
+    if len(i_idx) != 1 or len(o_idx) != 1:
+        raise ParameterError(f"name one input and one output port (got {len(i_idx)} inputs, "
+                             f"{len(o_idx)} outputs)")
+    core = _core.select(model._core(), [model.input_names[i_idx[0]]], [model.output_names[o_idx[0]]])
+    core = _core.minreal(core)
+    A, B, C, D = core.A, core.B, core.C, core.D
+    n = A.shape[0]
+    iunit = port_list(model.inputs)[i_idx[0]].units
+    ounit = port_list(model.outputs)[o_idx[0]].units
+    if n == 0:
+        return np.zeros(0, complex), np.zeros(0, complex), float(D[0, 0]), iunit, ounit
+    A, B, C = _balance(A, B, C)
+    poles = np.linalg.eigvals(A).astype(complex)
+    M = np.block([[A, B], [C, D]])
+    N = np.zeros_like(M)
+    N[:n, :n] = np.eye(n)
+    gz = linalg.eigvals(M, N)
+    zeros = gz[np.isfinite(gz)].astype(complex)
+    zeros = zeros[np.abs(zeros) < 1e12]
+    poles, zeros = _cancel(poles, zeros, tol)
+    # gain: match the response at a test frequency away from every root
+    roots = np.concatenate([poles, zeros])
+    scale = max(float(np.max(np.abs(roots))) if roots.size else 1.0, 1.0)
+    s0 = complex(0.37 * scale, 1.13 * scale)
+    h0 = complex((C @ np.linalg.solve(s0 * np.eye(n) - A, B) + D)[0, 0])
+    if h0 == 0:
+        return np.zeros(0, complex), np.zeros(0, complex), 0.0, iunit, ounit
+    k = h0 * np.prod(s0 - poles) / np.prod(s0 - zeros)
+    return _conj_clean(zeros), _conj_clean(poles), float(k.real), iunit, ounit
+
+
+def _cancel(poles: np.ndarray, zeros: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    poles = list(poles)
+    keep: list[complex] = []
+    for zz in zeros:
+        if poles:
+            d = np.abs(np.asarray(poles) - zz) / np.maximum(np.maximum(np.abs(poles), abs(zz)), 1e-300)
+            i = int(np.argmin(d))
+            if d[i] <= tol:
+                poles.pop(i)
+                continue
+        keep.append(zz)
+    return np.asarray(poles, dtype=complex), np.asarray(keep, dtype=complex)
+
+
+def _conj_clean(r: np.ndarray) -> np.ndarray:
+    """Roots of a real polynomial: exact conjugate pairs, tiny imaginary parts removed."""
+    r = np.asarray(r, dtype=complex)
+    scale = np.maximum(np.abs(r), 1e-300)
+    r = np.where(np.abs(r.imag) <= 1e-10 * scale, r.real + 0j, r)
+    upper = r[r.imag > 0]
+    real = r[r.imag == 0]
+    lower = r[r.imag < 0]
+    if upper.size != lower.size:
+        return r
+    return np.concatenate([real, np.ravel(np.column_stack([upper, upper.conj()]))]) if upper.size \
+        else real
+
+
+def _check_tol(tol: float) -> float:
+    if not np.isfinite(tol) or tol < 0:
+        raise ParameterError(f"tol={tol!r} must be a non-negative number")
+    return float(tol)
+
+
+@operation("ssm_to_pzmodel", category="ssm", methods=(SSM,), method_name="to_pzmodel")
+def to_pzmodel(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
+    """The transfer function of one input → output path of a continuous model, as a PZModel.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> pz = lt.ssm_model("HARMONIC_OSC_1D").to_pzmodel("COMMAND.Force", "HARMONIC_OSC_1D.position")
+    >>> round(pz.gain, 12), pz.iunits, pz.ounits
+    (1.0, Unit("N"), Unit("m"))
+    """
+    from pyltpda.models import _tf
+    from pyltpda.models.pzmodel import PZModel
+
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol))
+    return PZModel._build(gain=_tf.k_to_gain(k, p, z), poles_s=p, zeros_s=z, delay=0.0, iunits=iu,
+                          ounits=ou, name=model.name)
+
+
+@operation("ssm_to_rational", category="ssm", methods=(SSM,), method_name="to_rational")
+def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
+    """The transfer function of one input → output path of a continuous model, as a Rational.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> r = lt.ssm_model("HARMONIC_OSC_1D").to_rational("COMMAND.Force", "HARMONIC_OSC_1D.position")
+    >>> r.num.round(12), r.den.round(12)
+    (array([1.]), array([1., 1., 1.]))
+    """
+    from pyltpda.models import _tf
+    from pyltpda.models.rational import Rational
+
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol))
+    num, den = _tf.zpk_to_rational(z, p, k)
+    return Rational._build(num=num, den=den, delay=0.0, iunits=iu, ounits=ou, name=model.name)
+
+
+SSM.from_model = staticmethod(from_model)  # type: ignore[attr-defined]
