@@ -19,7 +19,7 @@ PARTS = [
     "preprocessing",
     "spectral",
     "filters",
-    # "ssm",
+    "ssm",
     "repository",
 ]
 
