@@ -260,3 +260,24 @@ def test_complex_input_and_empty():
     x = lt.TimeSeries(np.exp(2j * np.pi * 0.3 * np.arange(100) / 10.0), fs=10.0)
     y = x.filter(flt)
     assert np.allclose(y.y.real, lt.TimeSeries(x.y.real, fs=10.0).filter(flt).y, atol=1e-14)
+
+
+def test_nested_bank_fit_bank_files_and_plot(tmp_path):
+    fs = 10.0
+    inner = lt.FilterBank([lt.MIIR.lowpass(order=2, fc=1.0, fs=fs), lt.MFIR([0.5, 0.5], fs=fs)],
+                          mode="series")
+    outer = lt.FilterBank([inner, lt.MIIR.highpass(order=1, fc=2.0, fs=fs)], mode="parallel")
+    ff = np.array([0.2, 1.5])
+    assert np.allclose(outer.resp(ff).y, inner.resp(ff).y + outer[1].resp(ff).y, rtol=1e-14)
+    outer.save(tmp_path / "nested.lt")
+    assert lt.load(tmp_path / "nested.lt").equals(outer)
+    x = lt.TimeSeries.randn(fs=fs, nsecs=30.0, seed=5)
+    a = x.filter(outer)
+    assert a.procinfo["state"].size == outer.state_size == 2 + 1 + 2
+    fit = lt.zdomain_fit(lt.MIIR.lowpass(order=3, fc=1.0, fs=fs).resp(np.linspace(0.01, 4.0, 200)),
+                         fs=fs, min_order=3, max_order=3)
+    fit.save(tmp_path / "fit.lt")
+    back = lt.load(tmp_path / "fit.lt")
+    assert back.equals(fit) and back.procinfo["order"] == 3
+    fig = lt.MIIR.lowpass(order=2, fc=1.0, fs=fs).plot()
+    assert len(fig.axes) == 2

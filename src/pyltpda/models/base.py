@@ -44,6 +44,23 @@ class TransferObject(LTPDAObject):
     def _response(self, f: np.ndarray) -> np.ndarray:  # pragma: no cover - overridden
         raise NotImplementedError
 
+    def plot(self, f: Any = None, **kwargs: Any) -> Any:
+        """Bode plot (magnitude and phase of :meth:`resp`); returns the matplotlib Figure.
+
+        ``f`` as for ``resp``; other keywords go to :func:`pyltpda.iplot`.
+
+        Examples
+        --------
+        >>> import pyltpda as lt
+        >>> fig = lt.PZModel(poles=[(1.0, 5.0)], name="p").plot()
+        >>> fig.axes[1].get_ylabel()
+        'Phase [deg]'
+        """
+        from pyltpda.plot import iplot
+
+        response = self.resp(f) if f is not None else self.resp()  # type: ignore[attr-defined]
+        return iplot(response, **kwargs)
+
     def _default_band(self) -> tuple[float, float]:  # pragma: no cover - overridden
         raise NotImplementedError
 
