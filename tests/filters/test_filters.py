@@ -281,3 +281,20 @@ def test_nested_bank_fit_bank_files_and_plot(tmp_path):
     assert back.equals(fit) and back.procinfo["order"] == 3
     fig = lt.MIIR.lowpass(order=2, fc=1.0, fs=fs).plot()
     assert len(fig.axes) == 2
+
+
+def test_long_fir_uses_fft_and_keeps_lfilter_state():
+    rng = np.random.default_rng(3)
+    h = rng.standard_normal(300)
+    flt = lt.MFIR(h, fs=10.0)
+    y = rng.standard_normal(3000)
+    whole = lt.TimeSeries(y, fs=10.0).filter(flt)
+    ref, zref = signal.lfilter(h, [1.0], y, zi=np.zeros(299))
+    assert np.allclose(whole.y, ref, rtol=0, atol=1e-11)
+    assert np.allclose(whole.procinfo["state"], zref, rtol=0, atol=1e-11)
+    for cut in (100, 1500, 2900):   # short and long pieces, the state carried across
+        a = lt.TimeSeries(y[:cut], fs=10.0).filter(flt)
+        b = lt.TimeSeries(y[cut:], fs=10.0).filter(flt, state=a.procinfo["state"])
+        assert np.allclose(np.concatenate([a.y, b.y]), ref, rtol=0, atol=1e-11)
+    with pytest.raises(ParameterError, match="fftfilt"):
+        lt.TimeSeries(y, fs=10.0).filter(lt.PZModel(poles=[1.0], delay=0.0123))

@@ -129,12 +129,35 @@ def apply_sos(sos: np.ndarray, x: np.ndarray, zi: np.ndarray | None) -> tuple[np
     return y, zf
 
 
+FFT_TAPS = 128
+
+
 def apply_fir(h: np.ndarray, x: np.ndarray, zi: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """FIR filtering with lfilter's (transposed direct form II) state convention.
+
+    Long filters (>= FFT_TAPS taps) use overlap-add FFT convolution; the state is then
+    built exactly: y[m] = (h * x)[m] + zi[m], zf[k] = (h * x)[n + k] + zi[n + k].
+    """
+    dtype = np.result_type(h, x, float)
     if h.size == 1:
-        return x * h[0], np.zeros(0, dtype=np.result_type(h, x))
+        return x * h[0], np.zeros(0, dtype=dtype)
+    nz = h.size - 1
+    if h.size >= FFT_TAPS and x.size >= h.size:
+        full = signal.oaconvolve(x, h)
+        n = x.size
+        y = full[:n].astype(dtype, copy=False)
+        zf = np.zeros(nz, dtype=dtype)
+        zf[:] = full[n:n + nz]
+        if zi is not None:
+            zi = np.asarray(zi, dtype=dtype)
+            m = min(nz, n)
+            y[:m] += zi[:m]
+            if n < nz:
+                zf[:nz - n] += zi[n:]
+        return y, zf
     if zi is None:
-        zi = np.zeros(h.size - 1, dtype=np.result_type(h, x))
-    y, zf = signal.lfilter(h, [1.0], x, zi=zi)
+        zi = np.zeros(nz, dtype=dtype)
+    y, zf = signal.lfilter(h, [1.0], x, zi=np.asarray(zi, dtype=dtype))
     return y, zf
 
 

@@ -285,7 +285,8 @@ def discretise(model: Any, fs: float, prewarp: float | None = None, *, ignore_de
         samples = model.delay * fs_v
         if samples < 0 or abs(samples - round(samples)) > 1e-9 * max(1.0, abs(samples)):
             raise ParameterError(f"the model's delay={model.delay!r} s is not a whole number of samples at "
-                                 f"fs={fs_v:g} Hz; pass ignore_delay=True or use an MFIR")
+                                 f"fs={fs_v:g} Hz; use MIIR.from_model(..., ignore_delay=True), "
+                                 "MFIR.from_model or fftfilt")
         nd = round(samples)
     sos = _design.bilinear_sos(z, p, k, fs_v, prewarp, nd)
     return MIIR._build(sos=sos, fs=fs_v, iunits=model.iunits, ounits=model.ounits,
