@@ -295,9 +295,11 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
                 tr = 0.0
                 ti = 0.0
                 t0s = 0.0
+                xs = x[base:base + nb]
+                ys = y[base:base + nb]
                 for j in range(nb):
-                    d = x[base + j] - mu
-                    e = y[base + j] - mv
+                    d = xs[j] - mu
+                    e = ys[j] - mv
                     sr += cr[j] * d
                     si += ci[j] * d
                     s0 += d
@@ -312,7 +314,7 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
                 mom_y[k, 0] += t0s
                 continue
             for which in range(2 if two else 1):
-                data = x if which == 0 else y
+                data = x[base:base + nb] if which == 0 else y[base:base + nb]
                 mu = mux[k] if which == 0 else muy[k]
                 mom = mom_x if which == 0 else mom_y
                 sr = 0.0
@@ -320,25 +322,25 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
                 if order == 0:
                     s0 = 0.0
                     for j in range(nb):
-                        d = data[base + j] - mu
+                        d = data[j] - mu
                         sr += cr[j] * d
                         si += ci[j] * d
                         s0 += d
                     mom[k, 0] += s0
                 elif order < 0:
                     for j in range(nb):
-                        d = data[base + j]
+                        d = data[j]
                         sr += cr[j] * d
                         si += ci[j] * d
                 else:
                     for j in range(nb):
-                        d = data[base + j] - mu
+                        d = data[j] - mu
                         sr += cr[j] * d
                         si += ci[j] * d
                     for q in range(nq):
                         sq = 0.0
                         for j in range(nb):
-                            sq += pt[q, j] * (data[base + j] - mu)
+                            sq += pt[q, j] * (data[j] - mu)
                         mom[k, q] += sq
                 if which == 0:
                     acc_xr[k] += sr
