@@ -194,3 +194,65 @@ def test_feedback_property(k, a, b):
     s = 2j * np.pi * f
     P, C = P_of(s), C_of(s, k, a, b)
     np.testing.assert_allclose(tf(loop, "DIST.f", "SENS.x", f=f), P / (1 + P * C), rtol=1e-8)
+
+
+def _random_network(seed, nmodels=12):
+    """A dozen random subsystems with feed-through, wired in a ring plus cross links by block names."""
+    rng = np.random.default_rng(seed)
+    models = []
+    for k in range(nmodels):
+        n = int(rng.integers(1, 4))
+        A = rng.standard_normal((n, n)) - 3 * np.eye(n)
+        ins = [lt.Block(f"L{k}", [("s", "m")])]
+        if k % 3 == 0:
+            ins.append(lt.Block(f"EXT{k}", [("u", "m")]))
+        m = sum(len(b) for b in ins)
+        models.append(lt.SSM(A=A, B=rng.standard_normal((n, m)), C=rng.standard_normal((2, n)),
+                             D=0.3 * rng.standard_normal((2, m)), inputs=ins,
+                             states=[lt.Block(f"X{k}", [f"x{i}" for i in range(n)])],
+                             outputs=[lt.Block(f"L{(k + 1) % nmodels}", [("s", "m")]),
+                                      lt.Block(f"OUT{k}", [("y", "m")])]))
+    return models
+
+
+def _network_reference(models, f):
+    """Frequency-domain solution of the same network: y = H u, u = P y + R v  ⇒  (I − H P) y = H R v."""
+    from pyltpda.ssm._linalg import freqresp
+
+    hs = [freqresp(m.A, m.B, m.C, m.D, f) for m in models]
+    p_tot = sum(m.noutputs for m in models)
+    m_tot = sum(m.ninputs for m in models)
+    out_names = [n for m in models for n in m.output_names]
+    in_names = [n for m in models for n in m.input_names]
+    ext = [i for i, n in enumerate(in_names) if n.split(".")[0] not in {o.split(".")[0] for o in out_names}]
+    P = np.zeros((m_tot, p_tot))
+    for i, n in enumerate(in_names):
+        if n in out_names:
+            P[i, out_names.index(n)] = 1
+    R = np.zeros((m_tot, len(ext)))
+    R[ext, range(len(ext))] = 1
+    res = []
+    for k in range(len(f)):
+        Hk = np.zeros((p_tot, m_tot), dtype=complex)
+        r = c = 0
+        for h in hs:
+            Hk[r:r + h.shape[1], c:c + h.shape[2]] = h[k]
+            r += h.shape[1]
+            c += h.shape[2]
+        res.append(np.linalg.solve(np.eye(p_tot) - Hk @ P, Hk @ R))
+    return np.array(res), out_names, [in_names[i] for i in ext]
+
+
+@pytest.mark.parametrize("dense_limit", [0, 10_000])
+def test_dozen_subsystem_network_with_algebraic_loops(monkeypatch, dense_limit):
+    from pyltpda.ssm import _core
+
+    monkeypatch.setattr(_core, "_DENSE_LIMIT", dense_limit)  # exercise the sparse and the dense path
+    models = _random_network(7)
+    net = lt.assemble(*models)
+    f = np.logspace(-2, 1, 20)
+    ref, outs, ins = _network_reference(models, f)
+    assert list(net.input_names) == ins and list(net.output_names) == outs
+    H = np.stack([np.stack([net.bode(i, o, f=f)[f"{i}->{o}"].y for i in ins], axis=-1) for o in outs],
+                 axis=1)
+    np.testing.assert_allclose(H, ref, rtol=1e-9, atol=1e-12 * np.max(np.abs(ref)))

@@ -163,8 +163,10 @@ def append(cores: Sequence[Core], what: str = "append") -> Core:
     inputs = _unique_blocks([c.inputs for c in cores], "input", what)
     states = _unique_blocks([c.states for c in cores], "state", what)
     outputs = _unique_blocks([c.outputs for c in cores], "output", what)
-    return Core(_dense(_blockdiag([c.A for c in cores])), _dense(_blockdiag([c.B for c in cores])),
-                _dense(_blockdiag([c.C for c in cores])), _dense(_blockdiag([c.D for c in cores])),
+    return Core(_readonly(_blockdiag_dense([c.A for c in cores])),
+                _readonly(_blockdiag_dense([c.B for c in cores])),
+                _readonly(_blockdiag_dense([c.C for c in cores])),
+                _readonly(_blockdiag_dense([c.D for c in cores])),
                 dt, inputs, states, outputs, _merge_params(cores))
 
 
@@ -287,13 +289,56 @@ def assemble(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None = No
             ext_col[off + i] = start + j
     m_ext = sum(len(b) for b in ext_blocks)
 
+    conn = np.flatnonzero(source >= 0)
+    free_rows = np.flatnonzero(ext_col >= 0)
+    n_tot = sum(c.nstates for c in cores)
+    if n_tot + m_tot + p_tot <= _DENSE_LIMIT:
+        Acl, Bcl, Ccl, Dcl = _close_dense(cores, conn, source, free_rows, ext_col, m_tot, p_tot, m_ext,
+                                          what)
+    else:
+        Acl, Bcl, Ccl, Dcl = _close_sparse(cores, conn, source, free_rows, ext_col, m_tot, p_tot,
+                                           m_ext, what)
+    return Core(_dense(Acl), _dense(Bcl), _dense(Ccl), _dense(Dcl), dt, tuple(ext_blocks), states,
+                outputs, _merge_params(cores))
+
+
+#: Models with fewer rows + columns than this are assembled with dense algebra (less overhead).
+_DENSE_LIMIT = 300
+
+
+def _singular(what: str, detail: str = "") -> ParameterError:
+    return ParameterError(f"{what}: the algebraic loop is singular: I - D_loop cannot be inverted "
+                          f"(a feed-through loop with gain 1){detail}")
+
+
+def _close_dense(cores, conn, source, free_rows, ext_col, m_tot, p_tot, m_ext, what):
+    A = _blockdiag_dense([c.A for c in cores])
+    B = _blockdiag_dense([c.B for c in cores])
+    C = _blockdiag_dense([c.C for c in cores])
+    D = _blockdiag_dense([c.D for c in cores])
+    PC = np.zeros((m_tot, C.shape[1]))
+    PD = np.zeros((m_tot, D.shape[1]))
+    PC[conn] = C[source[conn]]
+    PD[conn] = D[source[conn]]
+    R = np.zeros((m_tot, m_ext))
+    R[free_rows, ext_col[free_rows]] = 1.0
+    if PD.any():
+        F = np.eye(m_tot) - PD
+        if np.linalg.cond(F) > 1e12:
+            raise _singular(what)
+        G = np.linalg.solve(F, PC)
+        H = np.linalg.solve(F, R)
+    else:
+        G, H = PC, R
+    return A + B @ G, B @ H, C + D @ G, D @ H
+
+
+def _close_sparse(cores, conn, source, free_rows, ext_col, m_tot, p_tot, m_ext, what):
     A = _blockdiag([c.A for c in cores])
     B = _blockdiag([c.B for c in cores])
     C = _blockdiag([c.C for c in cores])
     D = _blockdiag([c.D for c in cores])
-    conn = np.flatnonzero(source >= 0)
     P = sp.csr_matrix((np.ones(conn.size), (conn, source[conn])), shape=(m_tot, p_tot))
-    free_rows = np.flatnonzero(ext_col >= 0)
     R = sp.csr_matrix((np.ones(free_rows.size), (free_rows, ext_col[free_rows])), shape=(m_tot, m_ext))
     PD = (P @ D).tocsr()
     PD.eliminate_zeros()
@@ -303,22 +348,27 @@ def assemble(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None = No
         try:
             lu = splu(F)
         except RuntimeError:
-            raise ParameterError(f"{what}: the algebraic loop is singular: I - D_loop cannot be "
-                                 "inverted (a feed-through loop with gain 1)") from None
+            raise _singular(what) from None
         diag = np.abs(lu.U.diagonal())
         if diag.size and (diag.min() <= 1e-12 * max(diag.max(), 1.0)):
-            raise ParameterError(f"{what}: the algebraic loop is singular (I - D_loop is "
-                                 f"ill-conditioned, smallest pivot {diag.min():.3g})")
+            raise _singular(what, f" (smallest pivot {diag.min():.3g})")
         G = sp.csr_matrix(lu.solve(PC.toarray())) if PC.shape[1] else sp.csr_matrix(PC.shape)
         H = sp.csr_matrix(lu.solve(R.toarray())) if R.shape[1] else sp.csr_matrix(R.shape)
     else:
         G, H = PC, R
-    Acl = A + B @ G
-    Bcl = B @ H
-    Ccl = C + D @ G
-    Dcl = D @ H
-    return Core(_dense(Acl), _dense(Bcl), _dense(Ccl), _dense(Dcl), dt, tuple(ext_blocks), states,
-                outputs, _merge_params(cores))
+    return A + B @ G, B @ H, C + D @ G, D @ H
+
+
+def _blockdiag_dense(mats: Sequence[np.ndarray]) -> np.ndarray:
+    rows = sum(m.shape[0] for m in mats)
+    cols = sum(m.shape[1] for m in mats)
+    out = np.zeros((rows, cols))
+    r = c = 0
+    for m in mats:
+        out[r:r + m.shape[0], c:c + m.shape[1]] = m
+        r += m.shape[0]
+        c += m.shape[1]
+    return out
 
 
 def _ports_text(b: Block) -> str:
@@ -385,7 +435,7 @@ def parallel(first: Core, second: Core) -> Core:
     _check_ports_match(first.inputs, second.inputs, what, "the inputs")
     _check_ports_match(first.outputs, second.outputs, what, "the outputs")
     states = _unique_blocks([first.states, second.states], "state", what)
-    A = _dense(_blockdiag([first.A, second.A]))
+    A = _readonly(_blockdiag_dense([first.A, second.A]))
     B = _readonly(np.vstack([first.B, second.B]))
     C = _readonly(np.hstack([first.C, second.C]))
     D = _readonly(first.D + second.D)
