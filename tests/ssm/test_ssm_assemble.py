@@ -256,3 +256,18 @@ def test_dozen_subsystem_network_with_algebraic_loops(monkeypatch, dense_limit):
     H = np.stack([np.stack([net.bode(i, o, f=f)[f"{i}->{o}"].y for i in ins], axis=-1) for o in outs],
                  axis=1)
     np.testing.assert_allclose(H, ref, rtol=1e-9, atol=1e-12 * np.max(np.abs(ref)))
+
+
+def test_numerical_minreal_removes_a_duplicated_subsystem():
+    p = plant()
+    q = lt.SSM(A=p.A, B=p.B, C=p.C, inputs=p.inputs, states=[lt.Block("COPY", ["x", "v"])],
+               outputs=p.outputs)
+    twice = p.parallel(q)                      # H = 2 P, four states but only two are needed
+    assert twice.minreal().nstates == 4        # structurally everything is connected
+    red = twice.minreal(method="numerical")
+    assert red.nstates == 2 and red.state_names == ("MINREAL.x1", "MINREAL.x2")
+    np.testing.assert_allclose(tf(red, "ACT.f", "SENS.x"), 2 * P_of(S), rtol=1e-10)
+    np.testing.assert_allclose(np.sort_complex(red.poles()), np.sort_complex(p.poles()), rtol=1e-10)
+    with pytest.raises(ParameterError, match="method='kalman'"):
+        twice.minreal(method="kalman")
+    assert lt.rebuild(red).equals(red)

@@ -442,13 +442,59 @@ def parallel(first: Core, second: Core) -> Core:
     return Core(A, B, C, D, dt, first.inputs, states, first.outputs, _merge_params([first, second]))
 
 
-def minreal(core: Core, tol: float = 0.0) -> Core:
+def _krylov_basis(A: np.ndarray, B: np.ndarray, tol: float) -> np.ndarray:
+    """Orthonormal basis of span[B, AB, A²B, …] (block Krylov with re-orthogonalisation)."""
+    n = A.shape[0]
+    Q = np.zeros((n, 0))
+    W = B
+    while W.shape[1] and Q.shape[1] < n:
+        W = W - Q @ (Q.T @ W)
+        W = W - Q @ (Q.T @ W)
+        U, sv, _ = np.linalg.svd(W, full_matrices=False)
+        r = int(np.sum(sv > tol))
+        if r == 0:
+            break
+        Qn = U[:, :r]
+        Q = np.hstack([Q, Qn])
+        W = A @ Qn
+    return Q
+
+
+def minreal_numerical(core: Core, tol: float | None = None) -> Core:
+    """Remove numerically uncontrollable and unobservable states (orthogonal projections).
+
+    The kept coordinates are combinations of the original states: they are
+    named ``MINREAL.x1…`` (dimensionless).  ``tol`` (default √eps · scale)
+    is the singular-value threshold of the Krylov bases.
+    """
+    n = core.nstates
+    if n == 0:
+        return core
+    scale = max(float(np.linalg.norm(core.A, 2)), float(np.linalg.norm(core.B, 2)),
+                float(np.linalg.norm(core.C, 2)), 1e-300)
+    thr = float(tol) if tol else 1.5e-8 * scale
+    Q1 = _krylov_basis(core.A, core.B, thr)
+    A1, B1, C1 = Q1.T @ core.A @ Q1, Q1.T @ core.B, core.C @ Q1
+    Q2 = _krylov_basis(A1.T, C1.T, thr)
+    A2, B2, C2 = Q2.T @ A1 @ Q2, Q2.T @ B1, C1 @ Q2
+    r = A2.shape[0]
+    states = (Block("MINREAL", [f"x{i + 1}" for i in range(r)], "minimal-realisation coordinates"),) \
+        if r else ()
+    return Core(_readonly(A2), _readonly(B2), _readonly(C2), core.D, core.timestep, core.inputs, states,
+                core.outputs, dict(core.params))
+
+
+def minreal(core: Core, tol: float = 0.0, method: str = "structural") -> Core:
     """Remove the states that are structurally uncontrollable from the inputs or unobservable
     at the outputs (coefficients with ``|a| <= tol`` count as zero).
 
     Structural: the kept states keep their names and the input/output behaviour
-    is unchanged exactly.
+    is unchanged exactly.  ``method="numerical"``: see :func:`minreal_numerical`.
     """
+    if method == "numerical":
+        return minreal_numerical(core, tol or None)
+    if method != "structural":
+        raise ParameterError(f"method={method!r} must be 'structural' or 'numerical'")
     n = core.nstates
     if n == 0:
         return core

@@ -115,7 +115,7 @@ def replay(recipe: Mapping[str, Any], fixed: Sequence[_core.Core], values: Mappi
     if op == "discretize":
         return _core.discretize_core(child, recipe["dt"], recipe["method"], recipe["antialias"])
     if op == "minreal":
-        return _core.minreal(child, recipe.get("tol", 0.0))
+        return _core.minreal(child, recipe.get("tol", 0.0), recipe.get("method", "structural"))
     raise InvalidObjectError(f"unknown recipe step {op!r}")
 
 

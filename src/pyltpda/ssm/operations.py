@@ -290,12 +290,19 @@ def select(model: SSM, inputs: Any = None, outputs: Any = None, states: Any = No
 
 
 @operation("ssm_minreal", category="ssm", methods=(SSM,), method_name="minreal")
-def minreal(model: SSM, *, tol: float = 0.0) -> SSM:
+def minreal(model: SSM, *, tol: float = 0.0, method: str = "structural") -> SSM:
     """Remove states that are uncontrollable from every input or unobservable at every output.
 
-    Structural: a state is kept when a chain of non-zero coefficients
-    (``|a| > tol``) links it to an input and to an output.  Kept states keep
-    their names and the input/output response is unchanged.
+    ``method="structural"`` (default): a state is kept when a chain of
+    non-zero coefficients (``|a| > tol``) links it to an input and to an
+    output.  Kept states keep their names and the input/output response is
+    unchanged exactly.
+
+    ``method="numerical"``: orthogonal projection on the controllable, then
+    the observable Krylov subspace (singular values above ``tol``, default
+    √eps times the matrix scale): also removes states that are cancelled
+    numerically (e.g. two identical subsystems in parallel).  The kept
+    coordinates mix the original states and are named ``MINREAL.x1…``.
 
     Examples
     --------
@@ -306,8 +313,8 @@ def minreal(model: SSM, *, tol: float = 0.0) -> SSM:
     """
     if not np.isfinite(tol) or tol < 0:
         raise ParameterError(f"tol={tol!r} must be a non-negative number")
-    core = _core.minreal(model._core(), float(tol))
-    recipe, fixed = compose("minreal", [model], tol=float(tol))
+    core = _core.minreal(model._core(), float(tol), method)
+    recipe, fixed = compose("minreal", [model], tol=float(tol), method=method)
     return SSM._from_core(core, name=model.name, description=model.description, recipe=recipe,
                           fixed=fixed)
 
