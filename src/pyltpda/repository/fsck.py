@@ -116,6 +116,7 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
     obj_rows = conn.execute(select(objects)).all()
     obj_ids = {o.id for o in obj_rows}
     members = {r.object_id for r in conn.execute(select(collection_members.c.object_id))}
+    procinfo_blobs: set[str] = set()
     for o in obj_rows:
         try:
             entry = {"type": o.type, "meta": json.loads(o.meta), "arrays": oarr.get(o.id, {}),
@@ -130,6 +131,13 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
         for name, sha in oarr.get(o.id, {}).items():
             if sha not in blob_ids:
                 rep.missing.append(f"array {sha[:12]} ({name!r} of object {o.uuid})")
+        try:
+            side = _array_tags(json.loads(o.procinfo))
+        except ValueError:
+            side = set()
+        procinfo_blobs |= side
+        for sha in sorted(side - blob_ids):
+            rep.missing.append(f"array {sha[:12]} (procinfo of object {o.uuid})")
         if o.id not in members:
             rep.orphaned.append(f"object {o.uuid} belongs to no collection")
     for oid in oarr:
@@ -156,7 +164,7 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
         stack.extend(p for _, p in parents.get(nid, []) if p in node_rows)
     for nid in sorted(set(node_rows) - reachable):
         rep.orphaned.append(f"node {nid[:12]} ({node_rows[nid].op}) is in no object's history")
-    used_blobs = {s for m in oarr.values() for s in m.values()}
+    used_blobs = {s for m in oarr.values() for s in m.values()} | procinfo_blobs
     for nid in reachable:
         used_blobs |= refs.get(nid, set())
     for sha in sorted(blob_ids - used_blobs):

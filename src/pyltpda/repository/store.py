@@ -400,6 +400,8 @@ class Repository:
             entries.append(entry)
         node_rows = _query.history_nodes(conn, [o.history for o in orows])
         shas = {s for e in entries for s in e["arrays"].values()}
+        for e in entries:  # arrays among the side outputs (procinfo)
+            shas.update(_array_tags(e["procinfo"]))
         for n in node_rows:
             shas.update(_array_tags(n["params"]))
         names = ", ".join(o.uuid for o in orows[:3]) + (" ..." if len(orows) > 3 else "")
