@@ -108,3 +108,32 @@ def test_bad_fit_input():
         lt.zdomain_fit(meas, fs=10.0, max_order=3)
     with pytest.raises(ParameterError, match="FrequencySeries"):
         lt.sdomain_fit(lt.TimeSeries([1.0, 2.0], fs=1.0))
+
+
+def random_parfrac(seed):
+    """A random stable 8-pole partial-fraction model: 1-4 resonances, the rest real poles."""
+    rng = np.random.default_rng(seed)
+    npairs = int(rng.integers(1, 5))
+    poles, res = [], []
+    for _ in range(npairs):
+        w, q = 2 * np.pi * 10 ** rng.uniform(-2, 1), rng.uniform(0.6, 30)
+        p = complex(-w / (2 * q), w * np.sqrt(1 - 1 / (4 * q * q)))
+        r = complex(rng.standard_normal(), rng.standard_normal()) * w
+        poles += [p, p.conjugate()]
+        res += [r, r.conjugate()]
+    for _ in range(8 - 2 * npairs):
+        w = 2 * np.pi * 10 ** rng.uniform(-2, 1)
+        poles.append(-w)
+        res.append(rng.standard_normal() * w)
+    return lt.ParFrac(res, poles, [0.1 * rng.standard_normal()])
+
+
+@pytest.mark.parametrize("seed", [10, 17, 36])
+def test_random_parfrac_recovered_and_order_search_does_not_stall(seed):
+    m = random_parfrac(seed)
+    meas = m.resp(np.logspace(-3, 2, 1000))
+    fixed = lt.sdomain_fit(meas, min_order=8, max_order=8)
+    assert np.max(np.abs(fixed.resp(meas).y / meas.y - 1)) < 1e-8
+    auto = lt.sdomain_fit(meas, max_order=12, fittol=1e-10)
+    assert auto.procinfo["order"] == 8
+    assert np.max(np.abs(auto.resp(meas).y / meas.y - 1)) < 1e-8

@@ -187,7 +187,7 @@ def vector_fit(x: np.ndarray, h: np.ndarray, w: np.ndarray, poles: np.ndarray, *
 def fit_order(x: np.ndarray, h: np.ndarray, w: np.ndarray, f: np.ndarray, *, domain: str,
               fs: float | None, min_order: int, max_order: int, n_iter: int, direct: bool,
               fittol: float, msevartol: float, dy: np.ndarray | None) -> dict[str, Any]:
-    """Fit orders min_order.. until the relative error < fittol or the MSE stops improving."""
+    """Fit orders min_order.. until the relative error <= fittol or the MSE stalls over two orders."""
     fpos = f[f > 0]
     fmin = float(fpos.min()) if fpos.size else 1e-3
     fmax = float(f.max()) if f.max() > 0 else 1.0
@@ -197,7 +197,6 @@ def fit_order(x: np.ndarray, h: np.ndarray, w: np.ndarray, f: np.ndarray, *, dom
     best: dict[str, Any] | None = None
     tried: list[int] = []
     mses: list[float] = []
-    prev = None
     for n in range(min_order, max_order + 1):
         out = vector_fit(x, h, w, initial_poles(n, fmin, fmax, domain, fs), domain=domain, n_iter=n_iter,
                          direct=direct)
@@ -216,9 +215,10 @@ def fit_order(x: np.ndarray, h: np.ndarray, w: np.ndarray, f: np.ndarray, *, dom
         if relerr <= fittol:
             best = out
             break
-        if prev is not None and prev > 0 and abs(prev - mse) / prev < msevartol:
+        # an odd order adds a real pole that may not help a response made of resonances, so
+        # the MSE must have stalled over two consecutive orders
+        if len(mses) >= 3 and mses[-3] > 0 and abs(mses[-3] - mse) / mses[-3] < msevartol:
             break
-        prev = mse
     assert best is not None
     best["orders"] = tried
     best["mses"] = mses

@@ -84,7 +84,8 @@ def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weight
     from Gustavsen's log-spaced starting poles, unstable poles reflected into the
     left half plane) until the weighted relative rms error
     ``sqrt(Σ w²|H − fit|² / Σ w²|H|²)`` is ≤ ``fittol``, or the MSE changes by less
-    than ``msevartol`` (relative) from one order to the next; the best order is returned.
+    than ``msevartol`` (relative) over two consecutive orders (n − 2 to n: an odd order
+    only adds a real pole); the order with the smallest error is returned.
 
     Parameters
     ----------
