@@ -220,3 +220,20 @@ def test_large_multichunk_array(repo, monkeypatch):
     assert repo.retrieve(big.uuid).equals(big)
     assert repo.retrieve(cplx.uuid).equals(cplx)
     assert repo.fsck().clean
+
+
+def test_other_object_types_models_filters_ssm(repo):
+    m = lt.PZModel(gain=1e-3, poles=[(20.0, 0.7)], iunits="N", ounits="m", name="sensor")
+    d = lt.MIIR.lowpass(order=4, fc=1.0, fs=10.0)
+    s = lt.ssm_model("HARMONIC_OSC_1D")
+    res = repo.submit([m, d, s], **INFO)
+    for obj in (m, d, s):
+        got = repo.retrieve(obj.uuid)
+        assert got.equals(obj), got.differences(obj)
+        assert lt.rebuild(got).equals(obj)
+    rec = repo.record(res.ids[0])
+    assert rec.model_type == "PZModel" and rec.yunits == "m" and rec.xunits == "N"
+    assert repo.record(res.ids[1]).model_type == "MIIR" and repo.record(res.ids[1]).fs == 10.0
+    assert repo.record(res.ids[2]).model_type == s.type_name
+    assert [r.uuid for r in repo.query(type="PZModel")] == [m.uuid]
+    assert repo.fsck().clean

@@ -24,7 +24,10 @@ def _finite(value: Any) -> float | None:
 
 
 def _unit(obj: Any, attr: str) -> str | None:
-    value = getattr(obj, attr, None)
+    try:
+        value = getattr(obj, attr, None)
+    except Exception:
+        return None
     if value is None:
         return None
     try:
@@ -47,8 +50,12 @@ def searchable(obj: Any, meta: dict[str, Any], arrays: dict[str, np.ndarray]) ->
         out["nsamples"] = int(y.size)
     out["yunits"] = _unit(obj, "yunits")
     out["xunits"] = _unit(obj, "xunits")
-    out["fs"] = _finite(getattr(obj, "fs", None)) if not callable(getattr(obj, "fs", None)) else None
-    t0 = getattr(obj, "t0", None)
+    try:
+        fs = getattr(obj, "fs", None)
+        out["fs"] = None if callable(fs) else _finite(fs)
+        t0 = getattr(obj, "t0", None)
+    except Exception:
+        t0 = None
     if t0 is not None and hasattr(t0, "unix") and hasattr(t0, "isot"):
         try:
             out["t0"] = str(t0.utc.isot)
@@ -67,12 +74,23 @@ def searchable(obj: Any, meta: dict[str, Any], arrays: dict[str, np.ndarray]) ->
         out["fmin"] = _finite(np.min(f))
         out["fmax"] = _finite(np.max(f))
     for key in ("model_type", "kind"):
-        value = getattr(obj, key, None) if not callable(getattr(obj, key, None)) else None
-        if value is None:
+        try:
+            value = getattr(obj, key, None)
+        except Exception:
+            value = None
+        if callable(value) or value is None:
             value = meta.get(key)
         if isinstance(value, str) and value:
             out["model_type"] = value[:200]
             break
-    if out["model_type"] is None and "model" in obj.type_name.lower():
-        out["model_type"] = obj.type_name
+    if out["model_type"] is None and any(
+            c.__name__ in _MODEL_BASES or "Model" in c.__name__ or "Filter" in c.__name__
+            for c in type(obj).__mro__):
+        out["model_type"] = obj.type_name[:200]
+    if out["model_type"] is not None:  # models: output and input units
+        out["yunits"] = out["yunits"] or _unit(obj, "ounits")
+        out["xunits"] = out["xunits"] or _unit(obj, "iunits")
     return out
+
+
+_MODEL_BASES = frozenset({"TransferObject", "TransferModel", "DigitalFilter", "SSM", "FilterBank"})
