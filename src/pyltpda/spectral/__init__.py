@@ -8,9 +8,10 @@ Importing this package registers the operations ``psd``, ``asd``, ``cpsd``,
 :class:`~pyltpda.objects.frequencyseries.FrequencySeries` for the last three).
 """
 
+from pyltpda.spectral.analysis import getdof, linedetect, psdconf, spectrogram
 from pyltpda.spectral.lpsd import lcohere, lcpsd, lpsd, ltfe
 from pyltpda.spectral.welch import asd, cohere, cpsd, psd, tfe
 from pyltpda.spectral.windows import DEFAULT_WINDOW, Window, windows
 
-__all__ = ["DEFAULT_WINDOW", "Window", "asd", "cohere", "cpsd", "lcohere", "lcpsd", "lpsd", "ltfe", "psd",
-           "tfe", "windows"]
+__all__ = ["DEFAULT_WINDOW", "Window", "asd", "cohere", "cpsd", "getdof", "lcohere", "lcpsd", "linedetect",
+           "lpsd", "ltfe", "psd", "psdconf", "spectrogram", "tfe", "windows"]
