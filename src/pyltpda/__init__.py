@@ -59,6 +59,7 @@ from pyltpda.preprocessing import (
     detrend,
     diff,
     downsample,
+    dsmean,
     find,
     fixfs,
     gapfilling,
@@ -84,10 +85,10 @@ from pyltpda.preprocessing import (
 )
 
 __all__ += ["Timespan", "bin_data", "common_interval", "consolidate", "delay", "detrend", "diff",
-            "downsample", "find", "fixfs", "gapfilling", "heterodyne", "integrate", "interp",
-            "interpmissing", "join", "offset", "pad", "preprocessing", "removeval", "resample",
-            "scale", "select", "smoother", "sort", "spikecleaning", "split", "timeaverage",
-            "timeshift", "upsample", "zeropad"]
+            "downsample", "dsmean", "find", "fixfs", "gapfilling", "heterodyne", "integrate",
+            "interp", "interpmissing", "join", "offset", "pad", "preprocessing", "removeval",
+            "resample", "scale", "select", "smoother", "sort", "spikecleaning", "split",
+            "timeaverage", "timeshift", "upsample", "zeropad"]
 
 # --- spectral (issue 4) ---
 from pyltpda.spectral import Window, windows

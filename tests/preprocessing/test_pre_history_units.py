@@ -37,6 +37,7 @@ CASES = {
     "detrend": (lambda d: d.detrend(order=3), M),
     "resample": (lambda d: d.resample(4), M),
     "downsample": (lambda d: d.downsample(3, offset=1, antialias=True), M),
+    "pre_dsmean": (lambda d: d.dsmean(7), M),
     "upsample": (lambda d: d.upsample(2, method="filter"), M),
     "fixfs": (lambda d: d.select(np.r_[0:50, 52:2000]).fixfs(10), M),
     "consolidate": (lambda d: lt.consolidate([d, d.resample(4)])[1], M),

@@ -147,6 +147,14 @@ def test_downsample_upsample_fixfs():
     assert np.abs(low.y[10:-10] - np.sin(2 * np.pi * 0.05 * low.x[10:-10])).max() < 1e-3
 
 
+def test_dsmean_block_means():
+    ts = lt.TimeSeries.randn(fs=10, nsecs=10, seed=9, yunits="m")
+    m = ts.dsmean(4)
+    blocks = ts.y[:100].reshape(25, 4)
+    assert np.allclose(m.y, blocks.mean(axis=1)) and m.fs == 2.5 and m.toffset == pytest.approx(0.15)
+    assert np.allclose(m.dy, blocks.std(axis=1, ddof=1) / 2) and m.yunits == u.m
+
+
 def test_heterodyne_complex_and_iq():
     ts = lt.TimeSeries.from_expression("2*cos(2*pi*0.5*t + 0.3) + 0.1*cos(2*pi*2*t)", fs=10,
                                        nsecs=400, yunits="V")

@@ -24,7 +24,7 @@ from pyltpda.preprocessing._common import (
 )
 from pyltpda.units import format_unit
 
-__all__ = ["consolidate", "delay", "downsample", "fixfs", "heterodyne", "interp", "interpmissing",
+__all__ = ["consolidate", "delay", "downsample", "dsmean", "fixfs", "heterodyne", "interp", "interpmissing",
            "resample", "upsample"]
 
 _SERIES = (TimeSeries, FrequencySeries, XYData)
@@ -256,6 +256,33 @@ def downsample(ts: TimeSeries, factor: int, *, offset: int = 0, antialias: bool 
     taps = K.antialias_taps(1, k, atten=atten, passband=passband)
     y = K.resample_rational(ts.y[off:], 1, k, taps)
     return like(ts, y, fs=ts.fs / k, toffset=ts.toffset + off / ts.fs)
+
+
+@operation("pre_dsmean", category="preprocessing", methods=(TimeSeries,), method_name="dsmean")
+def dsmean(ts: TimeSeries, factor: int) -> TimeSeries:
+    """Downsample by averaging blocks of ``factor`` samples (LTPDA ``dsmean``).
+
+    Each output sample is the mean of one block, placed at the block's centre;
+    ``dy`` is the standard error of that mean.  Left-over samples at the end
+    are dropped.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> m = lt.TimeSeries([1.0, 3.0, 5.0, 7.0, 9.0], fs=1).dsmean(2)
+    >>> m.y, m.x
+    (array([2., 6.]), array([0.5, 2.5]))
+    """
+    check_even(ts, "dsmean")
+    k = _check_int(factor, "factor", "dsmean", 1)
+    nb = len(ts) // k
+    if nb == 0:
+        raise ParameterError(f"dsmean: factor={factor!r} is larger than len={len(ts)}")
+    check_finite(ts, "dsmean")
+    blocks = ts.y[:nb * k].reshape(nb, k)
+    mean = blocks.mean(axis=1)
+    dy = blocks.std(axis=1, ddof=1) / np.sqrt(k) if k > 1 else None
+    return like(ts, mean, dy=dy, fs=ts.fs / k, toffset=ts.toffset + (k - 1) / (2 * ts.fs))
 
 
 @operation("upsample", category="preprocessing", methods=(TimeSeries,))
