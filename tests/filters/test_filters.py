@@ -298,3 +298,22 @@ def test_long_fir_uses_fft_and_keeps_lfilter_state():
         assert np.allclose(np.concatenate([a.y, b.y]), ref, rtol=0, atol=1e-11)
     with pytest.raises(ParameterError, match="fftfilt"):
         lt.TimeSeries(y, fs=10.0).filter(lt.PZModel(poles=[1.0], delay=0.0123))
+
+
+def test_integrator_has_no_steady_state_and_filtfilt_of_model():
+    x = lt.TimeSeries(np.ones(20), fs=10.0)
+    with pytest.raises(ParameterError, match="no .*steady state"):
+        x.filter(lt.PZModel(poles=[0.0, 1.0]), initial="steady")
+    # the integrator itself: bilinear (trapezoidal) integration of a constant
+    y = x.filter(lt.PZModel(poles=[0.0]))
+    assert np.allclose(y.y, (np.arange(20) + 0.5) / 10.0, rtol=1e-12)
+    m = lt.PZModel(poles=[(1.0, 1.0)])
+    s = lt.TimeSeries.sine(fs=10.0, nsecs=100.0, f=0.3)
+    assert np.allclose(s.filtfilt(m).y, s.filtfilt(lt.MIIR.from_model(m, fs=10.0)).y, rtol=0, atol=1e-14)
+
+
+def test_rebuild_with_changed_design():
+    x = lt.TimeSeries.randn(fs=10.0, nsecs=20.0, seed=7, yunits="m")
+    y = x.filter(lt.MIIR.lowpass(order=4, fc=1.0, fs=10.0))
+    z = lt.rebuild(y, changes={"miir_lowpass": {"fc": 2.0}})
+    assert np.array_equal(z.y, x.filter(lt.MIIR.lowpass(order=4, fc=2.0, fs=10.0)).y)

@@ -99,7 +99,14 @@ def filter(ts: Any, f: Any, *, state: Any = None, initial: str = "zero",
     elif initial == "zero":
         zi = None
     elif initial == "steady":
-        zi = flt._steady_state(x[0]) if x.size else None
+        try:
+            zi = flt._steady_state(x[0]) if x.size else None
+        except (np.linalg.LinAlgError, ZeroDivisionError, FloatingPointError):
+            raise ParameterError(f"initial='steady': the filter {flt.name!r} has no steady state for a "
+                                 "constant input (a pole at z = 1, e.g. an integrator)") from None
+        if zi is not None and not np.all(np.isfinite(zi)):
+            raise ParameterError(f"initial='steady': the filter {flt.name!r} has no finite steady state "
+                                 "for a constant input (a pole at z = 1, e.g. an integrator)")
     else:
         raise ParameterError(f"initial={initial!r} must be 'zero' or 'steady'")
     if x.size == 0:
