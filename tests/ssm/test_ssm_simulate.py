@@ -167,6 +167,9 @@ def test_simulate_bad_input():
     with pytest.raises(XAxisError, match="different lengths"):
         m.simulate({"COMMAND.Force": lt.TimeSeries(np.ones(10), fs=10.0, yunits="N"),
                     "NOISE.readout": lt.TimeSeries(np.ones(11), fs=10.0, yunits="m")})
+    with pytest.raises(XAxisError, match="must be simultaneous"):
+        m.simulate({"COMMAND.Force": lt.TimeSeries(np.ones(10), fs=10.0, yunits="N"),
+                    "NOISE.readout": lt.TimeSeries(np.ones(10), fs=10.0, yunits="m", t0=5.0)})
     with pytest.raises(ParameterError, match="also given as"):
         m.simulate(constants={"COMMAND.Force": 1.0}, noise={"COMMAND.Force": 1.0}, nsamples=10)
     with pytest.raises(ParameterError, match="give input series, nsamples or nsecs"):

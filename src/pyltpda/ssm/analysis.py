@@ -53,7 +53,7 @@ def _as_float(value: Any, unit: u.UnitBase, where: str) -> float:
     return out
 
 
-def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any, *, need: str
+def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any
                ) -> tuple[list[int], np.ndarray | None, str]:
     """Resolve the noise arguments into (input indices, matrix, "cov" | "psd").
 
@@ -198,6 +198,14 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
                 raise ParameterError(f"inputs[{key!r}] is complex; inputs must be real")
             series.append((i, ts))
     lengths = {len(ts) for _, ts in series}
+    if series:
+        first_ts = series[0][1]
+        for i, ts in series[1:]:
+            gap = abs((ts.t0 - first_ts.t0).to_value(u.s) + ts.toffset - first_ts.toffset)
+            if gap > 1e-9 + 1e-6 / fs:
+                raise XAxisError(f"inputs[{used[i]!r}] starts at {ts.start.isot} but "
+                                 f"inputs[{used[series[0][0]]!r}] at {first_ts.start.isot}; "
+                                 "input series must be simultaneous")
     if len(lengths) > 1:
         raise XAxisError(f"input series have different lengths: {sorted(lengths)}")
     if nsecs is not None:
@@ -245,7 +253,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
                 columns.append((i, _as_float(value, ports[i].units, f"constants[{key!r}]")))
 
     # Noise.
-    nidx, matrix, kind = noise_spec(model, noise, noise_cov, noise_psd, need="simulate")
+    nidx, matrix, kind = noise_spec(model, noise, noise_cov, noise_psd)
     for i in nidx:
         if i in used:
             raise ParameterError(f"noise input {model.input_names[i]!r} is also given as {used[i]!r}")
@@ -400,7 +408,7 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
     >>> s["HARMONIC_OSC_1D.position"].y, s["HARMONIC_OSC_1D.position"].yunits
     (array([4., 4.]), Unit("m2 / Hz"))
     """
-    nidx, matrix, kind = noise_spec(model, noise, noise_cov, noise_psd, need="psd")
+    nidx, matrix, kind = noise_spec(model, noise, noise_cov, noise_psd)
     if not nidx:
         raise ParameterError("psd: give the input noise (noise=..., noise_cov=... or noise_psd=...)")
     if kind == "cov":
