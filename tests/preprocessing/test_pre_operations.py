@@ -349,3 +349,13 @@ def test_xydata_needs_sorted_x_for_diff_and_describe_documents():
     assert np.allclose(xy.sort().diff(method="2point").y, [3.0, 5.0])
     text = lt.describe("split", file=open("/dev/null", "w"))  # noqa: SIM115
     assert "timespans" in text and "Method of: TimeSeries, FrequencySeries, XYData" in text
+
+
+def test_join_series_with_different_t0_contiguous_in_utc():
+    ts = ramp(100)
+    a, b = ts.split(samples=[(0, 50), (50, 100)])
+    b2 = b.timeshift()  # t0 moved to b's first sample, toffset 0: same absolute times
+    assert b2.t0 != a.t0 and b2.toffset == 0.0
+    joined = lt.join([b2, a])
+    assert np.array_equal(joined.y, ts.y) and joined.t0 == b2.t0
+    assert abs((joined.start - ts.start).sec) < 1e-9
