@@ -83,3 +83,19 @@ def test_conversion_errors():
         lt.ssm_model("SMD").discretize(0.1).to_pzmodel("CMD.F", "SMD.OBS")
     with pytest.raises(ParameterError, match="one input and one output"):
         lt.ssm_model("SMD").to_pzmodel("DIST_SMD", "SMD.OBS")
+
+
+def test_discrete_path_to_miir_filters_like_the_simulation():
+    from test_ssm_assemble import controller, plant
+
+    d = lt.assemble(plant(), controller()).discretize(0.1, method="zoh")
+    filt = d.to_miir("DIST.f", "SENS.x")
+    assert filt.fs == pytest.approx(10.0) and filt.iunits == lt.parse_unit("N")
+    f = np.linspace(0.001, 5.0, 50)
+    np.testing.assert_allclose(filt.resp(f).y, d.bode("DIST.f", "SENS.x", f=f)["DIST.f->SENS.x"].y,
+                               rtol=1e-8)
+    x = lt.TimeSeries.randn(fs=10.0, nsecs=50, seed=3, yunits="N")
+    sim = d.simulate({"DIST.f": x})["SENS.x"].y
+    np.testing.assert_allclose(x.filter(filt).y, sim, rtol=0, atol=1e-9 * np.max(np.abs(sim)))
+    with pytest.raises(ParameterError, match="discretize it first"):
+        plant().to_miir("ACT.f", "SENS.x")

@@ -24,7 +24,7 @@ from pyltpda.ssm import _core
 from pyltpda.ssm.blocks import Block, port_list, resolve
 from pyltpda.ssm.model import SSM
 
-__all__ = ["from_model", "to_pzmodel", "to_rational"]
+__all__ = ["from_model", "to_miir", "to_pzmodel", "to_rational"]
 
 
 def _split_address(address: str, what: str) -> tuple[str, str]:
@@ -102,10 +102,13 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
     return SSM._from_core(core, name=name or model.name, description=model.description)
 
 
-def _path_zpk(model: SSM, inputs: Any, outputs: Any, tol: float) -> tuple[np.ndarray, np.ndarray, float, Any, Any]:
-    if not model.is_continuous:
+def _path_zpk(model: SSM, inputs: Any, outputs: Any, tol: float, *, discrete: bool = False
+              ) -> tuple[np.ndarray, np.ndarray, float, Any, Any]:
+    if not discrete and not model.is_continuous:
         raise ParameterError("to_pzmodel/to_rational need a continuous model (timestep 0); this one "
-                             f"is discrete (timestep={model.timestep!r} s)")
+                             f"is discrete (timestep={model.timestep!r} s): use to_miir")
+    if discrete and not model.is_discrete:
+        raise ParameterError("to_miir needs a discrete model: discretize it first")
     i_idx = resolve(inputs, model.inputs, "input")
     o_idx = resolve(outputs, model.outputs, "output")
     if len(i_idx) != 1 or len(o_idx) != 1:
@@ -209,6 +212,35 @@ def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: flo
     z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol))
     num, den = _tf.zpk_to_rational(z, p, k)
     return Rational._build(num=num, den=den, delay=0.0, iunits=iu, ounits=ou, name=model.name)
+
+
+@operation("ssm_to_miir", category="ssm", methods=(SSM,), method_name="to_miir")
+def to_miir(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
+    """One input → output path of a discrete model as an MIIR filter (second-order sections).
+
+    Examples
+    --------
+    >>> import numpy as np, pyltpda as lt
+    >>> d = lt.ssm_model("SMD").discretize(0.5, method="zoh")
+    >>> filt = d.to_miir("CMD.F", "SMD.OBS")
+    >>> f = [0.01, 0.1]
+    >>> bool(np.allclose(filt.resp(f).y, d.bode("CMD.F", "SMD.OBS", f=f)["CMD.F->SMD.OBS"].y))
+    True
+    """
+    from pyltpda.filters.miir import MIIR
+
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), discrete=True)
+    d = len(p) - len(z)  # relative degree: H(z) = k Π(z − z_i)/Π(z − p_i) has d samples of delay
+    if len(p) == 0:
+        sos = np.array([[k, 0.0, 0.0, 1.0, 0.0, 0.0]])
+    else:
+        # zeros at the origin make the sections biquads in z⁻¹; z⁻ᵈ sections restore the delay
+        z_full = np.concatenate([z, np.zeros(d, dtype=complex)])
+        sos = signal.zpk2sos(z_full, p, k)
+        delays = [[0.0, 0.0, 1.0, 1.0, 0.0, 0.0]] * (d // 2) + [[0.0, 1.0, 0.0, 1.0, 0.0, 0.0]] * (d % 2)
+        if delays:
+            sos = np.vstack([sos, np.array(delays)])
+    return MIIR._build(sos=sos, fs=model.fs, iunits=iu, ounits=ou, name=model.name)
 
 
 SSM.from_model = staticmethod(from_model)  # type: ignore[attr-defined]
