@@ -50,6 +50,6 @@ def resp(model: Any, f: Any = None, *, f1: float | None = None, f2: float | None
     freqs = frequency_grid(model, f, f1, f2, nf, scale)
     y = model._response(freqs)
     y = readonly(np.asarray(y, dtype=complex), copy=False)
-    fr = freqs if not isinstance(freqs, np.ndarray) or not freqs.flags.writeable else readonly(freqs, copy=False)
+    fr = readonly(freqs, copy=False)  # our own copy (or an already read-only grid)
     return FrequencySeries._build(y, f=fr, yunits=model.units, fs=model._fs_of_response(),
                                   name=f"resp({model.name})" if model.name else "resp")

@@ -279,8 +279,7 @@ def zpk_to_parfrac(z: np.ndarray, p: np.ndarray, k: float) -> tuple[np.ndarray, 
     if len(p) == 0:
         return np.zeros(0, dtype=complex), np.zeros(0, dtype=complex), num
     if _distinct(p):
-        direct = np.polydiv(num, den)[0] if len(num) >= len(den) else np.zeros(0)
-        direct = np.atleast_1d(direct) if len(num) >= len(den) else np.zeros(0)
+        direct = np.atleast_1d(np.polydiv(num, den)[0]) if len(num) >= len(den) else np.zeros(0)
         res = np.empty(len(p), dtype=complex)
         for i, pi in enumerate(p):
             r = complex(k)

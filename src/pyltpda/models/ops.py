@@ -99,10 +99,7 @@ def to_parfrac(model: Any) -> ParFrac:
     m = _check_model(model, "model")
     if isinstance(m, ParFrac):
         return m._replace()
-    if isinstance(m, Rational):
-        z, p, k = m.zpk()
-    else:
-        z, p, k = m.zpk()
+    z, p, k = m.zpk()
     r, pp, d = _tf.zpk_to_parfrac(z, p, k)
     return ParFrac._build(residues=r, poles=pp, direct=d, **_meta(m))
 
