@@ -173,6 +173,13 @@ def test_unknown_port_lists_closest_names():
     # case-insensitive matching of blocks and ports
     h = m.bode("command.force", "harmonic_osc_1d.POSITION", f=[1.0])
     assert list(h) == ["COMMAND.Force->HARMONIC_OSC_1D.position"]
+    # a FrequencySeries gives its grid; default grid spans the poles
+    grid = lt.FrequencySeries(np.ones(3), f=[0.1, 0.2, 0.3])
+    np.testing.assert_array_equal(m.bode(f=grid)["NOISE.readout->HARMONIC_OSC_1D.position"].f, grid.f)
+    default = m.bode()["COMMAND.Force->HARMONIC_OSC_1D.position"]
+    # poles at |s| = 1 rad/s: two decades either side of 1/(2π) Hz
+    np.testing.assert_allclose([default.f[0], default.f[-1]], [0.01 / (2 * np.pi), 100 / (2 * np.pi)])
+    assert len(default) == 1000
 
 
 def test_save_load_and_rebuild_keep_everything(tmp_path):

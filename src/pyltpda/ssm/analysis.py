@@ -337,6 +337,8 @@ def _freqs(model: SSM, f: Any) -> np.ndarray:
             hi = model.fs / 2
             lo = min(lo, hi / 1e4)
         return np.logspace(np.log10(lo), np.log10(hi), 1000)
+    if isinstance(f, FrequencySeries):
+        f = f.f
     arr = np.asarray(f, dtype=np.float64).reshape(-1)
     if arr.size == 0:
         raise ParameterError("f is empty")
@@ -361,8 +363,9 @@ def bode(model: SSM, inputs: Any = None, outputs: Any = None, f: Any = None) -> 
 
     H(f) = C (sI − A)⁻¹ B + D with s = 2πif (continuous) or z = e^{2πif·dt}
     (discrete, f up to Nyquist).  ``inputs``/``outputs`` name ports or
-    blocks (default: all); ``f`` in Hz (default: 1000 log-spaced points
-    around the poles).  Units: output units / input units.
+    blocks (default: all); ``f`` in Hz, or a FrequencySeries whose grid to
+    use (default: 1000 log-spaced points around the poles).  Units: output
+    units / input units.
 
     Examples
     --------
