@@ -48,6 +48,9 @@ def test_split_samples_timespans_and_frequencies():
     part, = spec.split(frequencies=[0.2, 0.5])  # closed interval
     assert np.allclose(part.f, [0.2, 0.3, 0.4, 0.5]) and part.yunits == spec.yunits
     assert part.navs.tolist() == [3, 4, 5, 6]
+    # per-bin navs/enbw survive operations that keep the grid, not those that change it
+    assert spec.smoother(width=3).navs.tolist() == spec.navs.tolist()
+    assert spec.interp(x=[0.15, 0.25]).navs is None
     xy = lt.XYData([1.0, 2.0, 3.0], x=[1.0, 2.0, 3.0], xunits="V")
     assert xy.split(x=[1.5, 3.0])[0].y.tolist() == [2.0, 3.0]
 

@@ -139,11 +139,12 @@ def like(obj: Series | CData, y: np.ndarray, *, x: Any = None, fs: Any = "keep",
                             toffset=obj.toffset if toffset is None else float(toffset),
                             name=nm, procinfo=pi)
     if isinstance(obj, FrequencySeries):
-        f = obj.f if x is None else frozen(x, np.float64)
+        same_grid = x is None
+        f = obj.f if same_grid else frozen(x, np.float64)
+        enbw, navs = (obj.enbw, obj.navs) if same_grid else (_scalar(obj.enbw), _scalar(obj.navs))
         return FrequencySeries._build(y, f=f, yunits=units, fs=obj.fs, dy=dy, name=nm,
-                                      description=obj.description,
-                                      enbw=extra.get("enbw", _scalar(obj.enbw)),
-                                      navs=extra.get("navs", _scalar(obj.navs)), procinfo=pi)
+                                      description=obj.description, enbw=extra.get("enbw", enbw),
+                                      navs=extra.get("navs", navs), procinfo=pi)
     if isinstance(obj, XYData):
         xx = obj.x if x is None else frozen(x, np.float64)
         return XYData._build(y, x=xx, xunits=obj.xunits, yunits=units, dy=dy, name=nm,
