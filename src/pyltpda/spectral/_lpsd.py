@@ -33,6 +33,7 @@ __all__ = ["KIND_CODES", "Plan", "lpsd_sums", "plan_ltpda", "plan_paper", "segme
 KIND_CODES = {"cosine": 0, "welch": 1, "bartlett": 2, "kaiser": 3}
 
 _BLOCK = 256
+_FULL_MAX = 32768  # segments up to this length keep their whole window-phasor table (512 KiB)
 _FAST = {"nsz", "contract", "reassoc"}
 
 
@@ -163,11 +164,67 @@ def _i0(v: float) -> float:  # pragma: no cover - compiled
     return total
 
 
+@numba.njit(cache=True, fastmath=_FAST, inline="always")
+def _seg(data, nb, cr, ci, pt, nq, order, mu, mom_row):  # pragma: no cover - compiled
+    """Σ c·d over one stretch of a segment (d = data − mu), adding the moments Σ P_q d to mom_row."""
+    sr = 0.0
+    si = 0.0
+    if order == 0:
+        s0 = 0.0
+        for j in range(nb):
+            d = data[j] - mu
+            sr += cr[j] * d
+            si += ci[j] * d
+            s0 += d
+        mom_row[0] += s0
+    elif order < 0:
+        for j in range(nb):
+            d = data[j]
+            sr += cr[j] * d
+            si += ci[j] * d
+    else:
+        for j in range(nb):
+            d = data[j] - mu
+            sr += cr[j] * d
+            si += ci[j] * d
+        for q in range(nq):
+            sq = 0.0
+            for j in range(nb):
+                sq += pt[q, j] * (data[j] - mu)
+            mom_row[q] += sq
+    return sr, si
+
+
+@numba.njit(cache=True, fastmath=_FAST, inline="always")
+def _seg2(xs, ys, nb, cr, ci, mu, mv):  # pragma: no cover - compiled
+    """Both series at once, order 0 (one pass over c)."""
+    sr = 0.0
+    si = 0.0
+    s0 = 0.0
+    tr = 0.0
+    ti = 0.0
+    t0 = 0.0
+    for j in range(nb):
+        d = xs[j] - mu
+        e = ys[j] - mv
+        sr += cr[j] * d
+        si += ci[j] * d
+        s0 += d
+        tr += cr[j] * e
+        ti += ci[j] * e
+        t0 += e
+    return sr, si, s0, tr, ti, t0
+
+
 @numba.njit(cache=True, fastmath=_FAST)
-def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out):  # pragma: no cover
+def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, out):  # pragma: no cover
     B = _BLOCK
     nq = order + 1
+    nq1 = max(nq, 1)
     ncoef = coeffs.size
+    # segments short enough get their whole c table (segment-major loop: the overlap of
+    # consecutive segments is then served from cache); longer ones are done block by block
+    full = full_max >= L
     starts = np.empty(K, dtype=np.int64)
     mux = np.zeros(K)
     muy = np.zeros(K)
@@ -182,11 +239,11 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
     acc_xi = np.zeros(K)
     acc_yr = np.zeros(K)
     acc_yi = np.zeros(K)
-    mom_x = np.zeros((K, max(nq, 1)))
-    mom_y = np.zeros((K, max(nq, 1)))
-    gram = np.zeros((max(nq, 1), max(nq, 1)))
-    cp_r = np.zeros(max(nq, 1))
-    cp_i = np.zeros(max(nq, 1))
+    mom_x = np.zeros((K, nq1))
+    mom_y = np.zeros((K, nq1))
+    gram = np.zeros((nq1, nq1))
+    cp_r = np.zeros(nq1)
+    cp_i = np.zeros(nq1)
     # per-bin tables of the phasor and the window cosine for offsets j < B
     er = np.empty(B)
     ei = np.empty(B)
@@ -200,9 +257,10 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
         b = two_pi * j / L
         fr[j] = math.cos(b)
         fi[j] = math.sin(b)
-    cr = np.empty(B)
-    ci = np.empty(B)
-    pt = np.empty((max(nq, 1), B))
+    clen = L if full else B
+    cr_all = np.empty(clen)
+    ci_all = np.empty(clen)
+    pt_all = np.empty((nq1, clen if order >= 1 else 1))
     s1 = 0.0
     s2 = 0.0
     i0a = _i0(math.pi * alpha) if kind == 3 else 1.0
@@ -213,6 +271,10 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
     t1 = np.empty(B)
     for n0 in range(0, L, B):
         nb = min(B, L - n0)
+        off = n0 if full else 0
+        cr = cr_all[off:off + nb]
+        ci = ci_all[off:off + nb]
+        pt = pt_all[:, off:off + nb] if order >= 1 else pt_all
         a = -two_pi * m * n0 / L
         Er, Ei = math.cos(a), math.sin(a)
         if kind == 0:
@@ -284,28 +346,13 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
                     for j in range(nb):
                         sg += pt[q, j] * pt[q2, j]
                     gram[q, q2] += sg
+        if full:
+            continue
         for k in range(K):
             base = starts[k] + n0
             if two and order == 0:
-                mu = mux[k]
-                mv = muy[k]
-                sr = 0.0
-                si = 0.0
-                s0 = 0.0
-                tr = 0.0
-                ti = 0.0
-                t0s = 0.0
-                xs = x[base:base + nb]
-                ys = y[base:base + nb]
-                for j in range(nb):
-                    d = xs[j] - mu
-                    e = ys[j] - mv
-                    sr += cr[j] * d
-                    si += ci[j] * d
-                    s0 += d
-                    tr += cr[j] * e
-                    ti += ci[j] * e
-                    t0s += e
+                sr, si, s0, tr, ti, t0s = _seg2(x[base:base + nb], y[base:base + nb], nb, cr, ci,
+                                                mux[k], muy[k])
                 acc_xr[k] += sr
                 acc_xi[k] += si
                 mom_x[k, 0] += s0
@@ -313,41 +360,33 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
                 acc_yi[k] += ti
                 mom_y[k, 0] += t0s
                 continue
-            for which in range(2 if two else 1):
-                data = x[base:base + nb] if which == 0 else y[base:base + nb]
-                mu = mux[k] if which == 0 else muy[k]
-                mom = mom_x if which == 0 else mom_y
-                sr = 0.0
-                si = 0.0
-                if order == 0:
-                    s0 = 0.0
-                    for j in range(nb):
-                        d = data[j] - mu
-                        sr += cr[j] * d
-                        si += ci[j] * d
-                        s0 += d
-                    mom[k, 0] += s0
-                elif order < 0:
-                    for j in range(nb):
-                        d = data[j]
-                        sr += cr[j] * d
-                        si += ci[j] * d
-                else:
-                    for j in range(nb):
-                        d = data[j] - mu
-                        sr += cr[j] * d
-                        si += ci[j] * d
-                    for q in range(nq):
-                        sq = 0.0
-                        for j in range(nb):
-                            sq += pt[q, j] * (data[j] - mu)
-                        mom[k, q] += sq
-                if which == 0:
-                    acc_xr[k] += sr
-                    acc_xi[k] += si
-                else:
-                    acc_yr[k] += sr
-                    acc_yi[k] += si
+            sr, si = _seg(x[base:base + nb], nb, cr, ci, pt, nq, order, mux[k], mom_x[k])
+            acc_xr[k] += sr
+            acc_xi[k] += si
+            if two:
+                sr, si = _seg(y[base:base + nb], nb, cr, ci, pt, nq, order, muy[k], mom_y[k])
+                acc_yr[k] += sr
+                acc_yi[k] += si
+    if full:
+        for k in range(K):
+            base = starts[k]
+            if two and order == 0:
+                sr, si, s0, tr, ti, t0s = _seg2(x[base:base + L], y[base:base + L], L, cr_all, ci_all,
+                                                mux[k], muy[k])
+                acc_xr[k] = sr
+                acc_xi[k] = si
+                mom_x[k, 0] = s0
+                acc_yr[k] = tr
+                acc_yi[k] = ti
+                mom_y[k, 0] = t0s
+                continue
+            sr, si = _seg(x[base:base + L], L, cr_all, ci_all, pt_all, nq, order, mux[k], mom_x[k])
+            acc_xr[k] = sr
+            acc_xi[k] = si
+            if two:
+                sr, si = _seg(y[base:base + L], L, cr_all, ci_all, pt_all, nq, order, muy[k], mom_y[k])
+                acc_yr[k] = sr
+                acc_yi[k] = si
     if order == 0:
         gram[0, 0] = L
     ginv = np.linalg.inv(gram) if order >= 1 else gram
@@ -416,12 +455,14 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, out)
 
 
 @numba.njit(cache=True, parallel=True)
-def _run(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, assign, counts, out):  # pragma: no cover
+def _run(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, assign, counts,
+         out):  # pragma: no cover
     nthreads = counts.size
     for t in numba.prange(nthreads):
         for i in range(counts[t]):
             j = assign[t, i]
-            _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], shift[j], kind, coeffs, alpha, order, out[j])
+            _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], shift[j], kind, coeffs, alpha, order, full_max,
+                 out[j])
 
 
 def _assign(cost: np.ndarray, nthreads: int) -> tuple[np.ndarray, np.ndarray]:
@@ -450,7 +491,8 @@ def _prefix(x: np.ndarray) -> np.ndarray:
 
 
 def lpsd_sums(x: np.ndarray, y: np.ndarray | None, plan: Plan, *, kind: str, coeffs: tuple[float, ...],
-              alpha: float, order: int, chunks: int = 1, progress_bar: object = None) -> np.ndarray:
+              alpha: float, order: int, chunks: int = 1, progress_bar: object = None,
+              full_max: int = _FULL_MAX) -> np.ndarray:
     """Raw per-bin averages; returns an array (nbins, 9):
 
     ``[⟨|X|²⟩, M2_xx, ⟨|Y|²⟩, M2_yy, Re⟨X̄Y⟩, Im⟨X̄Y⟩, M2_xy, Σw, Σw²]`` where ``M2`` is
@@ -480,7 +522,7 @@ def lpsd_sums(x: np.ndarray, y: np.ndarray | None, plan: Plan, *, kind: str, coe
         assign, counts = _assign(cost[g], nthreads)
         sub = np.zeros((g.size, 9))
         _run(x, yy, two, cs_x, cs_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c, float(alpha),
-             int(order), assign, counts, sub)
+             int(order), int(full_max), assign, counts, sub)
         out[g] = sub
         if progress_bar is not None:
             progress_bar.update(int(g.size))  # type: ignore[attr-defined]
