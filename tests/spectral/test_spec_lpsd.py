@@ -254,3 +254,20 @@ def test_bad_data_and_pairs():
         a.lcpsd(lt.TimeSeries.randn(fs=5, nsecs=200, seed=1))
     with pytest.raises(XAxisError, match="len"):
         a.ltfe(lt.TimeSeries(np.ones(999), fs=FS))
+
+
+@pytest.mark.parametrize("win,psll", [("BH92", None), ("Bartlett", None), ("Kaiser", 110.0)])
+@pytest.mark.parametrize("order", [-1, 0, 1, 3])
+def test_block_path_equals_whole_table_path(small, win, psll, order):
+    # long segments are computed block by block, short ones from a whole table: same numbers
+    from pyltpda.spectral._lpsd import lpsd_sums, plan_paper
+
+    x, y = small
+    w = lt.Window(win, 8, **({} if psll is None else {"psll": psll}))
+    plan = plan_paper(len(x), FS, kdes=30, jdes=40, kmin=2, lmin=0, olap=w.rov)
+    for other in (None, y.y):
+        a = lpsd_sums(x.y, other, plan, kind=w.kind, coeffs=w.coefficients, alpha=w.alpha, order=order)
+        b = lpsd_sums(x.y, other, plan, kind=w.kind, coeffs=w.coefficients, alpha=w.alpha, order=order,
+                      full_max=0)
+        scale = np.abs(a).max(axis=0)
+        np.testing.assert_allclose(b, a, rtol=1e-11, atol=1e-13 * scale.max())
