@@ -317,3 +317,23 @@ def test_rebuild_with_changed_design():
     y = x.filter(lt.MIIR.lowpass(order=4, fc=1.0, fs=10.0))
     z = lt.rebuild(y, changes={"miir_lowpass": {"fc": 2.0}})
     assert np.array_equal(z.y, x.filter(lt.MIIR.lowpass(order=4, fc=2.0, fs=10.0)).y)
+
+
+@pytest.mark.parametrize("poles", [[(3.0, 0.8)], [1.0, (0.3, 5.0)], [(1.0, 1.0)], [0.01, 0.02]])
+def test_from_model_fit_method_is_accurate(poles):
+    m = lt.PZModel(gain=2.0, poles=poles, zeros=[0.5], delay=0.0123)
+    d = lt.MIIR.from_model(m, fs=10.0, method="fit")
+    f = np.linspace(0.0, 0.5, 300)                      # up to 0.1 fs/2
+    rel = np.abs(d.resp(f).y / m.resp(f).y - 1)
+    assert np.max(rel) < 1e-3
+    assert d.procinfo["method"] == "fit" and d.procinfo["max_relative_error"] < 2e-3
+    # poles mapped exactly: z = exp(p / fs)
+    zp = np.sort_complex(d.zpk()[1][np.abs(d.zpk()[1]) > 1e-9])
+    assert np.allclose(zp, np.sort_complex(np.exp(m.poles_s / 10.0)), rtol=1e-9)
+    x = lt.TimeSeries.randn(fs=10.0, nsecs=30.0, seed=1)
+    y = x.filter(lt.MIIR.from_model(m, fs=10.0, method="fit"))
+    assert lt.rebuild(y).equals(y)
+    with pytest.raises(ParameterError, match="method="):
+        lt.MIIR.from_model(m, fs=10.0, method="tustin")
+    with pytest.raises(ParameterError, match="fmax="):
+        lt.MIIR.from_model(m, fs=10.0, method="fit", fmax=6.0)

@@ -228,3 +228,43 @@ def impulse_invariant_taps(residues: np.ndarray, poles: np.ndarray, direct: np.n
         if 0 <= i < ntaps:
             h[i] += float(direct[0])
     return h
+
+
+def fitted_sos(response: Any, poles_s: np.ndarray, fs: float, fmax: float, fmin: float,
+               extra: int = 2, npoints: int = 600) -> tuple[np.ndarray, float]:
+    """IIR with the analog poles mapped exactly (z = e^{p/fs}) and a fitted numerator.
+
+    The numerator (degree n + ``extra`` in z⁻¹) minimises the relative error
+    Σ |N/D − H_a|² / |H_a|² on a grid from ``fmin`` to ``fmax`` (log-spaced, plus DC).
+    Returns the sections and the largest relative error on the grid.
+    """
+    n = len(poles_s)
+    pz = np.exp(np.asarray(poles_s, dtype=complex) / fs)
+    den = np.real(np.poly(pz)) if n else np.array([1.0])
+    lo = max(min(fmin, fmax / 10), fmax * 1e-7)
+    f = np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(fmax), npoints - 1)])
+    h = np.asarray(response(f), dtype=complex)
+    mag = np.abs(h)
+    floor = 1e-12 * float(np.max(mag)) if np.max(mag) > 0 else 1.0
+    w = 1.0 / np.maximum(mag, floor)
+    zinv = np.exp(-2j * np.pi * f / fs)
+    dval = np.polyval(den[::-1], zinv)           # D(z⁻¹) = Σ den[j] z^{−j}
+    m = n + extra
+    basis = zinv[:, None] ** np.arange(m + 1)[None, :] / dval[:, None]
+    a = basis * w[:, None]
+    ar = np.vstack([a.real, a.imag])
+    br = np.concatenate([(h * w).real, (h * w).imag])
+    cs = np.linalg.norm(ar, axis=0)
+    cs[cs == 0] = 1.0
+    num, *_ = np.linalg.lstsq(ar / cs, br, rcond=None)
+    num = num / cs
+    fit = basis @ num
+    err = float(np.max(np.abs(fit - h) * w))
+    size = max(len(num), len(den))
+    b = np.pad(num, (0, size - len(num)))
+    a_ = np.pad(den, (0, size - len(den)))
+    if size <= 3:
+        sos = np.concatenate([np.pad(b, (0, 3 - size)), np.pad(a_, (0, 3 - size))])[None, :]
+    else:
+        sos = signal.tf2sos(b, a_)
+    return np.ascontiguousarray(sos, dtype=float), err

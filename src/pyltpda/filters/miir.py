@@ -272,38 +272,94 @@ miir_bandreject = operation("miir_bandreject", category="filters", script="funct
     _designed("bandreject", "bandstop", 2))
 
 
-def discretise(model: Any, fs: float, prewarp: float | None = None, *, ignore_delay: bool = False) -> MIIR:
-    """Bilinear transform of a continuous model (no history; used by ``filter`` too)."""
+def discretise(model: Any, fs: float, prewarp: float | None = None, *, ignore_delay: bool = False,
+               method: str = "bilinear", fmax: float | None = None) -> MIIR:
+    """Discretise a continuous model (no history; used by ``filter`` too)."""
     from pyltpda.models.base import TransferModel
 
     if not isinstance(model, TransferModel):
         raise ParameterError(f"model must be a PZModel, Rational or ParFrac, got {type(model).__name__}")
+    if method not in ("bilinear", "fit"):
+        raise ParameterError(f"method={method!r} must be 'bilinear' or 'fit'")
     fs_v = _design.check_fs(fs)
     z, p, k = model.zpk()
-    nd = 0
-    if model.delay and not ignore_delay:
-        samples = model.delay * fs_v
-        if samples < 0 or abs(samples - round(samples)) > 1e-9 * max(1.0, abs(samples)):
-            raise ParameterError(f"the model's delay={model.delay!r} s is not a whole number of samples at "
-                                 f"fs={fs_v:g} Hz; use MIIR.from_model(..., ignore_delay=True), "
-                                 "MFIR.from_model or fftfilt")
-        nd = round(samples)
-    sos = _design.bilinear_sos(z, p, k, fs_v, prewarp, nd)
-    return MIIR._build(sos=sos, fs=fs_v, iunits=model.iunits, ounits=model.ounits,
-                       name=model.name, description=model.description)
+    if len(z) > len(p):
+        raise ParameterError(f"the model has {len(z)} zeros but {len(p)} poles: an improper model has "
+                             "no IIR equivalent")
+    procinfo: dict[str, Any] = {"method": method}
+    if method == "fit":
+        top = 0.1 * fs_v if fmax is None else float(fmax)
+        if not np.isfinite(top) or top <= 0 or top >= fs_v / 2:
+            raise ParameterError(f"fmax={fmax!r} must be between 0 and fs/2={fs_v / 2:g} Hz")
+        roots = np.concatenate([z, p])
+        rf = np.abs(roots[roots != 0]) / (2 * np.pi)
+        low = float(rf.min()) / 10 if rf.size else top / 1e4
+        delay = 0.0 if ignore_delay else model.delay
+        if delay < 0:
+            raise ParameterError(f"the model's delay={delay!r} s is negative (non-causal)")
+        whole = int(np.floor(delay * fs_v + 1e-9))
+        frac = delay - whole / fs_v
+
+        def response(f: np.ndarray) -> np.ndarray:
+            h = _tf_response(model, f)
+            return h * np.exp(-2j * np.pi * f * frac) if frac else h
+
+        sos, err = _design.fitted_sos(response, p, fs_v, top, low)
+        if whole:
+            sos = np.vstack([sos, _design.bilinear_sos([], [], 1.0, fs_v, None, whole)])
+        procinfo.update(fmax=top, max_relative_error=err)
+    else:
+        nd = 0
+        if model.delay and not ignore_delay:
+            samples = model.delay * fs_v
+            if samples < 0 or abs(samples - round(samples)) > 1e-9 * max(1.0, abs(samples)):
+                raise ParameterError(f"the model's delay={model.delay!r} s is not a whole number of samples "
+                                     f"at fs={fs_v:g} Hz; use method='fit', ignore_delay=True, "
+                                     "MFIR.from_model or fftfilt")
+            nd = round(samples)
+        sos = _design.bilinear_sos(z, p, k, fs_v, prewarp, nd)
+        if prewarp is not None:
+            procinfo["prewarp"] = float(prewarp)
+    return MIIR._make(sos=readonly(_normalised(sos)), fs=fs_v, iunits=model.iunits, ounits=model.ounits,
+                      name=model.name, description=model.description, procinfo=procinfo)
+
+
+def _tf_response(model: Any, f: np.ndarray) -> np.ndarray:
+    """The model's response without its delay."""
+    return model._response(f) * np.exp(2j * np.pi * np.asarray(f) * model.delay) if model.delay \
+        else model._response(f)
+
+
+def _normalised(sos: np.ndarray) -> np.ndarray:
+    out = np.array(sos, dtype=float)
+    out[:, :3] /= out[:, 3:4]
+    out[:, 3:] /= out[:, 3:4]
+    if not np.all(np.isfinite(out)):
+        raise ParameterError("the discretised filter has non-finite coefficients")
+    return out
 
 
 @operation("miir_from_model", category="filters", script="function:lt.MIIR.from_model")
-def from_model(model: Any, *, fs: float, prewarp: float | None = None, ignore_delay: bool = False,
-               name: str = "") -> MIIR:
-    """An IIR filter from a PZModel, Rational or ParFrac by the bilinear transform.
+def from_model(model: Any, *, fs: float, prewarp: float | None = None, method: str = "bilinear",
+               fmax: float | None = None, ignore_delay: bool = False, name: str = "") -> MIIR:
+    """An IIR filter from a PZModel, Rational or ParFrac.
 
-    With ``prewarp=f_w`` (Hz, below fs/2) the frequency axis is pre-warped so the
+    ``method="bilinear"`` (default, LTPDA's way): the bilinear transform.  With
+    ``prewarp=f_w`` (Hz, below fs/2) the frequency axis is pre-warped so the
     digital response equals the analog one exactly at f_w; without it the plain
-    bilinear transform is used (exact at DC).  Elsewhere the bilinear transform
-    maps analog frequency f_a = (fs/π) tan(π f/fs) (scaled by the pre-warp) to f,
+    transform is used (exact at DC).  Elsewhere the digital response at f is the
+    analog one at f_a = (c/2π) tan(π f/fs) (c = 2 fs, or 2π f_w / tan(π f_w/fs)),
     so the relative error grows as the slope of the response times (π f/fs)²/3.
     A delay that is a whole number of samples becomes z⁻ⁿ sections.
+
+    ``method="fit"``: the poles are mapped exactly (z = e^{p/fs}) and a numerator
+    of degree order + 2 is fitted (linear least squares, relative error) to the
+    analog response, including a fractional delay, from a decade below the
+    lowest root to ``fmax`` (default fs/10).  Typically 10–1000 times closer to
+    the analog model than the bilinear transform below fmax (e.g. ~4e-5 relative
+    up to fs/20 for a two-pole, one-zero model); the closer fmax is to Nyquist the
+    worse, since a real digital filter's response is real at Nyquist.
+    ``procinfo["max_relative_error"]`` reports the fit on its grid.
 
     Examples
     --------
@@ -312,8 +368,11 @@ def from_model(model: Any, *, fs: float, prewarp: float | None = None, ignore_de
     >>> f = lt.MIIR.from_model(m, fs=10.0, prewarp=0.5)
     >>> bool(abs(f.resp([0.5]).y[0] - m.resp([0.5]).y[0]) < 1e-12)
     True
+    >>> g = lt.MIIR.from_model(m, fs=10.0, method="fit")
+    >>> bool(g.procinfo["max_relative_error"] < 1e-4)
+    True
     """
-    out = discretise(model, fs, prewarp, ignore_delay=ignore_delay)
+    out = discretise(model, fs, prewarp, ignore_delay=ignore_delay, method=method, fmax=fmax)
     return out._replace(name=name or out.name or "from_model")
 
 
