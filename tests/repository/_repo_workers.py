@@ -19,7 +19,11 @@ def writer(url: str, worker: int, count: int, out_path: str) -> None:
     try:
         with Repository(url) as repo:
             for i in range(count):
-                ts = lt.TimeSeries([float(worker), float(i), 1.0], fs=1.0, name=f"w{worker}-{i}")
+                if i % 2:  # history shared by every writer: the same node and array rows
+                    base = lt.TimeSeries([1.0, 2.0, 3.0], fs=1.0, name="shared base")
+                    ts = (base * float(worker * 1000 + i)).set_name(f"w{worker}-{i}")
+                else:
+                    ts = lt.TimeSeries([float(worker), float(i), 1.0], fs=1.0, name=f"w{worker}-{i}")
                 res = repo.submit(ts, **INFO, keywords=[f"worker{worker}"])
                 lines.append(f"{res.uuids[0]} {res.ids[0]}")
     except Exception:

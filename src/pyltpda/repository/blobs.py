@@ -13,7 +13,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from typing import Any
 
 import numpy as np
-from sqlalchemy import Connection, func, select
+from sqlalchemy import Connection, bindparam, func, select
 
 from pyltpda.errors import IntegrityError
 from pyltpda.repository.schema import blob_chunks, blobs
@@ -37,6 +37,11 @@ def _flat(arr: np.ndarray) -> memoryview:
     return memoryview(arr.reshape(-1)).cast("B") if arr.size else memoryview(b"")
 
 
+# Statements built once (their compiled forms are cached by SQLAlchemy).
+_SEL_PRESENT = select(blobs.c.sha256).where(blobs.c.sha256.in_(bindparam("shas", expanding=True)))
+_INS_CHUNK = blob_chunks.insert()
+
+
 def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_ignore: Any) -> int:
     """Insert the arrays not yet stored; return how many were new.
 
@@ -47,28 +52,27 @@ def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_igno
     present: set[str] = set()
     shas = list(arrays)
     for i in range(0, len(shas), 500):
-        present.update(conn.execute(select(blobs.c.sha256).where(
-            blobs.c.sha256.in_(shas[i:i + 500]))).scalars())
+        present.update(conn.execute(_SEL_PRESENT, {"shas": shas[i:i + 500]}).scalars())
     new = 0
-    for sha, arr in arrays.items():
+    for sha in sorted(arrays):  # a fixed order: concurrent writers of shared arrays cannot deadlock
         if sha in present:
             continue
-        a = _le_contiguous(arr)
+        a = _le_contiguous(arrays[sha])
         if a.dtype.str not in _ALLOWED:
             from pyltpda.errors import InvalidObjectError
 
             raise InvalidObjectError(f"array {sha[:12]}: dtype {a.dtype} is not a plain numeric dtype")
         flat = _flat(a)
         nchunks = max(1, -(-len(flat) // CHUNK_BYTES))
-        res = conn.execute(insert_ignore(blobs).values(
-            sha256=sha, dtype=a.dtype.str, shape=json.dumps(list(a.shape)), nbytes=int(a.nbytes),
-            nchunks=nchunks))
+        res = conn.execute(insert_ignore(blobs), {
+            "sha256": sha, "dtype": a.dtype.str, "shape": json.dumps(list(a.shape)),
+            "nbytes": int(a.nbytes), "nchunks": nchunks})
         if res.rowcount == 0:  # a concurrent transaction stored it meanwhile
             continue
         new += 1
         for seq in range(nchunks):
-            conn.execute(blob_chunks.insert().values(
-                sha256=sha, seq=seq, data=flat[seq * CHUNK_BYTES:(seq + 1) * CHUNK_BYTES]))
+            conn.execute(_INS_CHUNK, {"sha256": sha, "seq": seq,
+                                      "data": flat[seq * CHUNK_BYTES:(seq + 1) * CHUNK_BYTES]})
     return new
 
 

@@ -16,7 +16,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 import numpy as np
-from sqlalchemy import Connection, select
+from sqlalchemy import Connection, bindparam, select
 from sqlalchemy.dialects import postgresql as pg_dialect
 from sqlalchemy.dialects import sqlite as sqlite_dialect
 from sqlalchemy.exc import DBAPIError, OperationalError
@@ -44,6 +44,16 @@ from pyltpda.repository.schema import (
 __all__ = ["Repository", "SubmitResult"]
 
 _RETRIES = 8
+
+# Statements built once (their compiled forms are cached by SQLAlchemy).
+_SEL_EXISTING = select(objects.c.id, objects.c.uuid, objects.c.content_sha256).where(
+    objects.c.uuid.in_(bindparam("uuids", expanding=True)))
+_SEL_NODES = select(nodes.c.id).where(nodes.c.id.in_(bindparam("ids", expanding=True)))
+_INS_COLLECTION = collections.insert().returning(collections.c.id)
+_INS_OBJECT = objects.insert().returning(objects.c.id)
+_INS_OBJECT_ARRAYS = object_arrays.insert()
+_INS_MEMBERS = collection_members.insert()
+_INS_KEYWORDS = collection_keywords.insert()
 
 
 @dataclass(frozen=True)
@@ -132,6 +142,7 @@ class Repository:
         except BaseException:
             self._engine.dispose()
             raise
+        self._ignores: dict[str, Any] = {}
         self._insert = (pg_dialect.insert if self._url.get_backend_name() == "postgresql"
                         else sqlite_dialect.insert)
 
@@ -169,7 +180,10 @@ class Repository:
         return self._engine.connect()
 
     def _ignore(self, table: Any) -> Any:
-        return self._insert(table).on_conflict_do_nothing()
+        stmt = self._ignores.get(table.name)
+        if stmt is None:
+            stmt = self._ignores[table.name] = self._insert(table).on_conflict_do_nothing()
+        return stmt
 
     def _write(self, func: Any) -> Any:
         """Run ``func(conn)`` in one write transaction, retrying transient conflicts."""
@@ -254,8 +268,7 @@ class Repository:
                    arrays: dict[str, np.ndarray], coll: dict[str, Any], kws: list[str],
                    now: datetime, submitter: str) -> SubmitResult:
         uuids = [e["uuid"] for e, _c, _s in rows]
-        existing = {r.uuid: r for r in conn.execute(
-            select(objects.c.id, objects.c.uuid, objects.c.content_sha256).where(objects.c.uuid.in_(uuids)))}
+        existing = {r.uuid: r for r in conn.execute(_SEL_EXISTING, {"uuids": uuids})}
         for entry, _cols, sha in rows:
             old = existing.get(entry["uuid"])
             if old is not None and old.content_sha256 != sha:
@@ -269,7 +282,7 @@ class Repository:
                 return SubmitResult(tuple(ids), tuple(uuids), found, tuple(False for _ in ids))
         insert_blobs(conn, arrays, self._ignore)
         self._insert_nodes(conn, node_rows)
-        coll_id = conn.execute(collections.insert().values(**coll).returning(collections.c.id)).scalar_one()
+        coll_id = conn.execute(_INS_COLLECTION, coll).scalar_one()
         ids: dict[str, int] = {u: r.id for u, r in existing.items()}
         new_flags = []
         for entry, cols, sha in rows:
@@ -277,28 +290,28 @@ class Repository:
             if uid in ids:
                 new_flags.append(False)
                 continue
-            oid = conn.execute(objects.insert().values(
-                uuid=uid, content_sha256=sha, meta=json.dumps(entry["meta"], allow_nan=False),
-                procinfo=json.dumps(entry["procinfo"], allow_nan=False), history=entry["history"],
-                submitted=now, submitter=submitter,
-                search=fold(cols["name"]) + "\x1f" + fold(cols["description"]), **cols,
-            ).returning(objects.c.id)).scalar_one()
+            oid = conn.execute(_INS_OBJECT, {
+                "uuid": uid, "content_sha256": sha, "meta": json.dumps(entry["meta"], allow_nan=False),
+                "procinfo": json.dumps(entry["procinfo"], allow_nan=False), "history": entry["history"],
+                "submitted": now, "submitter": submitter,
+                "search": fold(cols["name"]) + "\x1f" + fold(cols["description"]), **cols,
+            }).scalar_one()
             ids[uid] = oid
             new_flags.append(True)
             if entry["arrays"]:
-                conn.execute(object_arrays.insert(), [
+                conn.execute(_INS_OBJECT_ARRAYS, [
                     {"object_id": oid, "name": k, "sha256": v} for k, v in entry["arrays"].items()])
-        conn.execute(collection_members.insert(), [
+        conn.execute(_INS_MEMBERS, [
             {"collection_id": coll_id, "position": i, "object_id": ids[u]} for i, u in enumerate(uuids)])
         if kws:
-            conn.execute(collection_keywords.insert(), [{"collection_id": coll_id, "keyword": k} for k in kws])
+            conn.execute(_INS_KEYWORDS, [{"collection_id": coll_id, "keyword": k} for k in kws])
         return SubmitResult(tuple(ids[u] for u in uuids), tuple(uuids), int(coll_id), tuple(new_flags))
 
     def _insert_nodes(self, conn: Connection, node_rows: list[dict[str, Any]]) -> None:
         all_ids = [n["id"] for n in node_rows]
         present: set[str] = set()
         for i in range(0, len(all_ids), 500):
-            present.update(conn.execute(select(nodes.c.id).where(nodes.c.id.in_(all_ids[i:i + 500]))).scalars())
+            present.update(conn.execute(_SEL_NODES, {"ids": all_ids[i:i + 500]}).scalars())
         todo = sorted((n for n in node_rows if n["id"] not in present), key=lambda n: n["id"])
         if not todo:
             return
