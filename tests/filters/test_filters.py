@@ -337,3 +337,12 @@ def test_from_model_fit_method_is_accurate(poles):
         lt.MIIR.from_model(m, fs=10.0, method="tustin")
     with pytest.raises(ParameterError, match="fmax="):
         lt.MIIR.from_model(m, fs=10.0, method="fit", fmax=6.0)
+
+
+def test_filter_with_model_uses_chosen_discretisation():
+    m = lt.PZModel(poles=[(1.0, 2.0)])
+    x = lt.TimeSeries.randn(fs=10.0, nsecs=20.0, seed=2)
+    for method in ("bilinear", "fit"):
+        d = lt.MIIR.from_model(m, fs=10.0, method=method)
+        assert np.array_equal(x.filter(m, method=method).y, x.filter(d).y)
+        assert np.array_equal(x.filtfilt(m, method=method).y, x.filtfilt(d).y)

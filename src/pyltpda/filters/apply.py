@@ -28,9 +28,10 @@ def _check_series(ts: Any, opname: str) -> TimeSeries:
     return ts
 
 
-def _digital(flt: Any, ts: TimeSeries, opname: str, prewarp: float | None = None) -> DigitalFilter:
+def _digital(flt: Any, ts: TimeSeries, opname: str, prewarp: float | None = None,
+             method: str = "bilinear") -> DigitalFilter:
     if isinstance(flt, TransferModel):
-        return discretise(flt, ts.fs, prewarp)
+        return discretise(flt, ts.fs, prewarp, method=method)
     if not isinstance(flt, DigitalFilter):
         raise ParameterError(f"{opname}: f must be an MIIR, MFIR, FilterBank or model, "
                              f"got {type(flt).__name__}")
@@ -54,11 +55,11 @@ def _result(ts: TimeSeries, y: np.ndarray, flt: TransferObject, power: int = 1,
 
 @operation("filter", category="filters", methods=(TimeSeries,))
 def filter(ts: Any, f: Any, *, state: Any = None, initial: str = "zero",
-           prewarp: float | None = None) -> TimeSeries:
+           prewarp: float | None = None, method: str = "bilinear") -> TimeSeries:
     """Filter a time series with an MIIR, MFIR, FilterBank or a model.
 
-    A PZModel/Rational/ParFrac is first discretised at the series' fs by the
-    bilinear transform (:meth:`pyltpda.MIIR.from_model`, with ``prewarp``).  The
+    A PZModel/Rational/ParFrac is first discretised at the series' fs
+    (:meth:`pyltpda.MIIR.from_model` with ``method`` and ``prewarp``).  The
     final filter state is returned in ``procinfo["state"]``; pass it as
     ``state`` to continue filtering the next segment exactly as if the data were
     contiguous.  Units: ``yunits × ounits / iunits``.
@@ -74,7 +75,9 @@ def filter(ts: Any, f: Any, *, state: Any = None, initial: str = "zero",
         Without ``state``: start from rest, or from the steady state for a
         constant input equal to the first sample (no start-up transient).
     prewarp : float, optional
-        Pre-warp frequency for discretising a model.
+        Pre-warp frequency for discretising a model (bilinear method).
+    method : {"bilinear", "fit"}
+        How a model is discretised (see :meth:`pyltpda.MIIR.from_model`).
 
     Examples
     --------
@@ -86,7 +89,7 @@ def filter(ts: Any, f: Any, *, state: Any = None, initial: str = "zero",
     (True, Unit("m"))
     """
     ts = _check_series(ts, "filter")
-    flt = _digital(f, ts, "filter", prewarp)
+    flt = _digital(f, ts, "filter", prewarp, method)
     x = ts.y
     if state is not None:
         zi = np.asarray(state)
@@ -128,12 +131,13 @@ def _padlen(flt: DigitalFilter) -> int:
 
 
 @operation("filtfilt", category="filters", methods=(TimeSeries,))
-def filtfilt(ts: Any, f: Any, *, padlen: int | None = None, prewarp: float | None = None) -> TimeSeries:
+def filtfilt(ts: Any, f: Any, *, padlen: int | None = None, prewarp: float | None = None,
+             method: str = "bilinear") -> TimeSeries:
     """Zero-phase filtering: forward, then backward (response |H|², no delay).
 
     Odd extension of ``padlen`` samples at both ends (default: 3 × the filter
     length, as ``scipy.signal.filtfilt``) and steady-state initial conditions
-    reduce edge transients.  Units: ``yunits × (ounits/iunits)²``.
+    reduce edge transients.  A model is discretised as in :func:`filter`.  Units: ``yunits × (ounits/iunits)²``.
 
     Examples
     --------
@@ -144,7 +148,7 @@ def filtfilt(ts: Any, f: Any, *, padlen: int | None = None, prewarp: float | Non
     True
     """
     ts = _check_series(ts, "filtfilt")
-    flt = _digital(f, ts, "filtfilt", prewarp)
+    flt = _digital(f, ts, "filtfilt", prewarp, method)
     x = np.asarray(ts.y)
     n = x.size
     pl = _padlen(flt) if padlen is None else int(padlen)
