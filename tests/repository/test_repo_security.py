@@ -288,3 +288,32 @@ def test_grant_refused_on_sqlite(tmp_path):
     Repository.init(url).close()
     with pytest.raises(ParameterError, match="PostgreSQL"):
         grant_role(url, "alice", "reader")
+
+
+def test_fsck_reports_missing_and_orphaned_rows(tmp_path):
+    path = tmp_path / "r.db"
+    url = f"sqlite:///{path}"
+    a = lt.TimeSeries([1.0, 2.0, 3.0], fs=1.0, name="a")
+    b = (a * 2.0).set_name("b")
+    with Repository.init(url) as repo:
+        res = repo.submit([a, b], **INFO)
+        assert repo.fsck().clean
+    db = sqlite3.connect(path)  # foreign keys are not enforced on this raw connection
+    with db:
+        db.execute("INSERT INTO blobs VALUES (?, '<f8', '[0]', 0, 1)", ("a" * 64,))
+        db.execute("INSERT INTO blob_chunks VALUES (?, 0, x'')", ("a" * 64,))
+        db.execute("INSERT INTO object_arrays VALUES (?, 'dy', ?)", (res.ids[1], "b" * 64))
+        db.execute("INSERT INTO node_parents VALUES (?, 7, ?)", (b.history.node.id, "c" * 64))
+        db.execute("INSERT INTO blob_chunks VALUES (?, 0, x'00')", ("d" * 64,))
+    db.close()
+    with Repository(url) as repo:
+        rep = repo.fsck()
+        missing, orphaned, corrupt = "\n".join(rep.missing), "\n".join(rep.orphaned), "\n".join(rep.corrupt)
+        assert "bbbbbbbbbbbb ('dy' of object " + b.uuid in missing
+        assert "node cccccccccccc (parent of " in missing
+        assert "blob aaaaaaaaaaaa is used by no object" in orphaned
+        assert "chunks of blob dddddddddddd without their blob row" in orphaned
+        assert "parent positions" in corrupt
+        with pytest.raises(IntegrityError, match=b.uuid):  # the stored metadata no longer matches
+            repo.retrieve(b.uuid)
+        assert repo.retrieve(a.uuid).equals(a)

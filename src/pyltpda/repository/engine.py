@@ -186,8 +186,14 @@ def upgrade_repository(url: str | os.PathLike[str] | None, *, create: bool = Fal
             with engine.connect().execution_options(pyltpda_write=True) as conn, conn.begin():
                 command.upgrade(_alembic_config(conn), "head")
         if u.get_backend_name() == "postgresql":
-            with engine.begin() as conn:
-                _setup_roles(conn, create_roles=create)
+            try:
+                with engine.begin() as conn:
+                    _setup_roles(conn, create_roles=create)
+            except SQLAlchemyError as exc:
+                raise RepositoryError(
+                    f"the schema of {shown} is ready, but the roles {', '.join(ROLES)} could not be set "
+                    f"up ({getattr(exc, 'orig', exc)}): a user with CREATEROLE (or the database owner) "
+                    f"must run `pyltpda repo init {shown}`") from None
         with engine.connect() as conn:
             return str(schema_revision(conn))
     except SQLAlchemyError as exc:
