@@ -5,12 +5,11 @@
    agreeing to 1e-9 relative.  python-control's ``forced_response`` is timed once for context.
 2. Assemble a chain of 200 two-state blocks: ``lt.assemble`` vs python-control's
    ``interconnect``; goal ≥ 10× faster, and linear growth with the number of blocks
-   (exponent of t(N) between N = 100 and 400 ≤ 1.2).
+   (log-log slope of t(N) over N = 100 … 800 ≤ 1.2).
 """
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -85,9 +84,9 @@ def bench_assemble() -> None:
     import control
 
     ours_t = {}
-    for nb in (100, 200, 400):
+    for nb in (100, 200, 400, 800):
         models = chain_models(nb)
-        ours_t[nb] = median_time(lambda models=models: lt.assemble(*models), repeat=5, warmup=1)
+        ours_t[nb] = median_time(lambda models=models: lt.assemble(*models), repeat=9, warmup=2)
     models = chain_models(200)
     systems = [control.ss(mm.A, mm.B, mm.C, mm.D, inputs=f"s{k}", outputs=f"s{k + 1}")
                for k, mm in enumerate(models)]
@@ -103,9 +102,10 @@ def bench_assemble() -> None:
     report("ssm_assemble_200_speedup_vs_control_interconnect", t_control / ours_t[200], ">= 10",
            f"pyltpda {ours_t[200] * 1e3:.1f} ms, control.interconnect {t_control:.3f} s, "
            f"response rel diff {rel:.1e}")
-    exponent = math.log(ours_t[400] / ours_t[100]) / math.log(4.0)
+    ns = np.array(sorted(ours_t), dtype=float)
+    exponent = float(np.polyfit(np.log(ns), np.log([ours_t[int(k)] for k in ns]), 1)[0])
     report("ssm_assemble_growth_exponent", exponent, "<= 1.2",
-           ", ".join(f"N={k}: {v * 1e3:.1f} ms" for k, v in ours_t.items()))
+           "log-log slope of t(N); " + ", ".join(f"N={k}: {v * 1e3:.1f} ms" for k, v in ours_t.items()))
 
 
 if __name__ == "__main__":

@@ -148,11 +148,20 @@ def _merge_params(cores: Sequence[Core]) -> dict[str, Parameter]:
 
 
 def _blockdiag(mats: Sequence[np.ndarray]) -> sp.csr_matrix:
-    rows = sum(m.shape[0] for m in mats)
-    cols = sum(m.shape[1] for m in mats)
-    if rows == 0 or cols == 0:
-        return sp.csr_matrix((rows, cols))
-    return sp.block_diag([sp.csr_matrix(m) for m in mats], format="csr")
+    """Sparse block-diagonal matrix built in one go from the non-zeros of each block."""
+    rows_l, cols_l, vals_l = [], [], []
+    r = c = 0
+    for m in mats:
+        i, j = np.nonzero(m)
+        rows_l.append(i + r)
+        cols_l.append(j + c)
+        vals_l.append(m[i, j])
+        r += m.shape[0]
+        c += m.shape[1]
+    if not rows_l:
+        return sp.csr_matrix((r, c))
+    return sp.csr_matrix((np.concatenate(vals_l), (np.concatenate(rows_l), np.concatenate(cols_l))),
+                         shape=(r, c))
 
 
 def append(cores: Sequence[Core], what: str = "append") -> Core:
