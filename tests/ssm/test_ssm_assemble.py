@@ -164,6 +164,8 @@ def test_set_parameters_through_assembled_loop():
     direct = lt.assemble(lt.ssm_model("HARMONIC_OSC_1D", K=3.0), ctrl).select(inputs="NOISE").discretize(0.05)
     np.testing.assert_array_equal(changed.A, direct.A)
     np.testing.assert_array_equal(changed.C, direct.C)
+    assert changed.parameters["K"].value == 3.0 and loop.parameters["K"].value == 1.0
+    assert changed.set_parameters(K=1.0).equals(loop.set_parameters(K=1.0))
     assert lt.rebuild(changed).equals(changed)
 
 
