@@ -74,6 +74,7 @@ def test_ssm_models_registry_lists_ports_and_parameters():
     assert {"HARMONIC_OSC_1D", "SMD", "SIMPLE_PENDULUM"} <= set(info)
     ho = info["HARMONIC_OSC_1D"]
     assert ho["inputs"] == ["COMMAND.Force", "NOISE.readout"]
+    assert ho["units"]["HARMONIC_OSC_1D.xdot"] == "m s^-1"
     assert ho["parameters"]["VBETA"] == {"value": 1.0, "units": "kg s^-1",
                                          "description": "viscous damping coefficient"}
     with pytest.raises(ParameterError, match="closest: SMD"):

@@ -178,3 +178,24 @@ def test_simulate_bad_input():
         m.simulate(nsamples=10, x0=[0, 0, 0])
     with pytest.raises(ParameterError, match="positive semi-definite"):
         m.simulate(noise=["COMMAND.Force", "NOISE.readout"], noise_cov=[[1, 2], [2, 1]], nsamples=10)
+
+
+def test_defective_state_matrix_falls_back_and_is_exact():
+    # a free mass (double integrator) has a Jordan block: no modal basis; the exact loop is used
+    free = lt.SSM(A=[[0.0, 1.0], [0.0, 0.0]], B=[[0.0], [1.0]], C=[[1.0, 0.0]],
+                  inputs=[lt.Block("F", [("a", "m s^-2")])], states=[lt.Block("TM", [("x", "m"), ("v", "m s^-1")])],
+                  outputs=[lt.Block("X", [("x", "m")])]).discretize(0.5, method="zoh")
+    assert _simkernel.real_modal_form(free.A) is None
+    out = free.simulate(constants={"F.a": 2.0}, nsamples=101)["X.x"]
+    t = np.arange(101) * 0.5
+    np.testing.assert_allclose(out.y, 0.5 * 2.0 * t**2, rtol=1e-13, atol=1e-12)
+    A, B, C, D = random_stable(8, 2, 2, seed=3)
+    big = np.zeros((10, 10))
+    big[:8, :8] = A
+    big[8:, 8:] = [[1.0, 1.0], [0.0, 1.0]]          # defective block appended
+    Bb, Cb = np.vstack([B, np.ones((2, 2))]), np.hstack([C, np.ones((2, 2))])
+    U = np.random.default_rng(0).standard_normal((300, 2))
+    Y, _, xf = _simkernel.simulate_arrays(big, Bb, Cb, D, U, np.zeros(10), np.zeros(0, dtype=np.int64))
+    Yr, xr = _simkernel.simulate_loop(big, Bb, Cb, D, U, np.zeros(10))
+    np.testing.assert_allclose(Y, Yr, rtol=1e-12, atol=1e-12 * np.max(np.abs(Yr)))
+    np.testing.assert_allclose(xf, xr, rtol=1e-12, atol=1e-12 * np.max(np.abs(xr)))

@@ -52,6 +52,9 @@ class ModelSpec:
             "inputs": addresses(self.inputs),
             "states": addresses(self.states),
             "outputs": addresses(self.outputs),
+            "units": {f"{b.name}.{p.name}": format_unit(p.units)
+                      for blocks in (self.inputs, self.states, self.outputs) for b in blocks
+                      for p in b.ports},
             "parameters": {k: {"value": p.value, "units": format_unit(p.units), "description": p.description}
                            for k, p in self.parameters.items()},
         }
