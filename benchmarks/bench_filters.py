@@ -7,6 +7,14 @@
 
 from __future__ import annotations
 
+import os
+
+# Single-threaded BLAS for every measurement (pyltpda and baselines alike): on a shared, loaded
+# machine OpenBLAS threads on the tall least-squares problems of vector fitting cost 10-40x and
+# hide the algorithm's scaling.  Must be set before numpy is imported.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 import sys
 from pathlib import Path
 
@@ -57,7 +65,11 @@ def bench_zdomain_fit() -> None:
                                            zeros=[0.3, (1.5, 2.0)]), fs=FS)
     times = {}
     for n in (2000, 16000):
-        meas = target.resp(np.linspace(0.001, 0.45 * FS, n))
+        clean = target.resp(np.linspace(0.001, 0.45 * FS, n))
+        # noise keeps the poles moving, so every run does all n_iter relocations at both sizes
+        rng = np.random.default_rng(n)
+        noise = 1e-3 * np.abs(clean.y) * (rng.standard_normal(n) + 1j * rng.standard_normal(n))
+        meas = lt.FrequencySeries(clean.y + noise, f=clean.f)
         times[n] = median_time(lambda meas=meas: lt.zdomain_fit(meas, fs=FS, min_order=6, max_order=6,
                                                                n_iter=20), repeat=5)
     ratio = (times[16000] / 16000) / (times[2000] / 2000)
