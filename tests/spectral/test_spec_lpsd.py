@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.special import i0
 
 import pyltpda as lt
@@ -271,3 +273,33 @@ def test_block_path_equals_whole_table_path(small, win, psll, order):
                       full_max=0)
         scale = np.abs(a).max(axis=0)
         np.testing.assert_allclose(b, a, rtol=1e-11, atol=1e-13 * scale.max())
+
+
+def test_progress_bar_goes_to_stderr_only(capsys):
+    x = lt.TimeSeries.randn(fs=FS, nsecs=500, seed=1)
+    a = x.lpsd(jdes=30, progress=True)
+    b = x.lpsd(jdes=30, progress=False)
+    np.testing.assert_array_equal(a.y, b.y)
+    assert capsys.readouterr().out == ""
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(1e-25, 1e25), st.integers(-1, 2), st.sampled_from(["BH92", "Hanning", "Welch"]))
+def test_lpsd_scales_quadratically(a, order, win):
+    x = lt.TimeSeries.randn(fs=1.0, nsecs=400, seed=3)
+    np.testing.assert_allclose((x * a).lpsd(jdes=25, order=order, win=win).y,
+                               x.lpsd(jdes=25, order=order, win=win).y * a * a, rtol=1e-11)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(-1e6, 1e6), st.floats(-1e3, 1e3))
+def test_mean_and_line_removal_make_offsets_and_trends_invisible(offset, slope):
+    # order 0 removes any offset, order 1 any straight line, to rounding
+    x = lt.TimeSeries.randn(fs=1.0, nsecs=400, seed=4)
+    t = np.arange(400.0)
+    shifted = lt.TimeSeries(x.y + offset, fs=1.0)
+    ramped = lt.TimeSeries(x.y + offset + slope * t, fs=1.0)
+    base0 = x.lpsd(jdes=25, order=0).y
+    base1 = x.lpsd(jdes=25, order=1).y
+    np.testing.assert_allclose(shifted.lpsd(jdes=25, order=0).y, base0, rtol=1e-6)
+    np.testing.assert_allclose(ramped.lpsd(jdes=25, order=1).y, base1, rtol=1e-5, atol=1e-9 * base1.max())

@@ -135,9 +135,10 @@ def plan_ltpda(n: int, fs: float, *, kdes: int, jdes: int, lmin: int, olap: floa
     navg = np.array([max(1, int(_round_half_away((n - li) * ovfact / li + 1))) for li in L], dtype=np.int64)
     shift = np.where(navg > 1, (n - L) / np.maximum(navg - 1, 1), 1.0)
     shift = np.maximum(shift, 1.0)
-    # never run past the data
-    last = np.floor((navg - 1) * shift + 0.5) + L
-    navg = np.where(last > n, np.floor((n - L) / shift).astype(np.int64) + 1, navg)
+    # never run past the data (LTPDA's C core would read one sample beyond it)
+    for j in range(navg.size):
+        while navg[j] > 1 and segment_starts(int(navg[j]), float(shift[j]))[-1] + L[j] > n:
+            navg[j] -= 1
     return Plan(f, L, navg, shift, fs, k_plan=k_plan)
 
 
@@ -146,8 +147,10 @@ def _round_half_away(v: float) -> float:
 
 
 def segment_starts(K: int, shift: float) -> np.ndarray:
-    """Start indices ``round(k · shift)`` of a bin's segments."""
-    return np.floor(np.arange(K) * shift + 0.5).astype(np.int64)
+    """Start indices of a bin's segments: ``start += shift`` from 0, rounded half up (LTPDA's core)."""
+    steps = np.full(K, float(shift))
+    steps[0] = 0.0
+    return np.floor(np.cumsum(steps) + 0.5).astype(np.int64)
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -162,6 +165,17 @@ def _i0(v: float) -> float:  # pragma: no cover - compiled
         total += term
         k += 1.0
     return total
+
+
+@numba.njit(cache=True)
+def _starts(K, shift):  # pragma: no cover - compiled, deliberately without fast-math
+    """Segment starts as LTPDA's core: ``start += shift`` (in order), ``round`` half up."""
+    out = np.empty(K, dtype=np.int64)
+    start = 0.0
+    for k in range(K):
+        out[k] = np.int64(math.floor(start + 0.5))
+        start += shift
+    return out
 
 
 @numba.njit(cache=True, fastmath=_FAST, inline="always")
@@ -225,12 +239,11 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full
     # segments short enough get their whole c table (segment-major loop: the overlap of
     # consecutive segments is then served from cache); longer ones are done block by block
     full = full_max >= L
-    starts = np.empty(K, dtype=np.int64)
+    starts = _starts(K, shift)
     mux = np.zeros(K)
     muy = np.zeros(K)
     for k in range(K):
-        s = np.int64(math.floor(k * shift + 0.5))
-        starts[k] = s
+        s = starts[k]
         if order >= 0:
             mux[k] = (cs_x[s + L] - cs_x[s]) / L
             if two:

@@ -32,6 +32,7 @@ from pyltpda.spectral._common import (
     scaled_units,
 )
 from pyltpda.spectral._detrend import check_order
+from pyltpda.spectral._lpsd import segment_starts
 from pyltpda.spectral._welch import onesided_factor
 from pyltpda.spectral.welch import plan_welch
 from pyltpda.spectral.windows import DEFAULT_WINDOW, resolve_window
@@ -144,7 +145,7 @@ def _spectrum_dof(s: FrequencySeries, where: str) -> np.ndarray:
     for j in range(len(s)):
         key = (int(L[j]), int(K[j]), float(D[j]))
         if key not in cache:
-            starts = np.floor(np.arange(key[1]) * key[2] + 0.5).astype(np.int64)
+            starts = segment_starts(key[1], key[2])
             cache[key] = _dof(spec, key[0], starts)
         out[j] = cache[key]
     return out
