@@ -346,3 +346,27 @@ def test_filter_with_model_uses_chosen_discretisation():
         d = lt.MIIR.from_model(m, fs=10.0, method=method)
         assert np.array_equal(x.filter(m, method=method).y, x.filter(d).y)
         assert np.array_equal(x.filtfilt(m, method=method).y, x.filtfilt(d).y)
+
+
+def test_every_constructor_and_design_writes_a_working_script():
+    fs = 10.0
+    objs = [
+        lt.PZModel.from_zpk([-1.0], [complex(-1, 3), complex(-1, -3)], 2.0, iunits="V", ounits="m"),
+        lt.Rational([1.0, 2.0], [1.0, 3.0, 5.0], delay=0.1),
+        lt.ParFrac([1.0, complex(1, 2), complex(1, -2)], [-1.0, complex(-2, 5), complex(-2, -5)], [0.5]),
+        lt.MIIR(b=[0.1, 0.2, 0.3, 0.2, 0.1], a=[1.0, -0.5, 0.1, 0.01, 0.001], fs=fs),
+        lt.MIIR(sos=[[1.0, 0.5, 0.0, 1.0, -0.2, 0.0]], fs=fs),
+        lt.MFIR([0.2, 0.6, 0.2], fs=fs),
+        lt.MIIR.bandpass(order=2, fc=(1.0, 2.0), fs=fs, type="ellip"),
+        lt.MIIR.bandreject(order=2, fc=(1.0, 2.0), fs=fs),
+        lt.MFIR.highpass(ntaps=21, fc=1.0, fs=fs),
+        lt.MFIR.bandreject(ntaps=21, fc=(1.0, 2.0), fs=fs),
+        lt.MFIR.from_response(lt.FrequencySeries([1.0, 0.5, 0.0], f=[0.0, 2.0, 5.0]), ntaps=21, fs=fs),
+        lt.MFIR.from_model(lt.PZModel(poles=[1.0]), fs=fs, ntaps=50, window="hann"),
+        lt.FilterBank([lt.MFIR([1.0], fs=fs), lt.MIIR(b=[1.0], fs=fs)], mode="parallel", name="b"),
+    ]
+    for obj in objs:
+        ns: dict = {}
+        exec(compile(obj.history.to_script(), "<script>", "exec"), ns)
+        assert ns["result"].equals(obj), repr(obj)
+        assert lt.rebuild(obj).equals(obj)

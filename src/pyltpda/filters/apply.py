@@ -62,7 +62,8 @@ def filter(ts: Any, f: Any, *, state: Any = None, initial: str = "zero",
     (:meth:`pyltpda.MIIR.from_model` with ``method`` and ``prewarp``).  The
     final filter state is returned in ``procinfo["state"]``; pass it as
     ``state`` to continue filtering the next segment exactly as if the data were
-    contiguous.  Units: ``yunits × ounits / iunits``.
+    contiguous.  Units: ``yunits × ounits / iunits``.  Uncertainties ``dy`` are
+    not propagated (the result has none).
 
     Parameters
     ----------
