@@ -99,3 +99,17 @@ def test_discrete_path_to_miir_filters_like_the_simulation():
     np.testing.assert_allclose(x.filter(filt).y, sim, rtol=0, atol=1e-9 * np.max(np.abs(sim)))
     with pytest.raises(ParameterError, match="discretize it first"):
         plant().to_miir("ACT.f", "SENS.x")
+
+
+def test_pade_delay_realisation():
+    tau = 0.066762  # LPF thruster delay
+    pz = lt.PZModel(gain=1.0, poles=[0.5], delay=tau, iunits="N", ounits="N")
+    m = lt.SSM.from_model(pz, pade_order=4)
+    assert m.nstates == 5
+    f = np.logspace(-3, 0, 50)
+    h = m.bode(f=f)["INPUT.in->OUTPUT.out"].y
+    exact = pz.resp(f).y
+    # [4/4] Padé error ~ (ωτ)^9 / (4!²·8!·9!·...) ≪ 1e-8 for ωτ ≤ 0.42
+    np.testing.assert_allclose(h, exact, rtol=1e-8)
+    with pytest.raises(ParameterError, match="pade_order=0"):
+        lt.SSM.from_model(pz, pade_order=0)

@@ -27,6 +27,23 @@ from pyltpda.ssm.model import SSM
 __all__ = ["from_model", "to_miir", "to_pzmodel", "to_rational"]
 
 
+def pade_delay_zpk(tau: float, order: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """(zeros, poles, k) of the [n/n] Padé approximant of exp(−s τ)."""
+    from math import factorial
+
+    if isinstance(order, bool) or order < 1 or order > 20:
+        raise ParameterError(f"pade_order={order!r} must be an integer from 1 to 20")
+    if not np.isfinite(tau) or tau <= 0:
+        raise ParameterError(f"delay={tau!r} must be positive for a Padé approximant")
+    n = order
+    c = np.array([factorial(2 * n - j) * factorial(n) / (factorial(2 * n) * factorial(j) * factorial(n - j))
+                  for j in range(n + 1)])
+    powers = tau ** np.arange(n + 1)
+    den = (c * powers)[::-1]                                  # descending powers of s
+    num = (c * powers * (-1.0) ** np.arange(n + 1))[::-1]
+    return np.roots(num).astype(complex), np.roots(den).astype(complex), float(num[0] / den[0])
+
+
 def _split_address(address: str, what: str) -> tuple[str, str]:
     if not isinstance(address, str) or address.count(".") != 1:
         raise ParameterError(f"{what}={address!r} must be 'BLOCK.port'")
@@ -44,7 +61,8 @@ def _balance(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, n
 
 @operation("ssm_from_model", category="ssm", script="function:lt.SSM.from_model")
 def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.out",
-               states: str | None = None, ignore_delay: bool = False, name: str = "") -> SSM:
+               states: str | None = None, ignore_delay: bool = False, pade_order: int | None = None,
+               name: str = "") -> SSM:
     """A state-space realisation of a transfer-function model or IIR filter.
 
     ``PZModel``, ``Rational`` and ``ParFrac`` give a continuous model, ``MIIR`` a
@@ -52,7 +70,9 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
     (``inputs``, ``"BLOCK.port"``, in the model's input units), one output
     port (``outputs``, output units) and a state block named ``states``
     (default: the model's name, or ``"STATE"``).  A pure delay cannot be
-    realised exactly: it is an error unless ``ignore_delay=True``.
+    realised exactly: give ``pade_order=n`` to replace it by its [n/n] Padé
+    approximant (n extra states; all-pass, phase exact to O((ωτ)^(2n+1))),
+    or ``ignore_delay=True`` to drop it; otherwise it is an error.
 
     Examples
     --------
@@ -72,10 +92,14 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
         z, p, k = model.zpk()
         timestep = 1.0 / model.fs
     elif isinstance(model, TransferModel):
-        if model.delay and not ignore_delay:
-            raise ParameterError(f"the model has a delay of {model.delay!r} s, which a finite "
-                                 "state-space model cannot represent; pass ignore_delay=True")
         z, p, k = model.zpk()
+        if model.delay and pade_order is not None:
+            zd, pd, kd = pade_delay_zpk(model.delay, int(pade_order))
+            z, p, k = np.concatenate([z, zd]), np.concatenate([p, pd]), k * kd
+        elif model.delay and not ignore_delay:
+            raise ParameterError(f"the model has a delay of {model.delay!r} s, which a finite "
+                                 "state-space model cannot represent; pass pade_order=n for a "
+                                 "Padé approximant or ignore_delay=True")
         timestep = 0.0
     else:
         raise ParameterTypeError(f"from_model: a {type(model).__name__} is not a PZModel, Rational, "
