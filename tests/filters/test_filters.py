@@ -370,3 +370,20 @@ def test_every_constructor_and_design_writes_a_working_script():
         exec(compile(obj.history.to_script(), "<script>", "exec"), ns)
         assert ns["result"].equals(obj), repr(obj)
         assert lt.rebuild(obj).equals(obj)
+
+
+def test_filtered_white_noise_has_the_model_spectrum():
+    """Welch PSD of white noise filtered by a model (discretised by fit) follows |H|²."""
+    fs, sigma = 10.0, 2.0
+    m = lt.PZModel(gain=3.0, poles=[(0.5, 4.0), 2.0], zeros=[1.0], iunits="m", ounits="V")
+    x = lt.TimeSeries.randn(fs=fs, nsecs=20000.0, sigma=sigma, seed=11, yunits="m")
+    y = x.filter(m, method="fit", initial="zero")
+    f, pxx = signal.welch(y.y, fs=fs, nperseg=1024, window="hann")
+    band = (f > 0.05) & (f < 1.0)
+    expect = 2 * sigma**2 / fs * np.abs(m.resp(f[band]).y) ** 2
+    ratio = pxx[band] / expect
+    # ~390 averages per bin: relative scatter ~5%; the bias from the window's leakage at the Q=4
+    # resonance stays below that
+    assert abs(np.mean(ratio) - 1) < 0.02
+    assert np.max(np.abs(ratio - 1)) < 0.3
+    assert y.yunits == lt.parse_unit("V")
