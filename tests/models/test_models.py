@@ -264,3 +264,17 @@ def test_from_zpk_matches_scipy():
     assert abs(m.gain - 1.0) < 1e-12
     _, _, k2 = m.zpk()
     assert abs(k2 - k) < 1e-9 * k
+
+
+def test_repeated_poles_to_parfrac_and_impulse_response():
+    m = lt.PZModel(gain=1.0, poles=[1.0, 1.0, (2.0, 3.0), (2.0, 3.0)], zeros=[0.5])
+    f = np.logspace(-2, 1, 60)
+    pf = m.to_parfrac()
+    assert np.max(np.abs(pf.resp(f).y - m.resp(f).y)) < 1e-9 * np.max(np.abs(m.resp(f).y))
+    assert np.max(np.abs(pf.to_pzmodel().resp(f).y / m.resp(f).y - 1)) < 1e-6
+    # impulse response of 1/(s+1) + 2/(s+1)^2 is e^-t + 2 t e^-t
+    fir = lt.MFIR.from_model(lt.ParFrac([1.0, 2.0], [-1.0, -1.0]), fs=20.0, ntaps=200)
+    t = np.arange(200) / 20.0
+    ref = (np.exp(-t) + 2 * t * np.exp(-t)) / 20.0
+    ref[0] /= 2
+    assert np.allclose(fir.h, ref, rtol=1e-12, atol=1e-15)
