@@ -122,3 +122,15 @@ def test_linedetect_bad_parameters(kw, match):
     s = lt.TimeSeries.randn(fs=1.0, nsecs=1000, seed=1).psd(nfft=100)
     with pytest.raises(ParameterError, match=match):
         s.linedetect(**kw)
+
+
+def test_spectra_survive_save_and_load(tmp_path):
+    x = lt.TimeSeries.randn(fs=10.0, nsecs=500, seed=1, yunits="m")
+    for i, s in enumerate([x.psd(navs=4), x.lpsd(jdes=40, win={"name": "Kaiser", "psll": 120}),
+                           x.lpsd(jdes=30, plan="ltpda"), x.spectrogram(nfft=100),
+                           x.psd(nfft=100).psdconf()[1], x.psd(navs=5).linedetect(thresh=2)]):
+        path = tmp_path / f"s{i}.lt"
+        s.save(path)
+        back = lt.load(path)
+        assert back.equals(s)
+        assert lt.rebuild(back).equals(s)
