@@ -199,3 +199,16 @@ def test_defective_state_matrix_falls_back_and_is_exact():
     Yr, xr = _simkernel.simulate_loop(big, Bb, Cb, D, U, np.zeros(10))
     np.testing.assert_allclose(Y, Yr, rtol=1e-12, atol=1e-12 * np.max(np.abs(Yr)))
     np.testing.assert_allclose(xf, xr, rtol=1e-12, atol=1e-12 * np.max(np.abs(xr)))
+
+
+def test_lpsd_of_simulated_noise_matches_prediction_within_its_error():
+    m = model_d(0.1).select(inputs="COMMAND")
+    y = m.simulate(noise={"COMMAND.Force": 0.5}, nsamples=2**17, seed=1)[POS]
+    s = y.lpsd()
+    # bins with enough averages for a meaningful error bar, below the internal method's Nyquist zero
+    sel = (np.asarray(s.navs) >= 20) & (s.f < 4.0)
+    pred = m.psd(noise={"COMMAND.Force": 0.5}, f=s.f[sel])[POS]
+    z = (s.y[sel] - pred.y) / s.dy[sel]
+    assert sel.sum() > 300
+    assert np.all(np.abs(z) < 6)
+    assert abs(np.median(s.y[sel] / pred.y) - 1) < 0.05
