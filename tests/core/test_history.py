@@ -212,3 +212,23 @@ def test_property_rebuild_equals_for_random_chains(chain):
 def test_steps_are_json():
     b = lt.TimeSeries(np.arange(3.0), fs=1.0, t0="2021-01-01T00:00:00") * complex(1, 2)
     json.dumps([s.params for s in b.history.steps()])
+
+
+def test_many_outputs_share_their_parameters(tmp_path):
+    """A call with N outputs costs O(N) to hash, save, load, script and rebuild, not O(N²)."""
+    p = tmp_path / "wide.txt"
+    ncols = 400
+    p.write_text("\n".join(" ".join(str(r * ncols + c) for c in range(ncols)) for r in range(3)))
+    cols = lt.TimeSeries.from_text(p, columns=tuple(range(ncols)), fs=1.0)
+    total = cols[0]
+    for c in cols[1:]:
+        total = total + c
+    assert lt.rebuild(total).equals(total)
+    path = tmp_path / "t.lt"
+    total.save(path)
+    back = lt.load(path)
+    assert back.equals(total) and lt.rebuild(back).equals(total)
+    nodes = back.history.nodes()
+    siblings = [n for n in nodes if n.op == "from_text"]
+    assert len(siblings) == ncols and len({id(n.params) for n in siblings}) == 1
+    assert path.stat().st_size < 400_000  # parameters stored once, not 400 times

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from pyltpda.history.encoding import to_jsonable
 from pyltpda.history.node import Node, topological
 
 __all__ = ["History", "Step"]
@@ -74,7 +73,7 @@ class History:
         """
         nodes = self.nodes()
         index = {n.id: i for i, n in enumerate(nodes)}
-        return [Step(i, n.op, n.version, to_jsonable(n.params), tuple(index[p.id] for p in n.parents),
+        return [Step(i, n.op, n.version, n.params_jsonable(), tuple(index[p.id] for p in n.parents),
                      n.output, n.time, n.id) for i, n in enumerate(nodes)]
 
     def to_script(self, *, embed_limit: int | None = None) -> str:

@@ -12,7 +12,9 @@ point to parent nodes, never to parent data, and are shared, never copied:
 recording an operation costs O(1) whatever the length of the history.
 
 The node id is the SHA-256 of the canonical JSON of
-``(op, version, params, parent ids, output)``.  Time and package version are
+``(op, version, params, parent ids, output)``; for one output of a call with
+several, it is the SHA-256 of ``(call id, output)`` where the call id hashes
+``(op, version, params, parent ids)`` once for all the call's outputs.  Time and package version are
 provenance, kept on the node but outside the id, so that identical
 sub-histories hash identically and are stored once.
 """
@@ -119,6 +121,9 @@ class Node:
     package_version: str = ""
     time: str = field(default_factory=lambda: datetime.now(UTC).isoformat(timespec="microseconds"))
     _id: list[str] = field(default_factory=list, repr=False)
+    # Shared by the sibling nodes of one call (same params and parents, other outputs), so an
+    # operation returning N objects serialises its parameters once, not N times.
+    _cache: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
     def id(self) -> str:
@@ -129,30 +134,55 @@ class Node:
                     node._id.append(node._hash())
         return self._id[0]
 
+    def params_json(self) -> str:
+        """Canonical JSON of the parameters (cached, shared by sibling nodes)."""
+        text = self._cache.get("params")
+        if text is None:
+            text = self._cache["params"] = canonical_json(self.params)
+        return text
+
+    def params_jsonable(self) -> Any:
+        """The parameters as pure JSON values (cached, shared by sibling nodes)."""
+        value = self._cache.get("jsonable")
+        if value is None:
+            from pyltpda.history.encoding import to_jsonable
+
+            value = self._cache["jsonable"] = to_jsonable(self.params)
+        return value
+
+    def _content_json(self, *, with_output: bool) -> str:
+        # Equal to canonical_json({"op", "output", "params", "parents", "version"}), with the
+        # parameters' JSON spliced in from the cache (keys in sorted order).
+        parents = json.dumps([p._id[0] if p._id else p.id for p in self.parents], separators=(",", ":"))
+        head = '{"op":' + json.dumps(self.op)
+        if with_output:
+            head += ',"output":' + json.dumps(self.output)
+        return (head + ',"params":' + self.params_json() + ',"parents":' + parents
+                + ',"version":' + json.dumps(self.version) + "}")
+
     def _hash(self) -> str:
-        content = {
-            "op": self.op,
-            "version": self.version,
-            "params": self.params,
-            "parents": [p._id[0] for p in self.parents],
-            "output": self.output,
-        }
-        return hashlib.sha256(canonical_json(content).encode()).hexdigest()
+        if self.output is None:
+            return hashlib.sha256(self._content_json(with_output=True).encode()).hexdigest()
+        # One output of a multi-output call: hash the call once, then the output selector, so N
+        # outputs cost O(N) however large the call's parameters.
+        selector = canonical_json({"call": self.call_id, "output": self.output})
+        return hashlib.sha256(selector.encode()).hexdigest()
 
     @property
     def call_id(self) -> str:
         """Hash of the call without the output selector: nodes of one call share it."""
-        content = {
-            "op": self.op,
-            "version": self.version,
-            "params": self.params,
-            "parents": [p.id for p in self.parents],
-        }
-        return hashlib.sha256(canonical_json(content).encode()).hexdigest()
+        value = self._cache.get("call_id")
+        if value is None:
+            value = self._cache["call_id"] = hashlib.sha256(
+                self._content_json(with_output=False).encode()).hexdigest()
+        return value
 
-    def arrays(self) -> Iterator[ArrayRef]:
-        """The arrays referenced by this node's parameters."""
-        yield from _iter_arrays(self.params)
+    def arrays(self) -> list[ArrayRef]:
+        """The arrays referenced by this node's parameters (cached, shared by sibling nodes)."""
+        refs = self._cache.get("arrays")
+        if refs is None:
+            refs = self._cache["arrays"] = list(_iter_arrays(self.params))
+        return refs
 
     def __repr__(self) -> str:
         return f"<Node {self.op} v{self.version} parents={len(self.parents)} id={self.id[:12]}>"

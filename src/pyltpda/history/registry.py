@@ -76,12 +76,14 @@ class Operation:
         result = self._run(arguments)
         nodes_parents = tuple(p.history.node for p in parents)
         version = _package_version()
+        shared: dict[str, Any] = {}  # sibling outputs share the serialised parameters
 
         def attach(obj: Any, output: int | str | None) -> Any:
             if not is_pyltpda_object(obj):
                 raise HistoryError(f"operation {self.name!r} returned {type(obj).__name__}, "
                                    "not a pyltpda object")
-            node = Node(self.name, self.version, encoded, nodes_parents, output, version)
+            node = Node(self.name, self.version, encoded, nodes_parents, output, version,
+                        _cache=shared)
             return obj._with_history(node)
 
         if is_pyltpda_object(result):

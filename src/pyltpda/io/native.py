@@ -86,10 +86,29 @@ def _iter_refs(value: Any) -> Iterable[ArrayRef]:
             yield from _iter_refs(v)
 
 
-def _node_json(node: Node) -> dict[str, Any]:
-    return {"id": node.id, "op": node.op, "version": node.version, "params": to_jsonable(node.params),
-            "parents": [p.id for p in node.parents], "output": node.output,
-            "package_version": node.package_version, "time": node.time}
+def _node_json(node: Node, params_of: str | None = None) -> dict[str, Any]:
+    """A node as JSON; ``params_of`` names an earlier sibling whose parameters it shares."""
+    out = {"id": node.id, "op": node.op, "version": node.version,
+           "parents": [p.id for p in node.parents], "output": node.output,
+           "package_version": node.package_version, "time": node.time}
+    if params_of is None:
+        out["params"] = node.params_jsonable()
+    else:
+        out["params_of"] = params_of
+    return out
+
+
+def _file_nodes(nodes: list[Node]) -> list[dict[str, Any]]:
+    # Outputs of one call (a split into 10⁴ pieces) store their shared parameters once.
+    first_of_call: dict[int, str] = {}
+    out = []
+    for node in nodes:
+        key = id(node.params)
+        earlier = first_of_call.get(key)
+        out.append(_node_json(node, earlier if node.output is not None else None))
+        if node.output is not None and earlier is None:
+            first_of_call[key] = node.id
+    return out
 
 
 def _header(objs: list[LTPDAObject]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -109,7 +128,7 @@ def _header(objs: list[LTPDAObject]) -> tuple[dict[str, Any], dict[str, np.ndarr
         for ref in node.arrays():
             store.setdefault(ref.sha, ref.array)
     header = {"format": "pyltpda", "format_version": FORMAT_VERSION, "objects": entries,
-              "nodes": [_node_json(n) for n in nodes], "arrays": {}}
+              "nodes": nodes, "arrays": {}}
     return header, store
 
 
@@ -121,6 +140,7 @@ def _pad(n: int) -> int:
 
 def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
     header, store = _header(objs)
+    header["nodes"] = _file_nodes(header["nodes"])
     layout = {}
     offset = 0
     for sha, arr in store.items():
@@ -292,17 +312,24 @@ def _nodes(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef]) -> dict[st
             raise _bad(f"node refers to missing {exc}") from None
         except TypeError:
             raise _bad("bad node entry") from None
-        if not isinstance(op, str) or not isinstance(version, int) or not isinstance(item.get("params"), dict):
-            raise _bad(f"bad node {str(nid)[:12]}")
         output = item.get("output")
         if output is not None and not isinstance(output, int | str):
             raise _bad(f"bad node output {output!r}")
-        try:
-            params = from_jsonable(item["params"], arrays)
-        except HistoryError as exc:
-            raise _bad(str(exc)) from None
+        sibling = nodes.get(item["params_of"]) if "params_of" in item else None
+        if "params_of" in item and (sibling is None or sibling.parents != parents):
+            raise _bad(f"node {str(nid)[:12]} shares parameters with an unknown call")
+        if not isinstance(op, str) or not isinstance(version, int) or \
+                (sibling is None and not isinstance(item.get("params"), dict)):
+            raise _bad(f"bad node {str(nid)[:12]}")
+        if sibling is not None:
+            params, cache = sibling.params, sibling._cache
+        else:
+            try:
+                params, cache = from_jsonable(item["params"], arrays), {}
+            except HistoryError as exc:
+                raise _bad(str(exc)) from None
         node = Node(op, version, params, parents, output, str(item.get("package_version", "")),
-                    str(item.get("time", "")))
+                    str(item.get("time", "")), _cache=cache)
         if node.id != nid:
             raise InvalidObjectError(f"history node {str(nid)[:12]} does not match its content "
                                      "(the history was altered)")
@@ -422,6 +449,7 @@ def encode_objects(objs: Iterable[LTPDAObject]) -> tuple[dict[str, Any], dict[st
     """
     header, store = _header(list(objs))
     header.pop("arrays", None)
+    header["nodes"] = [_node_json(n) for n in header["nodes"]]
     return header, store
 
 
