@@ -332,7 +332,8 @@ def test_property_detrend_removes_any_polynomial_of_its_order(order, offset, spa
 def test_property_split_times_selects_exactly_the_half_open_interval(start, width, fs):
     ts = lt.TimeSeries(np.arange(100.0), fs=fs, t0=T0, toffset=1.0)
     lo, hi = start, start + width
-    inside = (ts.x >= lo - 1e-9) & (ts.x < hi - 1e-9)
+    tol = 1e-6 / fs  # bounds within 1e-6 of a sample period of a sample count as on it
+    inside = (ts.x >= lo - tol) & (ts.x < hi - tol)
     if not inside.any():
         with pytest.raises(lt.errors.ParameterError, match="outside"):
             ts.split(times=[lo, hi])
