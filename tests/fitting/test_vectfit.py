@@ -137,3 +137,20 @@ def test_random_parfrac_recovered_and_order_search_does_not_stall(seed):
     auto = lt.sdomain_fit(meas, max_order=12, fittol=1e-10)
     assert auto.procinfo["order"] == 8
     assert np.max(np.abs(auto.resp(meas).y / meas.y - 1)) < 1e-8
+
+
+def test_order_search_stops_when_chi2_is_consistent_with_the_noise():
+    m = random_stable_model(21)
+    meas = m.resp(f1=1e-3, f2=1e2, nf=1000)
+    rng = np.random.default_rng(5)
+    dy = 0.01 * np.abs(meas.y)
+    noisy = lt.FrequencySeries(meas.y + dy * (rng.standard_normal(1000) + 1j * rng.standard_normal(1000))
+                               / np.sqrt(2), f=meas.f, dy=dy)
+    fit = lt.sdomain_fit(noisy)                      # default search 2..12
+    info = fit.procinfo
+    assert info["order"] == 8 and list(info["orders_tried"]) == [2, 3, 4, 5, 6, 7, 8]
+    assert info["chi2_dof"] <= 1 + 3 * np.sqrt(2 / info["dof"])
+    strict = lt.sdomain_fit(noisy, chi2tol=0.5, max_order=9)   # unreachable: searches to max_order
+    assert list(strict.procinfo["orders_tried"]) == [2, 3, 4, 5, 6, 7, 8, 9]
+    with pytest.raises(ParameterError, match="chi2tol"):
+        lt.sdomain_fit(noisy, chi2tol=-1.0)

@@ -186,17 +186,23 @@ def vector_fit(x: np.ndarray, h: np.ndarray, w: np.ndarray, poles: np.ndarray, *
 
 def fit_order(x: np.ndarray, h: np.ndarray, w: np.ndarray, f: np.ndarray, *, domain: str,
               fs: float | None, min_order: int, max_order: int, n_iter: int, direct: bool,
-              fittol: float, msevartol: float, dy: np.ndarray | None) -> dict[str, Any]:
-    """Fit orders min_order.. until the relative error <= fittol or the MSE stalls over two orders."""
+              fittol: float, msevartol: float, dy: np.ndarray | None,
+              chi2tol: float | None = None) -> dict[str, Any]:
+    """Fit orders min_order.. until a stopping rule is met; return the chosen fit.
+
+    Stops at the first order with relative error <= fittol, or (with ``dy``) with
+    χ²/dof <= chi2tol (default 1 + 3·sqrt(2/dof), consistent with the noise), or when
+    the MSE changes by less than msevartol over two orders.  Without a tolerance met,
+    the lowest order whose MSE is within msevartol of the smallest is chosen.
+    """
     fpos = f[f > 0]
     fmin = float(fpos.min()) if fpos.size else 1e-3
     fmax = float(f.max()) if f.max() > 0 else 1.0
     if domain == "z":
         fmax = min(fmax, 0.499 * fs)
     denom = float(np.sum(np.abs(w * h) ** 2)) or 1.0
-    best: dict[str, Any] | None = None
-    tried: list[int] = []
-    mses: list[float] = []
+    fits: list[dict[str, Any]] = []
+    chosen: dict[str, Any] | None = None
     for n in range(min_order, max_order + 1):
         out = vector_fit(x, h, w, initial_poles(n, fmin, fmax, domain, fs), domain=domain, n_iter=n_iter,
                          direct=direct)
@@ -206,20 +212,26 @@ def fit_order(x: np.ndarray, h: np.ndarray, w: np.ndarray, f: np.ndarray, *, dom
         out.update(order=n, mse=mse, relerr=relerr)
         nparams = 2 * n + (1 if direct else 0)
         out["dof"] = int(2 * h.size - nparams)
+        fits.append(out)
+        if relerr <= fittol:
+            chosen = out
+            break
         if dy is not None:
             out["chi2"] = float(np.sum(2 * np.abs(r) ** 2 / dy**2))
-        tried.append(n)
-        mses.append(mse)
-        if best is None or relerr < best["relerr"]:
-            best = out
-        if relerr <= fittol:
-            best = out
-            break
+            if out["dof"] > 0:
+                limit = chi2tol if chi2tol is not None else 1 + 3 * np.sqrt(2 / out["dof"])
+                if out["chi2"] / out["dof"] <= limit:
+                    chosen = out
+                    break
         # an odd order adds a real pole that may not help a response made of resonances, so
         # the MSE must have stalled over two consecutive orders
-        if len(mses) >= 3 and mses[-3] > 0 and abs(mses[-3] - mse) / mses[-3] < msevartol:
+        if len(fits) >= 3 and fits[-3]["mse"] > 0 and abs(fits[-3]["mse"] - mse) / fits[-3]["mse"] < msevartol:
             break
-    assert best is not None
-    best["orders"] = tried
-    best["mses"] = mses
-    return best
+    if chosen is None:
+        least = min(fit["mse"] for fit in fits)
+        chosen = next(fit for fit in fits if fit["mse"] <= least * (1 + msevartol))
+    if dy is not None and "chi2" not in chosen:
+        chosen["chi2"] = float(np.sum(2 * np.abs(h - chosen["fit"]) ** 2 / dy**2))
+    chosen["orders"] = [fit["order"] for fit in fits]
+    chosen["mses"] = [fit["mse"] for fit in fits]
+    return chosen

@@ -64,6 +64,14 @@ def _prepare(fseries: Any, weights: Any, min_order: Any, max_order: Any, n_iter:
     return f, h, w, dy
 
 
+def _chi2tol(value: Any) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value) or value <= 0:
+        raise ParameterError(f"chi2tol={value!r} must be a positive number")
+    return float(value)
+
+
 def _procinfo(out: dict[str, Any]) -> dict[str, Any]:
     info = {"order": int(out["order"]), "mse": out["mse"], "relerr": out["relerr"], "dof": out["dof"],
             "iterations": int(out["iterations"]), "orders_tried": list(out["orders"]),
@@ -76,16 +84,20 @@ def _procinfo(out: dict[str, Any]) -> dict[str, Any]:
 
 @operation("sdomain_fit", category="fitting", script="function:lt.sdomain_fit")
 def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weights: Any = "auto",
-                fittol: float = 1e-3, msevartol: float = 1e-3, n_iter: int = 50, direct: bool = True,
-                iunits: Any = "", ounits: Any = None, name: str = "") -> ParFrac:
+                fittol: float = 1e-3, msevartol: float = 1e-3, chi2tol: float | None = None,
+                n_iter: int = 50, direct: bool = True, iunits: Any = "", ounits: Any = None,
+                name: str = "") -> ParFrac:
     """Fit a continuous-time partial-fraction model to a measured response (vector fitting).
 
     Orders ``min_order, min_order+1, …`` are fitted (poles relocated iteratively
     from Gustavsen's log-spaced starting poles, unstable poles reflected into the
     left half plane) until the weighted relative rms error
-    ``sqrt(Σ w²|H − fit|² / Σ w²|H|²)`` is ≤ ``fittol``, or the MSE changes by less
-    than ``msevartol`` (relative) over two consecutive orders (n − 2 to n: an odd order
-    only adds a real pole); the order with the smallest error is returned.
+    ``sqrt(Σ w²|H − fit|² / Σ w²|H|²)`` is ≤ ``fittol``, or, when the series has
+    ``dy``, χ²/dof ≤ ``chi2tol`` (default 1 + 3·sqrt(2/dof): the fit is as good as
+    the noise allows), or the MSE changes by less than ``msevartol`` (relative) over
+    two consecutive orders (n − 2 to n: an odd order only adds a real pole).  If no
+    tolerance was met, the lowest order whose MSE is within ``msevartol`` of the
+    smallest is returned.
 
     Parameters
     ----------
@@ -98,6 +110,8 @@ def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weight
         "auto": 1/dy when the series has dy, else ones.
     fittol, msevartol : float
         Stopping criteria (see above).
+    chi2tol : float, optional
+        χ²/dof accepted as a fit to noisy data (with dy; see above).
     n_iter : int
         Maximum pole-relocation iterations per order.
     direct : bool
@@ -124,7 +138,7 @@ def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weight
     x = 2j * np.pi * f
     out = _vf.fit_order(x, h, w, f, domain="s", fs=None, min_order=int(min_order), max_order=int(max_order),
                         n_iter=int(n_iter), direct=bool(direct), fittol=float(fittol),
-                        msevartol=float(msevartol), dy=dy)
+                        msevartol=float(msevartol), dy=dy, chi2tol=_chi2tol(chi2tol))
     model = ParFrac._build(residues=out["residues"], poles=out["poles"],
                            direct=[out["direct"]] if direct and out["direct"] != 0 else [], delay=0.0,
                            iunits=iunits, ounits=fseries.yunits if ounits is None else ounits,
@@ -156,8 +170,9 @@ def sections(residues: np.ndarray, poles: np.ndarray, d: float, fs: float, iunit
 
 @operation("zdomain_fit", category="fitting", script="function:lt.zdomain_fit")
 def zdomain_fit(fseries: Any, *, fs: float, min_order: int = 2, max_order: int = 12, weights: Any = "auto",
-                fittol: float = 1e-3, msevartol: float = 1e-3, n_iter: int = 50, direct: bool = True,
-                iunits: Any = "", ounits: Any = None, name: str = "") -> FilterBank:
+                fittol: float = 1e-3, msevartol: float = 1e-3, chi2tol: float | None = None,
+                n_iter: int = 50, direct: bool = True, iunits: Any = "", ounits: Any = None,
+                name: str = "") -> FilterBank:
     """Fit a digital filter (a parallel bank of IIR sections) to a response (vector fitting in z).
 
     As :func:`sdomain_fit`, with ``z = exp(2πi f/fs)`` and poles kept inside the
@@ -184,7 +199,7 @@ def zdomain_fit(fseries: Any, *, fs: float, min_order: int = 2, max_order: int =
     x = np.exp(2j * np.pi * f / fs_v)
     out = _vf.fit_order(x, h, w, f, domain="z", fs=fs_v, min_order=int(min_order), max_order=int(max_order),
                         n_iter=int(n_iter), direct=bool(direct), fittol=float(fittol),
-                        msevartol=float(msevartol), dy=dy)
+                        msevartol=float(msevartol), dy=dy, chi2tol=_chi2tol(chi2tol))
     ou = fseries.yunits if ounits is None else ounits
     secs = sections(out["residues"], out["poles"], out["direct"], fs_v, iunits, ou)
     bank = FilterBank._build(filters=secs, mode="parallel", name=name or f"zdomain_fit({fseries.name})")
