@@ -32,7 +32,7 @@ __all__ = ["KIND_CODES", "Plan", "lpsd_sums", "plan_ltpda", "plan_paper", "segme
 
 KIND_CODES = {"cosine": 0, "welch": 1, "bartlett": 2, "kaiser": 3}
 
-_BLOCK = 256
+_BLOCK = 1024
 _FULL_MAX = 32768  # segments up to this length keep their whole window-phasor table (512 KiB)
 _FAST = {"nsz", "contract", "reassoc"}
 
@@ -263,7 +263,7 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full
     fr = np.empty(B)
     fi = np.empty(B)
     two_pi = 2.0 * math.pi
-    for j in range(B):
+    for j in range(min(B, L)):
         a = -two_pi * m * j / L
         er[j] = math.cos(a)
         ei[j] = math.sin(a)
