@@ -70,6 +70,7 @@ def test_provenance_recorded(repo):
     assert info.object_ids == res.ids
     rec = repo.record(res.ids[0])
     assert rec.submitter == info.submitter and rec.submitted == info.submitted
+    assert info.db_user == (None if repo.backend == "sqlite" else "test")
 
 
 def test_idempotent_and_immutable(repo):

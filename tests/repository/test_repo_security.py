@@ -250,6 +250,7 @@ def test_roles_on_real_server(pg_repo):
     ts = lt.TimeSeries([1.0, 2.0, 3.0], fs=1.0, name="shared")
     with Repository(as_user["writer"]) as w:
         res = w.submit(ts, **INFO)
+        assert w.collection(res.collection_id).db_user == users["writer"]
         assert w.retrieve(ts.uuid).equals(ts)
     with Repository(as_user["reader"]) as r:
         assert r.retrieve(ts.uuid).equals(ts)

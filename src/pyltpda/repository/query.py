@@ -68,7 +68,8 @@ class CollectionRecord:
 
     id: int
     submitted: datetime
-    submitter: str
+    submitter: str  #: login name on the submitting machine
+    db_user: str | None  #: the user the PostgreSQL server authenticated (None on SQLite)
     host: str
     os: str
     package_version: str
@@ -227,7 +228,8 @@ def collection_record(conn: Connection, cid: Any, url: str) -> CollectionRecord:
     ids = conn.execute(select(collection_members.c.object_id).where(
         collection_members.c.collection_id == cid).order_by(collection_members.c.position)).scalars().all()
     return CollectionRecord(
-        id=row.id, submitted=row.submitted, submitter=row.submitter, host=row.host, os=row.os,
+        id=row.id, submitted=row.submitted, submitter=row.submitter, db_user=row.db_user, host=row.host,
+        os=row.os,
         package_version=row.package_version, experiment_title=row.experiment_title,
         experiment_description=row.experiment_description,
         analysis_description=row.analysis_description, quantity=row.quantity, keywords=tuple(kws),

@@ -84,6 +84,7 @@ collections = Table(
     Column("id", Integer, primary_key=True, autoincrement=True),
     Column("submitted", DateTime, nullable=False, index=True),   # naive UTC, µs
     Column("submitter", String(200), nullable=False, index=True),
+    Column("db_user", String(200), nullable=True),  # the server-authenticated user (PostgreSQL)
     Column("host", String(255), nullable=False),
     Column("os", String(255), nullable=False),
     Column("package_version", String(64), nullable=False),

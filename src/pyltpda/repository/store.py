@@ -282,7 +282,9 @@ class Repository:
                 return SubmitResult(tuple(ids), tuple(uuids), found, tuple(False for _ in ids))
         insert_blobs(conn, arrays, self._ignore)
         self._insert_nodes(conn, node_rows)
-        coll_id = conn.execute(_INS_COLLECTION, coll).scalar_one()
+        if conn.dialect.name == "postgresql":
+            coll = {**coll, "db_user": str(conn.exec_driver_sql("SELECT current_user").scalar())[:200]}
+        coll_id = conn.execute(_INS_COLLECTION, {"db_user": None, **coll}).scalar_one()
         ids: dict[str, int] = {u: r.id for u, r in existing.items()}
         new_flags = []
         for entry, cols, sha in rows:

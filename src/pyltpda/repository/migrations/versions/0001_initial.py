@@ -32,6 +32,7 @@ def upgrade() -> None:
     sa.Column('id', sa.Integer(), autoincrement=True, nullable=False),
     sa.Column('submitted', sa.DateTime(), nullable=False),
     sa.Column('submitter', sa.String(length=200), nullable=False),
+    sa.Column('db_user', sa.String(length=200), nullable=True),
     sa.Column('host', sa.String(length=255), nullable=False),
     sa.Column('os', sa.String(length=255), nullable=False),
     sa.Column('package_version', sa.String(length=64), nullable=False),
