@@ -154,3 +154,14 @@ def test_order_search_stops_when_chi2_is_consistent_with_the_noise():
     assert list(strict.procinfo["orders_tried"]) == [2, 3, 4, 5, 6, 7, 8, 9]
     with pytest.raises(ParameterError, match="chi2tol"):
         lt.sdomain_fit(noisy, chi2tol=-1.0)
+
+
+def test_unstable_poles_kept_only_when_asked():
+    # an unstable real pole at +1 rad/s and a stable resonance
+    m = lt.ParFrac([1.0, complex(0.5, 1), complex(0.5, -1)], [1.0, complex(-0.5, 4), complex(-0.5, -4)])
+    meas = m.resp(np.logspace(-2, 1.5, 300))
+    free = lt.sdomain_fit(meas, min_order=3, max_order=3, stable=False)
+    assert np.max(np.abs(free.resp(meas).y / meas.y - 1)) < 1e-8
+    assert np.sum(free.poles.real > 0) == 1
+    forced = lt.sdomain_fit(meas, min_order=3, max_order=3)
+    assert np.all(forced.poles.real <= 0)

@@ -187,7 +187,7 @@ def vector_fit(x: np.ndarray, h: np.ndarray, w: np.ndarray, poles: np.ndarray, *
 def fit_order(x: np.ndarray, h: np.ndarray, w: np.ndarray, f: np.ndarray, *, domain: str,
               fs: float | None, min_order: int, max_order: int, n_iter: int, direct: bool,
               fittol: float, msevartol: float, dy: np.ndarray | None,
-              chi2tol: float | None = None) -> dict[str, Any]:
+              chi2tol: float | None = None, stable: bool = True) -> dict[str, Any]:
     """Fit orders min_order.. until a stopping rule is met; return the chosen fit.
 
     Stops at the first order with relative error <= fittol, or (with ``dy``) with
@@ -205,7 +205,7 @@ def fit_order(x: np.ndarray, h: np.ndarray, w: np.ndarray, f: np.ndarray, *, dom
     chosen: dict[str, Any] | None = None
     for n in range(min_order, max_order + 1):
         out = vector_fit(x, h, w, initial_poles(n, fmin, fmax, domain, fs), domain=domain, n_iter=n_iter,
-                         direct=direct)
+                         direct=direct, stable=stable)
         r = h - out["fit"]
         mse = float(np.mean(np.abs(r) ** 2))
         relerr = float(np.sqrt(np.sum(np.abs(w * r) ** 2) / denom))

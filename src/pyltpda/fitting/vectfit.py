@@ -85,7 +85,8 @@ def _procinfo(out: dict[str, Any]) -> dict[str, Any]:
 @operation("sdomain_fit", category="fitting", script="function:lt.sdomain_fit")
 def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weights: Any = "auto",
                 fittol: float = 1e-3, msevartol: float = 1e-3, chi2tol: float | None = None,
-                n_iter: int = 50, direct: bool = True, iunits: Any = "", ounits: Any = None,
+                n_iter: int = 50, direct: bool = True, stable: bool = True, iunits: Any = "",
+                ounits: Any = None,
                 name: str = "") -> ParFrac:
     """Fit a continuous-time partial-fraction model to a measured response (vector fitting).
 
@@ -116,6 +117,9 @@ def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weight
         Maximum pole-relocation iterations per order.
     direct : bool
         Fit a constant direct term d.
+    stable : bool
+        Reflect unstable poles into the stable region after every relocation
+        (default; False lets the fit keep unstable poles, e.g. for an unstable plant).
     iunits, ounits : units of the model (default ounits: the series' yunits).
 
     Returns
@@ -137,7 +141,7 @@ def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weight
     f, h, w, dy = _prepare(fseries, weights, min_order, max_order, n_iter, fittol, msevartol, "sdomain_fit")
     x = 2j * np.pi * f
     out = _vf.fit_order(x, h, w, f, domain="s", fs=None, min_order=int(min_order), max_order=int(max_order),
-                        n_iter=int(n_iter), direct=bool(direct), fittol=float(fittol),
+                        n_iter=int(n_iter), direct=bool(direct), stable=bool(stable), fittol=float(fittol),
                         msevartol=float(msevartol), dy=dy, chi2tol=_chi2tol(chi2tol))
     model = ParFrac._build(residues=out["residues"], poles=out["poles"],
                            direct=[out["direct"]] if direct and out["direct"] != 0 else [], delay=0.0,
@@ -171,7 +175,8 @@ def sections(residues: np.ndarray, poles: np.ndarray, d: float, fs: float, iunit
 @operation("zdomain_fit", category="fitting", script="function:lt.zdomain_fit")
 def zdomain_fit(fseries: Any, *, fs: float, min_order: int = 2, max_order: int = 12, weights: Any = "auto",
                 fittol: float = 1e-3, msevartol: float = 1e-3, chi2tol: float | None = None,
-                n_iter: int = 50, direct: bool = True, iunits: Any = "", ounits: Any = None,
+                n_iter: int = 50, direct: bool = True, stable: bool = True, iunits: Any = "",
+                ounits: Any = None,
                 name: str = "") -> FilterBank:
     """Fit a digital filter (a parallel bank of IIR sections) to a response (vector fitting in z).
 
@@ -198,7 +203,7 @@ def zdomain_fit(fseries: Any, *, fs: float, min_order: int = 2, max_order: int =
         raise ParameterError(f"zdomain_fit: frequencies up to {f[-1]:g} Hz exceed fs/2={fs_v / 2:g} Hz")
     x = np.exp(2j * np.pi * f / fs_v)
     out = _vf.fit_order(x, h, w, f, domain="z", fs=fs_v, min_order=int(min_order), max_order=int(max_order),
-                        n_iter=int(n_iter), direct=bool(direct), fittol=float(fittol),
+                        n_iter=int(n_iter), direct=bool(direct), stable=bool(stable), fittol=float(fittol),
                         msevartol=float(msevartol), dy=dy, chi2tol=_chi2tol(chi2tol))
     ou = fseries.yunits if ounits is None else ounits
     secs = sections(out["residues"], out["poles"], out["direct"], fs_v, iunits, ou)
