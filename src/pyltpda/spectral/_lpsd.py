@@ -468,6 +468,15 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full
 
 
 @numba.njit(cache=True, parallel=True)
+def _run_dynamic(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, order_idx,
+                 out):  # pragma: no cover
+    # bins longest first, handed to whichever thread is free (chunk size 1, set by the caller)
+    for i in numba.prange(order_idx.size):
+        j = order_idx[i]
+        _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], shift[j], kind, coeffs, alpha, order, full_max, out[j])
+
+
+@numba.njit(cache=True, parallel=True)
 def _run(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, assign, counts,
          out):  # pragma: no cover
     nthreads = counts.size
@@ -505,7 +514,7 @@ def _prefix(x: np.ndarray) -> np.ndarray:
 
 def lpsd_sums(x: np.ndarray, y: np.ndarray | None, plan: Plan, *, kind: str, coeffs: tuple[float, ...],
               alpha: float, order: int, chunks: int = 1, progress_bar: object = None,
-              full_max: int = _FULL_MAX) -> np.ndarray:
+              full_max: int = _FULL_MAX, dynamic: bool = True) -> np.ndarray:
     """Raw per-bin averages; returns an array (nbins, 9):
 
     ``[⟨|X|²⟩, M2_xx, ⟨|Y|²⟩, M2_yy, Re⟨X̄Y⟩, Im⟨X̄Y⟩, M2_xy, Σw, Σw²]`` where ``M2`` is
@@ -532,10 +541,19 @@ def lpsd_sums(x: np.ndarray, y: np.ndarray | None, plan: Plan, *, kind: str, coe
     for g in groups:
         if g.size == 0:
             continue
-        assign, counts = _assign(cost[g], nthreads)
         sub = np.zeros((g.size, 9))
-        _run(x, yy, two, cs_x, cs_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c, float(alpha),
-             int(order), int(full_max), assign, counts, sub)
+        if dynamic:
+            order_idx = np.argsort(-cost[g], kind="stable").astype(np.int64)
+            old = numba.set_parallel_chunksize(1)
+            try:
+                _run_dynamic(x, yy, two, cs_x, cs_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c,
+                             float(alpha), int(order), int(full_max), order_idx, sub)
+            finally:
+                numba.set_parallel_chunksize(old)
+        else:
+            assign, counts = _assign(cost[g], nthreads)
+            _run(x, yy, two, cs_x, cs_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c,
+                 float(alpha), int(order), int(full_max), assign, counts, sub)
         out[g] = sub
         if progress_bar is not None:
             progress_bar.update(int(g.size))  # type: ignore[attr-defined]
