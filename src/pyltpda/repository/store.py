@@ -268,13 +268,14 @@ class Repository:
                    arrays: dict[str, np.ndarray], coll: dict[str, Any], kws: list[str],
                    now: datetime, submitter: str) -> SubmitResult:
         uuids = [e["uuid"] for e, _c, _s in rows]
-        existing = {r.uuid: r for r in conn.execute(_SEL_EXISTING, {"uuids": uuids})}
+        unique_uuids = list(dict.fromkeys(uuids))
+        existing = {r.uuid: r for i in range(0, len(unique_uuids), 500)
+                    for r in conn.execute(_SEL_EXISTING, {"uuids": unique_uuids[i:i + 500]})}
         for entry, _cols, sha in rows:
             old = existing.get(entry["uuid"])
             if old is not None and old.content_sha256 != sha:
                 raise RepositoryError(f"uuid {entry['uuid']} is already stored with different content: "
                                       "objects are immutable (operations give results new uuids)")
-        unique_uuids = list(dict.fromkeys(uuids))
         if all(u in existing for u in unique_uuids):
             ids = [existing[u].id for u in uuids]
             found = _find_collection(conn, ids)
@@ -399,8 +400,10 @@ class Repository:
             byid = {r.id: r for r in orows}
             orows = [byid[i] for i in ids if i in byid]
         oarr: dict[int, dict[str, str]] = {}
-        for r in conn.execute(select(object_arrays).where(object_arrays.c.object_id.in_([o.id for o in orows]))):
-            oarr.setdefault(r.object_id, {})[r.name] = r.sha256
+        oids = [o.id for o in orows]
+        for i in range(0, len(oids), 500):
+            for r in conn.execute(select(object_arrays).where(object_arrays.c.object_id.in_(oids[i:i + 500]))):
+                oarr.setdefault(r.object_id, {})[r.name] = r.sha256
         entries = []
         for o in orows:
             try:
