@@ -278,3 +278,9 @@ def test_repeated_poles_to_parfrac_and_impulse_response():
     ref = (np.exp(-t) + 2 * t * np.exp(-t)) / 20.0
     ref[0] /= 2
     assert np.allclose(fir.h, ref, rtol=1e-12, atol=1e-15)
+
+
+def test_high_order_response_does_not_overflow():
+    m = lt.PZModel(gain=1.0, poles=[1e-3] * 60, zeros=[2e-3] * 60)
+    h = m.resp([1e3]).y[0]
+    assert np.isfinite(h) and abs(abs(h) - 0.5**60) < 1e-9 * 0.5**60

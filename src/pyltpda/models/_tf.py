@@ -147,33 +147,36 @@ def clean_conjugates(roots: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
     return np.concatenate([real.astype(complex), np.asarray(pairs, dtype=complex)])
 
 
-def _factors(s: np.ndarray, roots: np.ndarray) -> np.ndarray:
-    """Π over roots of (1 - s/r) (r != 0) or s (r == 0)."""
-    h = np.ones_like(s)
-    for r in roots:
-        if r == 0:
-            h *= s
-        else:
-            h *= 1.0 - s * (1.0 / r)
-    return h
+def _factor(s: np.ndarray, r: complex) -> np.ndarray:
+    return s if r == 0 else 1.0 - s * (1.0 / r)
 
 
 def pz_response(f: np.ndarray, gain: float, poles: np.ndarray, zeros: np.ndarray,
                 delay: float = 0.0) -> np.ndarray:
     """Response at frequencies f (Hz) of the DC-normalised pole-zero form.
 
+    Zero and pole factors are applied in pairs (zero factor / pole factor), so
+    the running product stays near the response's magnitude: no overflow for
+    high orders far above the roots.
+
     >>> h = pz_response(np.array([1.0]), 1.0, roots_from_spec([1.0], "p"), np.zeros(0))
     >>> float(abs(h[0])) ** 2
     0.5000000000000001
     """
-    s = (1j * _TWO_PI) * np.asarray(f, dtype=float)
-    num = _factors(s, zeros)
-    num *= gain
-    den = _factors(s, poles)
-    num /= den
+    fa = np.asarray(f, dtype=float)
+    s = (1j * _TWO_PI) * fa
+    h = np.full(s.shape, complex(gain))
+    npair = min(len(zeros), len(poles))
+    for i in range(npair):
+        h *= _factor(s, zeros[i])
+        h /= _factor(s, poles[i])
+    for z in zeros[npair:]:
+        h *= _factor(s, z)
+    for p in poles[npair:]:
+        h /= _factor(s, p)
     if delay:
-        num *= np.exp((-1j * _TWO_PI * delay) * np.asarray(f, dtype=float))
-    return num
+        h *= np.exp((-1j * _TWO_PI * delay) * fa)
+    return h
 
 
 def rational_response(f: np.ndarray, num: np.ndarray, den: np.ndarray, delay: float = 0.0) -> np.ndarray:
