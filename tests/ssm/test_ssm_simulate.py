@@ -212,3 +212,18 @@ def test_lpsd_of_simulated_noise_matches_prediction_within_its_error():
     assert sel.sum() > 300
     assert np.all(np.abs(z) < 6)
     assert abs(np.median(s.y[sel] / pred.y) - 1) < 0.05
+
+
+def test_psd_with_coloured_noise_spectrum():
+    m = lt.ssm_model("HARMONIC_OSC_1D")
+    f = np.logspace(-2, 0, 30)
+    force_psd = lt.FrequencySeries(1e-4 * (1 + (0.1 / f) ** 2), f=f, yunits="N^2 Hz^-1")
+    out = m.psd(noise_psd={"COMMAND.Force": force_psd, "NOISE.readout": 1e-8})[POS]
+    s = 2j * np.pi * f
+    H = 1 / (s**2 + s + 1)
+    np.testing.assert_allclose(out.f, f)
+    np.testing.assert_allclose(out.y, force_psd.y * np.abs(H) ** 2 + 1e-8, rtol=1e-12)
+    with pytest.raises(XAxisError, match="another frequency grid"):
+        m.psd(noise_psd={"COMMAND.Force": force_psd}, f=f[:10])
+    with pytest.raises(UnitsError, match="needs"):
+        m.psd(noise_psd={"NOISE.readout": force_psd})

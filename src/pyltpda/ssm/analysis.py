@@ -399,7 +399,9 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
     ``noise={port: variance}`` (discrete models: per-sample white noise,
     S_u = 2 σ² dt) or ``noise_cov`` with a port list, or ``noise_psd``
     (one-sided PSD levels, units²/Hz: a dict or a matrix; required for
-    continuous models).  Returns ``{"OUT.port": PSD}`` (real, units²/Hz)
+    continuous models).  A ``noise_psd`` dict value may be a
+    FrequencySeries — a coloured noise spectrum on the grid ``f`` (default:
+    its grid).  Returns ``{"OUT.port": PSD}`` (real, units²/Hz)
     and, with ``cross=True``, ``{"OUT1.port,OUT2.port": CPSD}`` (complex)
     for each pair.
 
@@ -411,6 +413,13 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
     >>> s["HARMONIC_OSC_1D.position"].y, s["HARMONIC_OSC_1D.position"].yunits
     (array([4., 4.]), Unit("m2 / Hz"))
     """
+    colored: dict[str, FrequencySeries] = {}
+    if isinstance(noise_psd, Mapping) and any(isinstance(v, FrequencySeries) for v in noise_psd.values()):
+        colored = {k: v for k, v in noise_psd.items() if isinstance(v, FrequencySeries)}
+        noise_psd = {k: (1.0 if isinstance(v, FrequencySeries) else v) for k, v in noise_psd.items()}
+        grid = next(iter(colored.values())).f
+        if f is None:
+            f = grid
     nidx, matrix, kind = noise_spec(model, noise, noise_cov, noise_psd)
     if not nidx:
         raise ParameterError("psd: give the input noise (noise=..., noise_cov=... or noise_psd=...)")
@@ -424,7 +433,26 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
     out_idx = resolve(outputs, model.outputs, "output")
     freqs = _freqs(model, f)
     H = _response(model, nidx, out_idx, freqs)
-    Sy = _linalg.output_psd(H, S)
+    if colored:
+        Sf = np.broadcast_to(S, (freqs.size, *S.shape)).copy()
+        ports = port_list(model.inputs)
+        for key, series in colored.items():
+            if series.f.shape != freqs.shape or not np.allclose(series.f, freqs, rtol=1e-12, atol=0):
+                raise XAxisError(f"noise_psd[{key!r}] is given on another frequency grid than f")
+            for i in resolve(key, model.inputs, "noise input"):
+                unit = ports[i].units ** 2 / u.Hz
+                try:
+                    scale = series.yunits.to(unit) if series.yunits != DIMENSIONLESS else 1.0
+                except u.UnitConversionError:
+                    raise UnitsError(f"noise_psd[{key!r}] has units [{format_unit(series.yunits)}] "
+                                     f"but needs [{format_unit(unit)}]") from None
+                if series.is_complex or np.any(series.y < 0):
+                    raise ParameterError(f"noise_psd[{key!r}] must be real and non-negative")
+                j = nidx.index(i)
+                Sf[:, j, j] = series.y * scale
+        Sy = np.einsum("kij,kjl,kml->kim", H, Sf, H.conj(), optimize=True)
+    else:
+        Sy = _linalg.output_psd(H, S)
     oports = port_list(model.outputs)
     result: dict[str, FrequencySeries] = {}
     for a, o in enumerate(out_idx):
