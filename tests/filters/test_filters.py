@@ -387,3 +387,16 @@ def test_filtered_white_noise_has_the_model_spectrum():
     assert abs(np.mean(ratio) - 1) < 0.02
     assert np.max(np.abs(ratio - 1)) < 0.3
     assert y.yunits == lt.parse_unit("V")
+
+
+def test_filter_operators_make_banks():
+    a = lt.MIIR.lowpass(order=2, fc=1.0, fs=10.0)
+    b = lt.MFIR([0.5, 0.5], fs=10.0)
+    s, p = a * b, a + b
+    assert isinstance(s, lt.FilterBank) and s.mode == "series" and p.mode == "parallel"
+    ff = np.array([0.1, 2.0])
+    assert np.allclose(s.resp(ff).y, a.resp(ff).y * b.resp(ff).y, rtol=1e-14)
+    assert np.allclose(p.resp(ff).y, a.resp(ff).y + b.resp(ff).y, rtol=1e-14)
+    assert lt.rebuild(s).equals(s)
+    with pytest.raises(TypeError):
+        a * "x"

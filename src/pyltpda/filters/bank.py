@@ -179,3 +179,22 @@ def _filterbank_op(filters: Any, *, mode: str = "parallel", name: str = "",
                    description: str = "") -> FilterBank:
     """Make a filter bank (see :class:`pyltpda.FilterBank`)."""
     return FilterBank._build(filters=filters, mode=mode, name=name, description=description)
+
+
+def _combine(a: Any, b: Any, mode: str) -> Any:
+    if not isinstance(b, DigitalFilter):
+        return NotImplemented
+    return _filterbank_op([a, b], mode=mode)
+
+
+def _install_operators() -> None:
+    """``f1 * f2``: a series bank (f1 then f2); ``f1 + f2``: a parallel bank."""
+    from pyltpda.filters.mfir import MFIR
+    from pyltpda.filters.miir import MIIR
+
+    for cls in (MIIR, MFIR, FilterBank):
+        cls.__mul__ = lambda self, other: _combine(self, other, "series")  # type: ignore[method-assign]
+        cls.__add__ = lambda self, other: _combine(self, other, "parallel")  # type: ignore[method-assign]
+
+
+_install_operators()
