@@ -83,7 +83,7 @@ def status(key):
 
 n = 2**20
 ts = lt.TimeSeries(np.random.default_rng(3).standard_normal(n), fs=10.0)
-ts.lpsd(jdes=20, progress=False)                      # compiled kernel loaded, caches warm
+lt.TimeSeries(np.ones(4096), fs=10.0).lpsd(jdes=20, progress=False)  # load the compiled kernel
 with open("/proc/self/clear_refs", "w") as fh:        # reset the peak-RSS mark (VmHWM)
     fh.write("5")
 before = status("VmRSS")

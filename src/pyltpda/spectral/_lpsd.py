@@ -508,7 +508,9 @@ def _assign(cost: np.ndarray, nthreads: int) -> tuple[np.ndarray, np.ndarray]:
 def _prefix(x: np.ndarray) -> np.ndarray:
     cs = np.empty(x.size + 1)
     cs[0] = 0.0
-    np.cumsum(x - x.mean(), out=cs[1:])
+    body = cs[1:]
+    np.subtract(x, x.mean(), out=body)      # no temporary of the data's size
+    np.add.accumulate(body, out=body)
     return cs
 
 
