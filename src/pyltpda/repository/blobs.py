@@ -40,6 +40,11 @@ def _flat(arr: np.ndarray) -> memoryview:
 # Statements built once (their compiled forms are cached by SQLAlchemy).
 _SEL_PRESENT = select(blobs.c.sha256).where(blobs.c.sha256.in_(bindparam("shas", expanding=True)))
 _INS_CHUNK = blob_chunks.insert()
+_SEL_BLOBS = select(blobs).where(blobs.c.sha256.in_(bindparam("shas", expanding=True)))
+_SEL_FIRST_CHUNKS = select(blob_chunks.c.sha256, blob_chunks.c.data).where(
+    blob_chunks.c.sha256.in_(bindparam("shas", expanding=True)), blob_chunks.c.seq == 0)
+_SEL_CHUNK = select(blob_chunks.c.data).where(blob_chunks.c.sha256 == bindparam("sha"),
+                                              blob_chunks.c.seq == bindparam("seq"))
 
 
 def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_ignore: Any) -> int:
@@ -97,7 +102,7 @@ def read_blobs(conn: Connection, shas: Iterable[str]) -> dict[str, np.ndarray]:
     wanted = sorted(set(shas))
     rows = {}
     for i in range(0, len(wanted), 500):
-        for row in conn.execute(select(blobs).where(blobs.c.sha256.in_(wanted[i:i + 500]))):
+        for row in conn.execute(_SEL_BLOBS, {"shas": wanted[i:i + 500]}):
             rows[row.sha256] = row
     missing = [s for s in wanted if s not in rows]
     if missing:
@@ -106,8 +111,7 @@ def read_blobs(conn: Connection, shas: Iterable[str]) -> dict[str, np.ndarray]:
     single = [s for s in wanted if rows[s].nchunks == 1]
     for i in range(0, len(single), 200):
         part = single[i:i + 200]
-        got = {row[0]: row[1] for row in conn.execute(select(blob_chunks.c.sha256, blob_chunks.c.data).where(
-            blob_chunks.c.sha256.in_(part), blob_chunks.c.seq == 0))}
+        got = {row[0]: row[1] for row in conn.execute(_SEL_FIRST_CHUNKS, {"shas": part})}
         for sha in part:
             dtype, shape = _spec(rows[sha])
             data = got.get(sha)
@@ -143,8 +147,7 @@ def read_blobs(conn: Connection, shas: Iterable[str]) -> dict[str, np.ndarray]:
 
 def _chunks(conn: Connection, sha: str, nchunks: int) -> Iterator[bytes]:
     for seq in range(nchunks):
-        data = conn.execute(select(blob_chunks.c.data).where(
-            blob_chunks.c.sha256 == sha, blob_chunks.c.seq == seq)).scalar()
+        data = conn.execute(_SEL_CHUNK, {"sha": sha, "seq": seq}).scalar()
         if data is None:
             raise IntegrityError(f"array {sha[:12]}: chunk {seq} of {nchunks} is missing")
         yield data

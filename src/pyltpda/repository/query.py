@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
-from sqlalchemy import Connection, and_, exists, select
+from sqlalchemy import Connection, and_, bindparam, exists, select
 
 from pyltpda.errors import ParameterError, RepositoryError
 from pyltpda.repository.metadata import fold
@@ -261,15 +261,26 @@ def _descendant_cte(root: str) -> Any:
     return base.union(select(node_parents.c.node_id).join(base, node_parents.c.parent_id == base.c.id))
 
 
+def _history_statements() -> tuple[Any, Any]:
+    base = select(nodes.c.id.label("id")).where(
+        nodes.c.id.in_(bindparam("roots", expanding=True))).cte("anc", recursive=True)
+    anc = base.union(select(node_parents.c.parent_id).join(base, node_parents.c.node_id == base.c.id))
+    ids = select(anc.c.id)
+    return (select(nodes).where(nodes.c.id.in_(ids)),
+            select(node_parents).where(node_parents.c.node_id.in_(ids)))
+
+
+_SEL_HISTORY_NODES, _SEL_HISTORY_EDGES = _history_statements()
+
+
 def history_nodes(conn: Connection, roots: list[str]) -> list[dict[str, Any]]:
     """Every stored node behind ``roots`` in the file format's JSON form, parents first."""
     from pyltpda.errors import IntegrityError
 
-    anc = _ancestor_cte(sorted(set(roots)))
-    ids = select(anc.c.id)
-    rows = {r.id: r for r in conn.execute(select(nodes).where(nodes.c.id.in_(ids)))}
+    params = {"roots": sorted(set(roots))}
+    rows = {r.id: r for r in conn.execute(_SEL_HISTORY_NODES, params)}
     parents: dict[str, list[tuple[int, str]]] = {}
-    for r in conn.execute(select(node_parents).where(node_parents.c.node_id.in_(ids))):
+    for r in conn.execute(_SEL_HISTORY_EDGES, params):
         parents.setdefault(r.node_id, []).append((r.position, r.parent_id))
     for root in roots:
         if root not in rows:

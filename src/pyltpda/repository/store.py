@@ -49,6 +49,9 @@ _RETRIES = 8
 _SEL_EXISTING = select(objects.c.id, objects.c.uuid, objects.c.content_sha256).where(
     objects.c.uuid.in_(bindparam("uuids", expanding=True)))
 _SEL_NODES = select(nodes.c.id).where(nodes.c.id.in_(bindparam("ids", expanding=True)))
+_SEL_OBJ_BY_ID = select(objects).where(objects.c.id == bindparam("id"))
+_SEL_OBJ_BY_UUID = select(objects).where(objects.c.uuid == bindparam("uuid"))
+_SEL_OBJECT_ARRAYS = select(object_arrays).where(object_arrays.c.object_id.in_(bindparam("ids", expanding=True)))
 _INS_COLLECTION = collections.insert().returning(collections.c.id)
 _INS_OBJECT = objects.insert().returning(objects.c.id)
 _INS_OBJECT_ARRAYS = object_arrays.insert()
@@ -361,10 +364,10 @@ class Repository:
             if id is not None:
                 if isinstance(id, bool) or not isinstance(id, int):
                     raise ParameterError(f"id={id!r} must be an integer")
-                return self._load(conn, objects.c.id == id, ids=[id])[0]
+                return self._load(conn, _SEL_OBJ_BY_ID, {"id": id}, ids=[id])[0]
             if not isinstance(uuid, str):
                 raise ParameterError(f"uuid={uuid!r} must be a string")
-            return self._load(conn, objects.c.uuid == uuid, uuid=uuid)[0]
+            return self._load(conn, _SEL_OBJ_BY_UUID, {"uuid": uuid}, uuid=uuid)[0]
 
     def retrieve_many(self, keys: Sequence[int | str]) -> list[Any]:
         """Several objects by id or uuid, in one read (histories shared)."""
@@ -384,11 +387,14 @@ class Repository:
             raise RepositoryError(f"{missing[0]!r} is not in {self.url}")
         return [by[k] for k in keys]
 
-    def _load(self, conn: Connection, where: Any, *, ids: list[int] | None = None,
-              uuid: str | None = None, allow_partial: bool = False) -> Any:
+    def _load(self, conn: Connection, where: Any, params: dict[str, Any] | None = None, *,
+              ids: list[int] | None = None, uuid: str | None = None, allow_partial: bool = False) -> Any:
         from pyltpda.io.native import decode_objects
 
-        orows = conn.execute(select(objects).where(where)).all()
+        if params is None:
+            orows = conn.execute(select(objects).where(where)).all()
+        else:  # a prebuilt statement
+            orows = conn.execute(where, params).all()
         if not orows:
             what = f"uuid {uuid!r}" if uuid is not None else f"id {ids[0] if ids else '?'}"
             if allow_partial:
@@ -402,7 +408,7 @@ class Repository:
         oarr: dict[int, dict[str, str]] = {}
         oids = [o.id for o in orows]
         for i in range(0, len(oids), 500):
-            for r in conn.execute(select(object_arrays).where(object_arrays.c.object_id.in_(oids[i:i + 500]))):
+            for r in conn.execute(_SEL_OBJECT_ARRAYS, {"ids": oids[i:i + 500]}):
                 oarr.setdefault(r.object_id, {})[r.name] = r.sha256
         entries = []
         for o in orows:
