@@ -41,7 +41,8 @@ class PgServer:
 
     def __init__(self) -> None:
         self.bindir = find_bindir()
-        self.dir = Path(tempfile.mkdtemp(prefix="pyltpda-pg-"))
+        # /tmp: short enough for a unix socket path, and traversable by the postgres user
+        self.dir = Path(tempfile.mkdtemp(prefix="pyltpda-pg-", dir="/tmp" if os.path.isdir("/tmp") else None))
         self.data = self.dir / "data"
         self._counter = itertools.count()
         self._as_root = os.geteuid() == 0
