@@ -213,6 +213,13 @@ def test_results_do_not_depend_on_threads(white):
     finally:
         numba.set_num_threads(old)
     np.testing.assert_array_equal(a.y, b.y)
+    from pyltpda.spectral._lpsd import lpsd_sums, plan_paper
+
+    w = lt.Window("BH92", 8)
+    plan = plan_paper(len(white), FS, kdes=100, jdes=100, kmin=2, lmin=0, olap=w.rov)
+    args = {"kind": w.kind, "coeffs": w.coefficients, "alpha": 0.0, "order": 0}
+    np.testing.assert_array_equal(lpsd_sums(white.y, None, plan, dynamic=False, **args),
+                                  lpsd_sums(white.y, None, plan, dynamic=True, **args))
 
 
 @pytest.mark.parametrize("call", [
