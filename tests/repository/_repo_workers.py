@@ -52,3 +52,27 @@ def doomed(url: str, ack_path: str, seed: int, ready: Any) -> None:
         res = repo.submit(objs, **INFO)
         os.write(fd, ("".join(f"{u}\n" for u in res.uuids)).encode())
         i += 1
+
+
+def naive_sqlite_writer(path: str, count: int, out_path: str) -> None:
+    """The control experiment: plain sqlite3 defaults (rollback journal, no busy timeout, deferred
+    transactions that read before they write).  Writes the number of "database is locked" errors."""
+    import sqlite3
+
+    errors = 0
+    db = sqlite3.connect(path, timeout=0, isolation_level=None)
+    for i in range(count):
+        try:
+            db.execute("BEGIN")
+            n = db.execute("SELECT count(*) FROM t").fetchone()[0]
+            db.execute("INSERT INTO t VALUES (?)", (n + i,))
+            db.execute("COMMIT")
+        except sqlite3.OperationalError as exc:
+            if "locked" not in str(exc) and "busy" not in str(exc):
+                raise
+            errors += 1
+            if db.in_transaction:
+                db.execute("ROLLBACK")
+    db.close()
+    with open(out_path, "w") as fh:
+        fh.write(str(errors))

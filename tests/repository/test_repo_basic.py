@@ -74,7 +74,7 @@ def test_provenance_recorded(repo):
 
 
 def test_idempotent_and_immutable(repo):
-    a, _n, b, c, _f = _objects()
+    a, _n, b, c, f = _objects()
     first = repo.submit([a, b], **INFO)
     again = repo.submit([a, b], **INFO)
     assert again.ids == first.ids and again.collection_id == first.collection_id
@@ -87,6 +87,9 @@ def test_idempotent_and_immutable(repo):
     object.__setattr__(forged, "_uuid", a.uuid)  # a different object under an existing uuid
     with pytest.raises(RepositoryError, match=a.uuid):
         repo.submit(forged, **INFO)
+    with pytest.raises(RepositoryError, match=a.uuid):  # one transaction: nothing of it is stored
+        repo.submit([f, forged], **INFO)
+    assert repo.query(name="psd") == []
     assert repo.retrieve(a.uuid).equals(a)
     assert repo.count() == 3
     assert repo.fsck().clean

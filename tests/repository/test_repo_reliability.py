@@ -90,3 +90,27 @@ def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
         assert not missing, f"{len(missing)} acknowledged submits lost"
         for u in acked[:: max(1, len(acked) // 20)]:
             assert repo.retrieve(u).uuid == u
+
+
+def test_without_wal_and_busy_timeout_writers_fail(tmp_path):
+    """Why the repository sets WAL, a busy timeout and BEGIN IMMEDIATE: without them, concurrent
+    writers get "database is locked" (measured here with plain sqlite3 defaults)."""
+    import _repo_workers
+
+    path = tmp_path / "plain.db"
+    db = sqlite3.connect(path)
+    db.execute("CREATE TABLE t (v INTEGER)")
+    db.commit()
+    db.close()
+    ctx = _context()
+    outs = [tmp_path / f"n{k}.txt" for k in range(4)]
+    procs = [ctx.Process(target=_repo_workers.naive_sqlite_writer, args=(str(path), 300, str(o)))
+             for o in outs]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join(timeout=120)
+        assert p.exitcode == 0
+    errors = sum(int(o.read_text()) for o in outs)
+    print(f"plain sqlite3 defaults: {errors} of 1200 transactions failed with \"database is locked\"")
+    assert errors > 0, "plain sqlite3 defaults did not fail under contention"
