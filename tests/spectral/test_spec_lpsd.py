@@ -310,3 +310,10 @@ def test_mean_and_line_removal_make_offsets_and_trends_invisible(offset, slope):
     base1 = x.lpsd(jdes=25, order=1).y
     np.testing.assert_allclose(shifted.lpsd(jdes=25, order=0).y, base0, rtol=1e-6)
     np.testing.assert_allclose(ramped.lpsd(jdes=25, order=1).y, base1, rtol=1e-5, atol=1e-9 * base1.max())
+
+
+def test_result_arrays_are_read_only():
+    s = lt.TimeSeries.randn(fs=FS, nsecs=200, seed=1).lpsd(jdes=20)
+    for arr in (s.y, s.dy, s.f, s.navs, s.enbw, s.procinfo["L"], s.procinfo["m"]):
+        with pytest.raises(ValueError):
+            arr[0] = 1
