@@ -241,3 +241,20 @@ def test_other_object_types_models_filters_ssm(repo):
     assert repo.record(res.ids[2]).model_type == s.type_name
     assert [r.uuid for r in repo.query(type="PZModel")] == [m.uuid]
     assert repo.fsck().clean
+
+
+def test_multi_output_operation(repo):
+    ts = lt.TimeSeries.randn(fs=10.0, nsecs=100.0, seed=3, name="r", t0="2016-03-01T00:00:00")
+    pieces = lt.split(ts, times=[10.0, 50.0, 60.0, 80.0])
+    assert len(pieces) == 2 and pieces[0].history.node.output is not None
+    repo.submit(pieces, **INFO)
+    repo.submit(pieces[1], **INFO)
+    for p in pieces:
+        got = repo.retrieve(p.uuid)
+        assert got.equals(p) and got.history.node.id == p.history.node.id
+        assert lt.rebuild(got).equals(p)
+    rec = repo.record(pieces[1].uuid)
+    assert rec.nsecs == pytest.approx(20.0)
+    assert [r.uuid for r in repo.query(overlaps=("2016-03-01T00:01:05", "2016-03-01T00:01:10"))] == [pieces[1].uuid]
+    rep = repo.fsck()
+    assert rep.clean, str(rep)

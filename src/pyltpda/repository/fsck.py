@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 from sqlalchemy import Connection, select
 
-from pyltpda.history.node import canonical_json
+from pyltpda.errors import HistoryError
+from pyltpda.history.encoding import from_jsonable
+from pyltpda.history.node import ArrayRef, Node
 from pyltpda.repository.blobs import verify_blob
 from pyltpda.repository.schema import (
     blob_chunks,
@@ -50,10 +52,25 @@ class FsckReport:
         return "\n".join(lines)
 
 
+class _AnyArray(dict):
+    """Stands in for the array store: any sha tag becomes an (empty) ArrayRef with that sha."""
+
+    def __contains__(self, key: object) -> bool:
+        return isinstance(key, str)
+
+    def __missing__(self, key: str) -> ArrayRef:
+        return ArrayRef(_EMPTY, key)
+
+
+_EMPTY = np.empty(0)
+_EMPTY.flags.writeable = False
+
+
 def _node_id(row: Any, parents: list[str]) -> str:
-    content = {"op": row.op, "version": row.version, "params": json.loads(row.params),
-               "parents": parents, "output": json.loads(row.output)}
-    return hashlib.sha256(canonical_json(content).encode()).hexdigest()
+    """The id the core gives a node with this stored content (without loading its arrays)."""
+    params = from_jsonable(json.loads(row.params), _AnyArray())
+    stubs = tuple(Node("", 0, {}, _id=[p]) for p in parents)
+    return Node(row.op, row.version, params, stubs, json.loads(row.output))._hash()
 
 
 def _array_tags(value: Any) -> set[str]:
@@ -100,7 +117,7 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
         try:
             ok = _node_id(row, [p for _, p in plist]) == nid
             tags = _array_tags(json.loads(row.params))
-        except ValueError:
+        except (ValueError, TypeError, HistoryError):
             ok, tags = False, set()
         if not ok:
             rep.corrupt.append(f"node {nid[:12]} ({row.op}): content does not match its id")
