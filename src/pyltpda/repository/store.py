@@ -260,7 +260,7 @@ class Repository:
                 "os": f"{platform.system()} {platform.release()} {platform.machine()}"[:255],
                 "package_version": __version__, "reference_ids": json.dumps(refs),
                 "search": "\x1f".join(fold(v) for v in (*[v for v in info.values() if v], *kws, *refs))}
-        node_rows = header["nodes"]
+        node_rows = _full_params(header["nodes"])
 
         def work(conn: Connection) -> SubmitResult:
             return self._submit_tx(conn, rows, node_rows, arrays, coll, kws, now, submitter)
@@ -523,6 +523,18 @@ def _check_arrays(obj: LTPDAObject) -> None:
         if a.dtype.kind not in _PLAIN_KINDS or a.dtype.hasobject:
             raise InvalidObjectError(f"object {obj.uuid}: array {key!r} has dtype {a.dtype}; only plain "
                                      "numeric arrays can be stored (no object arrays, no pickles)")
+
+
+def _full_params(node_rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Nodes with their own ``params`` (a node may share an earlier sibling's: ``params_of``)."""
+    by_id: dict[str, Any] = {}
+    out = []
+    for n in node_rows:
+        if "params" not in n and "params_of" in n:
+            n = {**{k: v for k, v in n.items() if k != "params_of"}, "params": by_id[n["params_of"]]}
+        by_id[n["id"]] = n["params"]
+        out.append(n)
+    return out
 
 
 def _find_collection(conn: Connection, ids: list[int]) -> int | None:
