@@ -69,6 +69,54 @@ def bench_lpsd() -> None:
            f"lcpsd {t['lcpsd']:.2f} s, lpsd {t['lpsd']:.2f} s")
 
 
+def _numpy_lpsd(x: np.ndarray, plan, w_coeffs) -> np.ndarray:
+    """The same estimate with vectorised numpy (strided segments times the window-phasor vector)."""
+    out = np.empty(len(plan))
+    for j in range(len(plan)):
+        L, K, D, m = int(plan.L[j]), int(plan.K[j]), int(plan.shift[j]), plan.m[j]
+        n = np.arange(L)
+        w = sum(c * np.cos(k * 2 * np.pi * n / L) for k, c in enumerate(w_coeffs))
+        c = w * np.exp(-2j * np.pi * m * n / L)
+        segs = np.lib.stride_tricks.sliding_window_view(x, L)[::D][:K]
+        y = segs @ c - segs.mean(axis=1) * c.sum()
+        out[j] = np.mean(np.abs(y) ** 2)
+    return out
+
+
+def bench_kernel_choices() -> None:
+    """Measured alternatives for the hot loop: compiled kernel (1 and all threads) vs numpy."""
+    import numba
+
+    from pyltpda.spectral._lpsd import lpsd_sums, plan_paper
+
+    n = 2**20
+    x = np.random.default_rng(4).standard_normal(n)
+    w = Window("BH92", 8)
+    full = plan_paper(n, FS, kdes=100, jdes=1000, kmin=2, lmin=0, olap=w.rov)
+    sel = np.arange(0, len(full), 10)  # every tenth bin: 100 bins over the whole band
+    from pyltpda.spectral._lpsd import Plan
+
+    plan = Plan(full.f[sel], full.L[sel], full.K[sel], full.shift[sel], FS)
+    args = {"kind": "cosine", "coeffs": w.coefficients, "alpha": 0.0, "order": 0}
+    ref = lpsd_sums(x, None, plan, **args)[:, 0]
+    assert np.allclose(_numpy_lpsd(x, plan, w.coefficients), ref, rtol=1e-8)
+    nthreads = numba.get_num_threads()
+
+    def one_thread() -> None:
+        numba.set_num_threads(1)
+        try:
+            lpsd_sums(x, None, plan, **args)
+        finally:
+            numba.set_num_threads(nthreads)
+
+    t = interleaved({"kernel": lambda: lpsd_sums(x, None, plan, **args), "kernel_1thread": one_thread,
+                     "numpy": lambda: _numpy_lpsd(x, plan, w.coefficients)}, repeat=3)
+    report("lpsd_kernel_vs_numpy_vectorised", t["kernel"] / t["numpy"], "< 1 (informative)",
+           f"100 bins of 2^20: kernel {t['kernel']:.2f} s, numpy {t['numpy']:.2f} s")
+    report("lpsd_kernel_threads_speedup", t["kernel_1thread"] / t["kernel"], f"> 1 with {nthreads} threads "
+           "(informative)", f"1 thread {t['kernel_1thread']:.2f} s, {nthreads} threads {t['kernel']:.2f} s")
+
+
 _CHILD = r"""
 import json, sys
 import numpy as np
@@ -106,6 +154,7 @@ def main() -> None:
     bench_psd()
     bench_lpsd()
     bench_memory()
+    bench_kernel_choices()
 
 
 if __name__ == "__main__":
