@@ -91,9 +91,26 @@ __all__ += ["Timespan", "bin_data", "common_interval", "consolidate", "delay", "
             "timeaverage", "timeshift", "upsample", "zeropad"]
 
 # --- spectral (issue 4) ---
-from pyltpda.spectral import Window, windows
+from pyltpda.spectral import (
+    Window,
+    asd,
+    cohere,
+    cpsd,
+    getdof,
+    lcohere,
+    lcpsd,
+    linedetect,
+    lpsd,
+    ltfe,
+    psd,
+    psdconf,
+    spectrogram,
+    tfe,
+    windows,
+)
 
-__all__ += ["Window", "windows"]
+__all__ += ["Window", "asd", "cohere", "cpsd", "getdof", "lcohere", "lcpsd", "linedetect", "lpsd", "ltfe",
+            "psd", "psdconf", "spectrogram", "tfe", "windows"]
 
 # --- models and filters (issue 5) ---
 from pyltpda.filters import MFIR, MIIR, FilterBank
