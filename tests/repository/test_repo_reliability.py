@@ -32,11 +32,13 @@ def test_concurrent_writers(repo_url, tmp_path):
     outs = [tmp_path / f"w{k}.txt" for k in range(WRITERS)]
     procs = [ctx.Process(target=_repo_workers.writer, args=(repo_url, k, SUBMITS, str(outs[k])))
              for k in range(WRITERS)]
+    t = time.perf_counter()
     for p in procs:
         p.start()
     for p in procs:
         p.join(timeout=240)
         assert p.exitcode == 0
+    elapsed = time.perf_counter() - t
     lines = [line for o in outs for line in o.read_text().splitlines()]
     errors = [line for line in lines if line.startswith("ERROR")]
     assert errors == []
@@ -50,6 +52,8 @@ def test_concurrent_writers(repo_url, tmp_path):
         for k in range(WRITERS):
             recs = repo.query(keywords=f"worker{k}", limit=None)
             assert sorted(r.name for r in recs) == sorted(f"w{k}-{i}" for i in range(SUBMITS))
+        print(f"{repo.backend}: {WRITERS} writers x {SUBMITS} submits in {elapsed:.1f} s, "
+              f"{len(stored)} stored, {len(errors)} errors")
         got = repo.retrieve(next(iter(acked)))
         assert got.y.size == 3
         assert repo.fsck().clean
@@ -88,6 +92,8 @@ def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
         stored = {r.uuid for r in repo.query(limit=None)}
         missing = set(acked) - stored
         assert not missing, f"{len(missing)} acknowledged submits lost"
+        print(f"{backend}: {killed} kill -9, {len(acked)} objects of acknowledged submits all present, "
+              f"{len(stored) - len(set(acked))} committed but unacknowledged, fsck clean")
         for u in acked[:: max(1, len(acked) // 20)]:
             assert repo.retrieve(u).uuid == u
 
