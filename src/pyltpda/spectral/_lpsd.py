@@ -7,7 +7,10 @@ The kernel, per frequency bin j (segment length L, bin number m, K segments):
 
 * builds the window-times-phasor ``c[n] = w[n] e^{-2πi m n / L}`` block by
   block (phasor and window cosines from exact block starts times a small
-  table, so no trigonometric call per sample and no array of length L);
+  table, so no trigonometric call per sample); segments up to 32768 samples
+  keep the whole table and are swept one after the other (the overlap of
+  consecutive segments then comes from cache), longer ones are swept block
+  by block with only a 1024-sample table (no array of length L);
 * for every segment, accumulates ``Σ c[n] d[n]`` and the polynomial moments
   ``Σ P_q[n] d[n]`` of ``d = x − μ̃`` (μ̃ the segment mean from prefix sums,
   which removes the offset before any product: no cancellation);
@@ -16,9 +19,11 @@ The kernel, per frequency bin j (segment length L, bin number m, K segments):
 * averages ``|y|²`` (and ``conj(y_x) y_y`` for two series) with Welford's
   update, so the mean and the spread come from one pass.
 
-Bins are distributed over threads by a greedy longest-first assignment of
-their cost ``K·L``; each bin is computed by one thread in a fixed order, so
-results do not depend on the number of threads.
+Bins are handed to the threads longest first (cost ``K·L``), dynamically;
+each bin is computed by one thread in a fixed order, so results do not
+depend on the number of threads or on the scheduling (a static greedy
+assignment, ``dynamic=False``, gives the same bits).  Segment starts follow
+LTPDA's core: ``start += shift``, rounded half up.
 """
 
 from __future__ import annotations
