@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import sqlite3
 import subprocess
 import sys
@@ -141,6 +142,9 @@ def test_cli_workflow(repo_url, tmp_path, capsys):
     code, out, err = _run(capsys, "repo", "query", "--repo", repo_url, "--overlaps",
                           "2016-03-01T00:00:01", "2016-03-01T00:00:02", "--type", "TimeSeries")
     assert code == 0 and a.uuid in out and b.uuid in out
+    code, out, err = _run(capsys, "repo", "query", "--repo", repo_url, "--json", "--text", "CLI-")
+    recs = json.loads(out)
+    assert code == 0 and [r["uuid"] for r in recs] == [a.uuid, b.uuid] and recs[0]["fs"] == 10.0
     code, out, err = _run(capsys, "repo", "get", b.uuid, "-o", str(tmp_path / "got.lt"), "--repo", repo_url)
     assert code == 0
     got = lt.load(tmp_path / "got.lt")

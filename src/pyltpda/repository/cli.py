@@ -70,8 +70,15 @@ def _query(args: argparse.Namespace) -> int:
         recs = repo.query(type=args.type, name=args.name, keywords=args.keyword, text=args.text,
                           submitted_after=args.after, submitted_before=args.before, overlaps=overlaps,
                           submitter=args.submitter, limit=args.limit)
-    for rec in recs:
-        print(rec)
+    if args.json:
+        import dataclasses
+        import json
+
+        print(json.dumps([{k: (v.isoformat() if hasattr(v, "isoformat") else v)
+                           for k, v in dataclasses.asdict(r).items()} for r in recs], indent=1))
+    else:
+        for rec in recs:
+            print(rec)
     print(f"{len(recs)} object(s)", file=sys.stderr)
     return 0
 
@@ -151,6 +158,7 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--overlaps", nargs=2, metavar=("T_START", "T_END"))
     q.add_argument("--submitter")
     q.add_argument("--limit", type=int, default=1000)
+    q.add_argument("--json", action="store_true", help="print the records as JSON")
     q.set_defaults(func=_query)
     q = rsub.add_parser("lineage", help="stored ancestors and descendants of an object")
     q.add_argument("key")
