@@ -72,25 +72,47 @@ def throughput() -> None:
 
 _CHILD = r"""
 import sys, resource, numpy as np
+
+def reset_peak():
+    # Linux: writing 5 to clear_refs resets the peak RSS, so transients before the measured step
+    # (generating the data) do not count; elsewhere the measurement is conservative.
+    try:
+        with open("/proc/self/clear_refs", "w") as fh:
+            fh.write("5")
+    except OSError:
+        pass
+
+def peak_rss():
+    try:
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 mode, url, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
 import pyltpda as lt
 from pyltpda.repository import Repository
 if mode == "submit":
     ts = lt.TimeSeries.randn(fs=10.0, nsecs=n / 10.0, seed=3, yunits="m", name="big")
+    import psutil
     with Repository.init(url) as repo:
+        reset_peak()
+        before = psutil.Process().memory_info().rss
         repo.submit(ts, experiment_title="benchmark", experiment_description="one large object",
                     analysis_description="peak memory of retrieve")
-    print(ts.uuid)
+        peak = peak_rss()
+    print(peak - before, ts.y.nbytes)
 else:
     with Repository(url) as repo:
         rec = repo.query(name="big")[0]
         import psutil
+        reset_peak()
         before = psutil.Process().memory_info().rss
-        base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
         obj = repo.retrieve(rec.uuid)
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+        peak = peak_rss()
         assert obj.y.size == n and obj.y.dtype == np.float64
-        print(max(peak, base) - before, obj.y.nbytes)
+        print(peak - before, obj.y.nbytes)
 """
 
 
@@ -98,12 +120,15 @@ def peak_memory() -> None:
     n = 10**8
     with tempfile.TemporaryDirectory() as tmp:
         url = f"sqlite:///{Path(tmp) / 'big.db'}"
-        subprocess.run([sys.executable, "-c", _CHILD, "submit", url, str(n)], check=True,
-                       capture_output=True, text=True)
+        sub = subprocess.run([sys.executable, "-c", _CHILD, "submit", url, str(n)], check=True,
+                             capture_output=True, text=True)
         t = time.perf_counter()
         out = subprocess.run([sys.executable, "-c", _CHILD, "retrieve", url, str(n)], check=True,
                              capture_output=True, text=True)
         elapsed = time.perf_counter() - t
+    sub_grown = int(sub.stdout.split()[-2])
+    print(f"(info) submit of the same object: peak memory increase {sub_grown / 2**20:.0f} MiB "
+          "beyond the object itself", flush=True)
     grown, size = (int(v) for v in out.stdout.split()[-2:])
     report("retrieve 1e8 samples: peak memory increase / data size", grown / size, "< 2.5",
            f"{size / 2**20:.0f} MiB object, {grown / 2**20:.0f} MiB peak increase, {elapsed:.1f} s")
