@@ -317,3 +317,27 @@ def test_result_arrays_are_read_only():
     for arr in (s.y, s.dy, s.f, s.navs, s.enbw, s.procinfo["L"], s.procinfo["m"]):
         with pytest.raises(ValueError):
             arr[0] = 1
+
+
+def test_ltpda_plan_values_match_plain_reference(small):
+    # LTPDA's core: navg = round((N-L)/((1-ξ)L) + 1) segments, start += (N-L)/(navg-1), rounded half up
+    x, _ = small
+    olap = 66.1
+    s = x.lpsd(plan="ltpda", jdes=60)
+    n = len(x)
+    for j in range(0, len(s), 5):
+        L, m = int(s.procinfo["L"][j]), s.procinfo["m"][j]
+        navg = max(1, math.floor((n - L) / ((1 - olap / 100) * L) + 1 + 0.5))
+        shift = max(1.0, (n - L) / (navg - 1)) if navg > 1 else 1.0
+        w = ref_window("BH92", L)
+        e = np.exp(-2j * np.pi * m * np.arange(L) / L)
+        start, p = 0.0, []
+        for _ in range(navg):
+            i = math.floor(start + 0.5)
+            start += shift
+            if i + L > n:
+                break
+            seg = x.y[i:i + L] - np.mean(x.y[i:i + L])
+            p.append(abs(np.sum(w * seg * e)) ** 2)
+        assert s.navs[j] == len(p)
+        assert s.y[j] == pytest.approx(2 * np.mean(p) / (FS * np.sum(w * w)), rel=1e-9)

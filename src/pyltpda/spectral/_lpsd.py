@@ -174,7 +174,11 @@ def _i0(v: float) -> float:  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def _starts(K, shift):  # pragma: no cover - compiled, deliberately without fast-math
-    """Segment starts as LTPDA's core: ``start += shift`` (in order), ``round`` half up."""
+    """Segment starts as LTPDA's core: ``start += shift`` (in order), ``round`` half up.
+
+    Only ever called from functions compiled without fast-math: numba compiles a callee
+    with its caller's flags, and re-association would turn the sum into ``k * shift``.
+    """
     out = np.empty(K, dtype=np.int64)
     start = 0.0
     for k in range(K):
@@ -236,7 +240,7 @@ def _seg2(xs, ys, nb, cr, ci, mu, mv):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, out):  # pragma: no cover
+def _bin(x, y, two, cs_x, cs_y, L, m, K, starts, kind, coeffs, alpha, order, full_max, out):  # pragma: no cover
     B = _BLOCK
     nq = order + 1
     nq1 = max(nq, 1)
@@ -244,7 +248,6 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full
     # segments short enough get their whole c table (segment-major loop: the overlap of
     # consecutive segments is then served from cache); longer ones are done block by block
     full = full_max >= L
-    starts = _starts(K, shift)
     mux = np.zeros(K)
     muy = np.zeros(K)
     for k in range(K):
@@ -478,7 +481,8 @@ def _run_dynamic(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, ord
     # bins longest first, handed to whichever thread is free (chunk size 1, set by the caller)
     for i in numba.prange(order_idx.size):
         j = order_idx[i]
-        _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], shift[j], kind, coeffs, alpha, order, full_max, out[j])
+        starts = _starts(K[j], shift[j])  # called from here: compiled without fast-math
+        _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], starts, kind, coeffs, alpha, order, full_max, out[j])
 
 
 @numba.njit(cache=True, parallel=True)
@@ -488,7 +492,8 @@ def _run(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full
     for t in numba.prange(nthreads):
         for i in range(counts[t]):
             j = assign[t, i]
-            _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], shift[j], kind, coeffs, alpha, order, full_max,
+            starts = _starts(K[j], shift[j])
+            _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], starts, kind, coeffs, alpha, order, full_max,
                  out[j])
 
 
