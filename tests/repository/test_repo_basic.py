@@ -256,5 +256,12 @@ def test_multi_output_operation(repo):
     rec = repo.record(pieces[1].uuid)
     assert rec.nsecs == pytest.approx(20.0)
     assert [r.uuid for r in repo.query(overlaps=("2016-03-01T00:01:05", "2016-03-01T00:01:10"))] == [pieces[1].uuid]
+    many = lt.split(ts, times=[v for i in range(50) for v in (float(i), i + 0.5)])
+    res = repo.submit(many, **INFO)
+    got = repo.retrieve(collection=res.collection_id)
+    assert all(g.equals(p) for g, p in zip(got, many, strict=True))
+    assert lt.rebuild(repo.retrieve(many[37].uuid)).equals(many[37])
     rep = repo.fsck()
     assert rep.clean, str(rep)
+    # the 52 outputs of two split calls share their calls' parameters: stored once per call
+    assert rep.counts["nodes"] == 1 + 2 + 50 and rep.counts["parameter sets"] == 3

@@ -227,7 +227,8 @@ def test_tampering_detected_postgresql(pg_repo):
                    f"object_arrays.object_id WHERE objects.uuid = '{a.uuid}')", dbname)
     server.execute(f"UPDATE objects SET meta = replace(meta, 'meta victim', 'meta victor') "
                    f"WHERE uuid = '{c.uuid}'", dbname)
-    server.execute("UPDATE nodes SET params = replace(params, '2.0', '3.0') WHERE op = 'mul'", dbname)
+    server.execute("UPDATE node_params SET params = replace(params, '2.0', '3.0') WHERE sha256 IN "
+                   "(SELECT params_sha256 FROM nodes WHERE op = 'mul')", dbname)
     with Repository(url) as repo:
         for obj in (a, b, c):
             with pytest.raises(IntegrityError, match=obj.uuid):
@@ -235,6 +236,7 @@ def test_tampering_detected_postgresql(pg_repo):
         rep = repo.fsck()
         text = "\n".join(rep.corrupt)
         assert "checksum mismatch" in text and c.uuid in text and "(mul): content does not match" in text
+        assert "text does not match its checksum" in text
 
 
 def test_roles_on_real_server(pg_repo):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,6 +20,7 @@ from pyltpda.repository.schema import (
     collection_members,
     collections,
     node_arrays,
+    node_params,
     node_parents,
     nodes,
     object_arrays,
@@ -66,11 +68,13 @@ _EMPTY = np.empty(0)
 _EMPTY.flags.writeable = False
 
 
-def _node_id(row: Any, parents: list[str]) -> str:
-    """The id the core gives a node with this stored content (without loading its arrays)."""
-    params = from_jsonable(json.loads(row.params), _AnyArray())
+def _node_id(row: Any, params: Any, parents: list[str], cache: dict[str, Any]) -> str:
+    """The id the core gives a node with this stored content (without loading its arrays).
+
+    ``cache`` is shared by the outputs of one call, as the core shares it.
+    """
     stubs = tuple(Node("", 0, {}, _id=[p]) for p in parents)
-    return Node(row.op, row.version, params, stubs, json.loads(row.output))._hash()
+    return Node(row.op, row.version, params, stubs, json.loads(row.output), _cache=cache)._hash()
 
 
 def _array_tags(value: Any) -> set[str]:
@@ -97,7 +101,14 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
         if sha not in blob_ids:
             rep.orphaned.append(f"chunks of blob {sha[:12]} without their blob row")
     # nodes: content hashes and edges
+    params_rows = {r.sha256: r.params for r in conn.execute(select(node_params))}
+    for sha, text in params_rows.items():
+        if hashlib.sha256(text.encode()).hexdigest() != sha:
+            rep.corrupt.append(f"parameters {sha[:12]}: text does not match its checksum")
     node_rows = {r.id: r for r in conn.execute(select(nodes))}
+    used_params = {r.params_sha256 for r in node_rows.values()}
+    for sha in sorted(set(params_rows) - used_params):
+        rep.orphaned.append(f"parameters {sha[:12]} are used by no history node")
     parents: dict[str, list[tuple[int, str]]] = {}
     for r in conn.execute(select(node_parents)):
         parents.setdefault(r.node_id, []).append((r.position, r.parent_id))
@@ -110,13 +121,24 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
         for _pos, p in edges:
             if p not in node_rows:
                 rep.missing.append(f"node {p[:12]} (parent of {nid[:12]})")
+    parsed: dict[str, Any] = {}
+    caches: dict[tuple[Any, ...], dict[str, Any]] = {}
     for nid, row in node_rows.items():
         plist = sorted(parents.get(nid, []))
+        text = params_rows.get(row.params_sha256)
+        if text is None:
+            rep.missing.append(f"parameters {row.params_sha256[:12]} of node {nid[:12]}")
+            continue
         if [pos for pos, _ in plist] != list(range(len(plist))):
             rep.corrupt.append(f"node {nid[:12]}: parent positions {[p for p, _ in plist]} are not 0..n-1")
         try:
-            ok = _node_id(row, [p for _, p in plist]) == nid
-            tags = _array_tags(json.loads(row.params))
+            if row.params_sha256 not in parsed:
+                jsonable = json.loads(text)
+                parsed[row.params_sha256] = (from_jsonable(jsonable, _AnyArray()), _array_tags(jsonable))
+            params, tags = parsed[row.params_sha256]
+            pids = [p for _, p in plist]
+            cache = caches.setdefault((row.params_sha256, row.op, row.version, tuple(pids)), {})
+            ok = _node_id(row, params, pids, cache) == nid
         except (ValueError, TypeError, HistoryError):
             ok, tags = False, set()
         if not ok:
@@ -187,5 +209,6 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
     for sha in sorted(blob_ids - used_blobs):
         rep.orphaned.append(f"blob {sha[:12]} is used by no object or history node")
     rep.counts = {"objects": len(obj_rows), "collections": len(coll_ids), "nodes": len(node_rows),
+                  "parameter sets": len(params_rows),
                   "arrays": len(blob_rows)}
     return rep

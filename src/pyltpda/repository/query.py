@@ -16,6 +16,7 @@ from pyltpda.repository.schema import (
     collection_keywords,
     collection_members,
     collections,
+    node_params,
     node_parents,
     nodes,
     objects,
@@ -266,7 +267,8 @@ def _history_statements() -> tuple[Any, Any]:
         nodes.c.id.in_(bindparam("roots", expanding=True))).cte("anc", recursive=True)
     anc = base.union(select(node_parents.c.parent_id).join(base, node_parents.c.node_id == base.c.id))
     ids = select(anc.c.id)
-    return (select(nodes).where(nodes.c.id.in_(ids)),
+    return (select(nodes, node_params.c.params).join(node_params, node_params.c.sha256 == nodes.c.params_sha256)
+            .where(nodes.c.id.in_(ids)),
             select(node_parents).where(node_parents.c.node_id.in_(ids)))
 
 
@@ -287,6 +289,8 @@ def history_nodes(conn: Connection, roots: list[str]) -> list[dict[str, Any]]:
             raise IntegrityError(f"history node {root[:12]} is missing from the repository")
     out: list[dict[str, Any]] = []
     done: set[str] = set()
+    decoded: dict[str, Any] = {}
+    siblings: dict[tuple[Any, ...], str] = {}
     for root in roots:
         stack: list[tuple[str, bool]] = [(root, False)]
         while stack:
@@ -297,10 +301,21 @@ def history_nodes(conn: Connection, roots: list[str]) -> list[dict[str, Any]]:
                     r = rows[nid]
                     plist = [p for _pos, p in sorted(parents.get(nid, []))]
                     try:
-                        out.append({"id": nid, "op": r.op, "version": r.version,
-                                    "params": json.loads(r.params), "parents": plist,
-                                    "output": json.loads(r.output), "package_version": r.package_version,
-                                    "time": r.time})
+                        params = decoded.get(r.params_sha256)
+                        if params is None:  # parse each stored parameter set once
+                            params = decoded[r.params_sha256] = json.loads(r.params)
+                        output = json.loads(r.output)
+                        item = {"id": nid, "op": r.op, "version": r.version, "params": params,
+                                "parents": plist, "output": output, "package_version": r.package_version,
+                                "time": r.time}
+                        if output is not None:
+                            # Outputs of one call: the decoder shares the first sibling's parameters.
+                            key = (r.params_sha256, r.op, r.version, tuple(plist))
+                            first = siblings.setdefault(key, nid)
+                            if first != nid:
+                                del item["params"]
+                                item["params_of"] = first
+                        out.append(item)
                     except ValueError:
                         raise IntegrityError(f"history node {nid[:12]}: stored parameters are not JSON") from None
                 continue

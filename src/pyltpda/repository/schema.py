@@ -6,8 +6,9 @@ deleted by pyltpda (PostgreSQL enforces it with roles, SQLite with triggers).
 * ``blobs`` / ``blob_chunks`` — every array once, keyed by its SHA-256
   (dtype, shape and C-ordered bytes), split into chunks so that no array has
   to be held twice in memory and no size limit of a single SQL value applies.
-* ``nodes`` / ``node_parents`` / ``node_arrays`` — history nodes, each once
-  (content-addressed id), with their parent edges, so lineage is an SQL query.
+* ``nodes`` / ``node_parents`` / ``node_arrays`` / ``node_params`` — history
+  nodes, each once (content-addressed id), with their parent edges, so lineage
+  is an SQL query; parameters stored once by hash (shared by a call's outputs).
 * ``objects`` / ``object_arrays`` — one row per submitted object (unique uuid)
   with searchable metadata and the arrays it is made of.
 * ``collections`` / ``collection_members`` / ``collection_keywords`` — one row
@@ -54,12 +55,19 @@ blob_chunks = Table(
     Column("data", LargeBinary, nullable=False),
 )
 
+node_params = Table(
+    "node_params", metadata,
+    Column("sha256", String(64), primary_key=True),  # SHA-256 of the JSON text
+    Column("params", Text, nullable=False),          # JSON (arrays as sha tags)
+)
+
 nodes = Table(
     "nodes", metadata,
     Column("id", String(64), primary_key=True),
     Column("op", String(200), nullable=False, index=True),
     Column("version", Integer, nullable=False),
-    Column("params", Text, nullable=False),         # JSON (arrays as sha tags)
+    # Parameters are stored once however many nodes share them (the outputs of one call).
+    Column("params_sha256", String(64), ForeignKey("node_params.sha256"), nullable=False),
     Column("output", Text, nullable=False),         # JSON: null, int or str
     Column("package_version", String(64), nullable=False),
     Column("time", String(64), nullable=False),
@@ -147,5 +155,5 @@ collection_keywords = Table(
 )
 
 #: Tables whose rows are immutable once committed.
-CONTENT_TABLES = ("blobs", "blob_chunks", "nodes", "node_parents", "node_arrays", "collections",
+CONTENT_TABLES = ("blobs", "blob_chunks", "node_params", "nodes", "node_parents", "node_arrays", "collections",
                   "objects", "object_arrays", "collection_members", "collection_keywords")

@@ -35,6 +35,7 @@ from pyltpda.repository.schema import (
     collection_members,
     collections,
     node_arrays,
+    node_params,
     node_parents,
     nodes,
     object_arrays,
@@ -321,16 +322,26 @@ class Repository:
         todo = sorted((n for n in node_rows if n["id"] not in present), key=lambda n: n["id"])
         if not todo:
             return
+        # The outputs of one call share one parameters object: serialise and store it once.
+        texts: dict[int, tuple[str, str, list[str]]] = {}
+        for n in todo:
+            if id(n["params"]) not in texts:
+                text = json.dumps(n["params"], allow_nan=False)
+                texts[id(n["params"])] = (hashlib.sha256(text.encode()).hexdigest(), text,
+                                          sorted(set(_array_tags(n["params"]))))
+        params_rows = sorted({sha: text for sha, text, _tags in texts.values()}.items())
+        for i in range(0, len(params_rows), 200):
+            conn.execute(self._ignore(node_params), [{"sha256": k, "params": v} for k, v in params_rows[i:i + 200]])
         conn.execute(self._ignore(nodes), [
-            {"id": n["id"], "op": n["op"], "version": n["version"],
-             "params": json.dumps(n["params"], allow_nan=False), "output": json.dumps(n["output"]),
-             "package_version": str(n.get("package_version", ""))[:64], "time": str(n.get("time", ""))[:64]}
+            {"id": n["id"], "op": n["op"], "version": n["version"], "params_sha256": texts[id(n["params"])][0],
+             "output": json.dumps(n["output"]), "package_version": str(n.get("package_version", ""))[:64],
+             "time": str(n.get("time", ""))[:64]}
             for n in todo])
         edges = [{"node_id": n["id"], "position": i, "parent_id": p}
                  for n in todo for i, p in enumerate(n["parents"])]
         if edges:
             conn.execute(self._ignore(node_parents), edges)
-        refs = [{"node_id": n["id"], "sha256": s} for n in todo for s in sorted(set(_array_tags(n["params"])))]
+        refs = [{"node_id": n["id"], "sha256": s} for n in todo for s in texts[id(n["params"])][2]]
         if refs:
             conn.execute(self._ignore(node_arrays), refs)
 
@@ -426,8 +437,11 @@ class Repository:
         shas = {s for e in entries for s in e["arrays"].values()}
         for e in entries:  # arrays among the side outputs (procinfo)
             shas.update(_array_tags(e["procinfo"]))
+        seen_params: set[int] = set()
         for n in node_rows:
-            shas.update(_array_tags(n["params"]))
+            if "params" in n and id(n["params"]) not in seen_params:  # shared by a call's outputs
+                seen_params.add(id(n["params"]))
+                shas.update(_array_tags(n["params"]))
         names = ", ".join(o.uuid for o in orows[:3]) + (" ..." if len(orows) > 3 else "")
         try:
             arrays = read_blobs(conn, shas)

@@ -1,4 +1,4 @@
-"""Initial schema: blobs, history nodes, objects, collections.
+"""Initial schema: blobs, history nodes and their parameters, objects, collections.
 
 Revision ID: 0001
 Revises:
@@ -15,8 +15,8 @@ down_revision = None
 branch_labels = None
 depends_on = None
 
-_IMMUTABLE = ("blobs", "blob_chunks", "nodes", "node_parents", "node_arrays", "collections",
-              "objects", "object_arrays", "collection_members", "collection_keywords")
+_IMMUTABLE = ("blobs", "blob_chunks", "node_params", "nodes", "node_parents", "node_arrays",
+              "collections", "objects", "object_arrays", "collection_members", "collection_keywords")
 
 
 def upgrade() -> None:
@@ -48,17 +48,11 @@ def upgrade() -> None:
     )
     op.create_index(op.f('ix_collections_submitted'), 'collections', ['submitted'], unique=False)
     op.create_index(op.f('ix_collections_submitter'), 'collections', ['submitter'], unique=False)
-    op.create_table('nodes',
-    sa.Column('id', sa.String(length=64), nullable=False),
-    sa.Column('op', sa.String(length=200), nullable=False),
-    sa.Column('version', sa.Integer(), nullable=False),
+    op.create_table('node_params',
+    sa.Column('sha256', sa.String(length=64), nullable=False),
     sa.Column('params', sa.Text(), nullable=False),
-    sa.Column('output', sa.Text(), nullable=False),
-    sa.Column('package_version', sa.String(length=64), nullable=False),
-    sa.Column('time', sa.String(length=64), nullable=False),
-    sa.PrimaryKeyConstraint('id')
+    sa.PrimaryKeyConstraint('sha256')
     )
-    op.create_index(op.f('ix_nodes_op'), 'nodes', ['op'], unique=False)
     op.create_table('blob_chunks',
     sa.Column('sha256', sa.String(length=64), nullable=False),
     sa.Column('seq', sa.Integer(), autoincrement=False, nullable=False),
@@ -73,6 +67,18 @@ def upgrade() -> None:
     sa.PrimaryKeyConstraint('collection_id', 'keyword')
     )
     op.create_index('ix_collection_keywords_keyword', 'collection_keywords', ['keyword'], unique=False)
+    op.create_table('nodes',
+    sa.Column('id', sa.String(length=64), nullable=False),
+    sa.Column('op', sa.String(length=200), nullable=False),
+    sa.Column('version', sa.Integer(), nullable=False),
+    sa.Column('params_sha256', sa.String(length=64), nullable=False),
+    sa.Column('output', sa.Text(), nullable=False),
+    sa.Column('package_version', sa.String(length=64), nullable=False),
+    sa.Column('time', sa.String(length=64), nullable=False),
+    sa.ForeignKeyConstraint(['params_sha256'], ['node_params.sha256'], ),
+    sa.PrimaryKeyConstraint('id')
+    )
+    op.create_index(op.f('ix_nodes_op'), 'nodes', ['op'], unique=False)
     op.create_table('node_arrays',
     sa.Column('node_id', sa.String(length=64), nullable=False),
     sa.Column('sha256', sa.String(length=64), nullable=False),
@@ -157,5 +163,6 @@ def downgrade() -> None:
             for action in ("update", "delete"):
                 op.execute(f"DROP TRIGGER IF EXISTS {table}_no_{action}")
     for table in ("collection_keywords", "collection_members", "object_arrays", "objects",
-                  "collections", "node_arrays", "node_parents", "nodes", "blob_chunks", "blobs"):
+                  "collections", "node_arrays", "node_parents", "nodes", "node_params", "blob_chunks",
+                  "blobs"):
         op.drop_table(table)
