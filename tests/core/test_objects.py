@@ -151,3 +151,16 @@ def test_testing_helpers():
         assert_equal(lt.rebuild(ts), ts)
 
     check()
+
+
+def test_per_bin_navs_and_enbw_are_frozen_copies():
+    navs = np.array([3, 4])
+    s = lt.FrequencySeries([1.0, 2.0], f=[0.1, 0.2], navs=navs, enbw=np.array([0.1, 0.2]))
+    navs[0] = 99
+    assert s.navs[0] == 3
+    with pytest.raises(ValueError):
+        s.navs[1] = 7
+    with pytest.raises(ValueError):
+        s.enbw[0] = 1.0
+    with pytest.raises(InvalidObjectError, match="navs has shape"):
+        lt.FrequencySeries([1.0, 2.0], f=[0.1, 0.2], navs=np.array([1, 2, 3]))

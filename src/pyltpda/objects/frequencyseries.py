@@ -85,6 +85,11 @@ class FrequencySeries(Series):
                 raise InvalidObjectError(f"fs={fs!r} must be positive")
         if isinstance(navs, np.ndarray) and navs.ndim:
             navs_v: Any = navs
+            if navs_v.flags.writeable:  # per-bin averages (LPSD): frozen like every array of ours
+                navs_v = navs_v.copy()
+                navs_v.flags.writeable = False
+            if navs_v.shape != yarr.shape:
+                raise InvalidObjectError(f"navs has shape {navs_v.shape} but y has shape {yarr.shape}")
         else:
             navs_v = None if navs is None else (_scalar_or_array(navs, "navs"))
             if isinstance(navs_v, float) and navs_v.is_integer():
