@@ -8,3 +8,16 @@ markdown_extensions:
       permalink: true
   - admonition
   - tables
+nav:
+  - Home: index.md
+  - Getting started: tutorials/getting-started.md
+  - Objects and units: objects.md
+  - History and rebuild: history.md
+  - Files: files.md
+  - Preprocessing: preprocessing.md
+  - Spectral estimation: spectral.md
+  - Models and filters: models_filters.md
+  - State-space models: ssm.md
+  - Repositories: repository.md
+  - Method catalogue: catalogue.md
+  - Design: design.md
