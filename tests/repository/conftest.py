@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from pgserver import PgServer
 
@@ -39,3 +41,30 @@ def repo(repo_url):
     r = Repository(repo_url)
     yield r
     r.close()
+
+
+_HERE = Path(__file__).resolve().parent
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_modifyitems(config, items):
+    """Keep ``xdist_group("repository")`` working under ``--dist loadgroup`` with pytest 9.
+
+    pytest-xdist 3.8 groups tests by appending ``@group`` to ``item._nodeid``, which pytest 9 no
+    longer reads (node ids live in ``item._id``), so the marks are silently ignored and the
+    repository tests spread over every worker (one PostgreSQL server each).  Here the suffix is
+    added the pytest-9 way, for this directory's tests only.
+    """
+    if not getattr(config.option, "loadgroup", False):
+        return
+    try:
+        from _pytest.nodes import coerce_node_id
+    except ImportError:  # pytest < 9: xdist's own suffix works
+        return
+    for item in items:
+        if _HERE not in Path(str(item.path)).resolve().parents:
+            continue
+        marks = list(item.iter_markers("xdist_group"))
+        if marks and "@" not in item.nodeid.rsplit("]", 1)[-1]:
+            name = marks[0].args[0] if marks[0].args else marks[0].kwargs.get("name", "default")
+            item._id = coerce_node_id(f"{item.nodeid}@{name}")
