@@ -16,20 +16,20 @@ from pyltpda.errors import HistoryError, InvalidObjectError
 from pyltpda.history.node import canonical_json
 from pyltpda.io.native import FORMAT_VERSION, MAGIC, read_bytes, write_bytes
 
-PRE = struct.Struct("<8sIQ")
+PRE = struct.Struct("<8sIQQ")
+ALIGN = 64
 
 
 def split_file(data: bytes):
-    _magic, _version, hlen = PRE.unpack(data[:PRE.size])
-    header = json.loads(data[PRE.size:PRE.size + hlen])
-    start = PRE.size + hlen + (-(PRE.size + hlen)) % 64
-    return header, data[start:]
+    """(header dict, blob bytes) of a native file: preamble, blobs from byte 64, header at the end."""
+    _magic, _version, hoff, hlen = PRE.unpack(data[:PRE.size])
+    return json.loads(data[hoff:hoff + hlen]), data[ALIGN:hoff]
 
 
 def join_file(header: dict, blobs: bytes, version: int = FORMAT_VERSION) -> bytes:
     text = json.dumps(header).encode()
-    pad = b"\0" * ((-(PRE.size + len(text))) % 64)
-    return PRE.pack(MAGIC, version, len(text)) + text + pad + blobs
+    pre = PRE.pack(MAGIC, version, ALIGN + len(blobs), len(text))
+    return pre + b"\0" * (ALIGN - len(pre)) + blobs + text
 
 
 def sample_objects():
@@ -129,39 +129,38 @@ def test_zip_bomb_and_oversized_declaration_refused(tmp_path):
     header, blobs = split_file(write_bytes(lt.TimeSeries([1.0, 2.0], fs=1.0)))
     sha = next(iter(header["arrays"]))
     header["arrays"][sha].update(shape=[10**12], nbytes=8 * 10**12)
-    with pytest.raises(InvalidObjectError, match="beyond the end"):
+    with pytest.raises(InvalidObjectError, match="beyond the data section"):
         read_bytes(join_file(header, blobs))
-    header["data_nbytes"] = 10**13
-    with pytest.raises(InvalidObjectError, match="declared size"):
-        read_bytes(join_file(header, blobs))
-    header["data_nbytes"] = len(blobs)
+    data = join_file(header, blobs)
+    with pytest.raises(InvalidObjectError, match="does not match the declared header"):
+        read_bytes(data[:PRE.size - 16] + struct.pack("<QQ", 10**13, 10) + data[PRE.size:])
     header["arrays"][sha].update(shape=[10**6], nbytes=8)
     with pytest.raises(InvalidObjectError, match="does not match shape"):
         read_bytes(join_file(header, blobs))
 
 
 def test_huge_header_length_refused():
-    data = PRE.pack(MAGIC, FORMAT_VERSION, 2**60) + b"{}"
+    data = PRE.pack(MAGIC, FORMAT_VERSION, 64, 2**60) + b"{}"
     with pytest.raises(InvalidObjectError, match="header length"):
         read_bytes(data)
 
 
 def test_deeply_nested_json_refused():
     text = ("[" * 100_000 + "]" * 100_000).encode()
-    data = PRE.pack(MAGIC, FORMAT_VERSION, len(text)) + text
+    pre = PRE.pack(MAGIC, FORMAT_VERSION, ALIGN, len(text))
     with pytest.raises(InvalidObjectError, match="nested too deeply"):
-        read_bytes(data)
+        read_bytes(pre + b"\0" * (ALIGN - len(pre)) + text)
     data = write_bytes(lt.TimeSeries([1.0], fs=1.0, name="NAME"))
     header, blobs = split_file(data)
     text = json.dumps(header).replace('"NAME"', '{"a":' * 5000 + "1" + "}" * 5000, 1).encode()
-    pad = b"\0" * ((-(PRE.size + len(text))) % 64)
+    pre = PRE.pack(MAGIC, FORMAT_VERSION, ALIGN + len(blobs), len(text))
     with pytest.raises(InvalidObjectError):
-        read_bytes(PRE.pack(MAGIC, FORMAT_VERSION, len(text)) + text + pad + blobs)
+        read_bytes(pre + b"\0" * (ALIGN - len(pre)) + blobs + text)
 
 
 def test_wrong_checksum_detected():
     data = bytearray(write_bytes(lt.TimeSeries(np.arange(100.0), fs=1.0)))
-    data[-100] ^= 0xFF
+    data[70] ^= 0xFF
     with pytest.raises(InvalidObjectError, match="checksum mismatch"):
         read_bytes(bytes(data))
 

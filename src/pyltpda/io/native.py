@@ -4,10 +4,15 @@ Layout (all integers little-endian)::
 
     b"PYLTPDA\\0"            8 bytes, magic
     uint32 format version    (FORMAT_VERSION)
+    uint64 header offset O   (where the JSON header starts)
     uint64 header length H
-    H bytes of UTF-8 JSON    the header
-    padding to a multiple of 64
+    padding to byte 64
     array blobs              raw C-ordered bytes, each at a 64-byte aligned offset
+    H bytes of UTF-8 JSON    the header, at O; the file ends at O + H
+
+The header comes last (like a zip's central directory) so that saving can
+hash each array while writing it and loading can hash while reading: one
+pass over the data each way, the hashing on a second thread.
 
 The header lists the objects (type, metadata, named arrays by SHA-256,
 procinfo, root history node), every history node (content-addressed, each
@@ -48,32 +53,17 @@ __all__ = ["FORMAT_VERSION", "MAGIC", "load", "load_all", "read_bytes", "save", 
 
 MAGIC = b"PYLTPDA\0"
 FORMAT_VERSION = 1
-_PREAMBLE = struct.Struct("<8sIQ")
+_PREAMBLE = struct.Struct("<8sIQQ")
 _ALIGN = 64
 _MAX_HEADER = 512 * 2**20
 _MAX_NODES = 10_000_000
 _ALLOWED_DTYPES = frozenset({"|b1", "|i1", "|u1", "<i2", "<u2", "<i4", "<u4", "<i8", "<u8",
                              "<f4", "<f8", "<c8", "<c16"})
-_CHUNK = 64 * 2**20
+_CHUNK = 16 * 2**20
+_THREADED = 8 * 2**20  # hash on a second thread for arrays at least this large
 
 
 # -- building the header ----------------------------------------------------------------------
-
-def _arrays_of(obj: LTPDAObject, store: dict[str, np.ndarray]) -> tuple[dict[str, Any], dict[str, str], Any]:
-    meta, arrays = obj._state()
-    named = {}
-    for key, arr in arrays.items():
-        ref = ArrayRef(arr)
-        store.setdefault(ref.sha, ref.array)
-        named[key] = ref.sha
-    enc = Encoder()
-    procinfo = {k: enc.encode(v, f"procinfo[{k!r}]") for k, v in obj.procinfo.items()}
-    if enc.parents:
-        raise ParameterError("procinfo values cannot be pyltpda objects")
-    for ref in _iter_refs(procinfo):
-        store.setdefault(ref.sha, ref.array)
-    return meta, named, to_jsonable(procinfo)
-
 
 def _iter_refs(value: Any) -> Iterable[ArrayRef]:
     if isinstance(value, ArrayRef):
@@ -111,23 +101,21 @@ def _file_nodes(nodes: list[Node]) -> list[dict[str, Any]]:
     return out
 
 
+def _entries(states: list[tuple[LTPDAObject, dict, dict, Any]]) -> list[dict[str, Any]]:
+    return [{"type": obj.type_name, "uuid": obj.uuid, "meta": meta,
+             "arrays": {k: ref.sha for k, ref in named.items()}, "procinfo": to_jsonable(procinfo),
+             "history": obj.history.node.id} for obj, meta, named, procinfo in states]
+
+
 def _header(objs: list[LTPDAObject]) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Header (objects, nodes) and the arrays by SHA-256, hashing every array in memory."""
+    states, nodes, refs_by_array = _collect(objs)
     store: dict[str, np.ndarray] = {}
-    entries = []
-    roots = []
-    for obj in objs:
-        if not isinstance(obj, LTPDAObject):
-            raise ParameterError(f"objs: {type(obj).__name__} is not a pyltpda object")
-        meta, named, procinfo = _arrays_of(obj, store)
-        node = obj.history.node
-        roots.append(node)
-        entries.append({"type": obj.type_name, "uuid": obj.uuid, "meta": meta, "arrays": named,
-                        "procinfo": procinfo, "history": node.id})
-    nodes = topological(roots)
-    for node in nodes:
-        for ref in node.arrays():
-            store.setdefault(ref.sha, ref.array)
-    header = {"format": "pyltpda", "format_version": FORMAT_VERSION, "objects": entries,
+    for refs in refs_by_array.values():
+        store.setdefault(refs[0].sha, refs[0].array)
+        for r in refs[1:]:
+            r._sha = refs[0].sha
+    header = {"format": "pyltpda", "format_version": FORMAT_VERSION, "objects": _entries(states),
               "nodes": nodes, "arrays": {}}
     return header, store
 
@@ -138,31 +126,126 @@ def _pad(n: int) -> int:
     return (-n) % _ALIGN
 
 
+def _byte_view(arr: np.ndarray) -> memoryview:
+    return memoryview(arr.reshape(-1)).cast("B") if arr.size else memoryview(b"")
+
+
+class _Hasher:
+    """SHA-256 of a stream of chunks, on a second thread for large arrays.
+
+    hashlib and file I/O release the GIL, so reading or writing chunk k+1
+    overlaps hashing chunk k.
+    """
+
+    def __init__(self, arr: np.ndarray, pool: Any) -> None:
+        self._h = hashlib.sha256()
+        self._h.update(f"{arr.dtype.str}|{arr.shape}|".encode())
+        self._pool = pool if arr.nbytes >= _THREADED else None
+        self._pending: Any = None
+
+    def update(self, chunk: memoryview) -> None:
+        if self._pool is None:
+            self._h.update(chunk)
+            return
+        if self._pending is not None:
+            self._pending.result()
+        self._pending = self._pool.submit(self._h.update, chunk)
+
+    def hexdigest(self) -> str:
+        if self._pending is not None:
+            self._pending.result()
+        return self._h.hexdigest()
+
+
+def _collect(objs: list[LTPDAObject]) -> tuple[list[tuple[LTPDAObject, dict, dict, Any]], list[Node],
+                                              dict[int, list[ArrayRef]]]:
+    """Objects' states, history nodes and every array to store (by identity, with its refs)."""
+    states = []
+    refs_by_array: dict[int, list[ArrayRef]] = {}
+
+    def add(ref: ArrayRef) -> None:
+        refs_by_array.setdefault(id(ref.array), []).append(ref)
+
+    roots = []
+    for obj in objs:
+        if not isinstance(obj, LTPDAObject):
+            raise ParameterError(f"objs: {type(obj).__name__} is not a pyltpda object")
+        meta, arrays = obj._state()
+        named = {key: ArrayRef(arr) for key, arr in arrays.items()}
+        enc = Encoder()
+        procinfo = {k: enc.encode(v, f"procinfo[{k!r}]") for k, v in obj.procinfo.items()}
+        if enc.parents:
+            raise ParameterError("procinfo values cannot be pyltpda objects")
+        for ref in [*named.values(), *_iter_refs(procinfo)]:
+            add(ref)
+        states.append((obj, meta, named, procinfo))
+        roots.append(obj.history.node)
+    nodes = _walk(roots, add)
+    return states, nodes, refs_by_array
+
+
+def _walk(roots: list[Node], add: Any) -> list[Node]:
+    """Every node once, parents first, registering their arrays; computes no hash.
+
+    Node ids need the arrays' hashes, which saving computes while writing, so this walk
+    dedupes by identity; :func:`topological` then collapses equal-content nodes.
+    """
+    order: list[Node] = []
+    seen: set[int] = set()
+    stack = [(r, False) for r in reversed(roots)]
+    while stack:
+        node, expanded = stack.pop()
+        if expanded:
+            order.append(node)
+            for ref in node.arrays():
+                add(ref)
+            continue
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        stack.append((node, True))
+        stack.extend((p, False) for p in reversed(node.parents) if id(p) not in seen)
+    return order
+
+
 def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
-    header, store = _header(objs)
-    header["nodes"] = _file_nodes(header["nodes"])
-    layout = {}
+    from concurrent.futures import ThreadPoolExecutor
+
+    states, walk, refs_by_array = _collect(objs)
+    fh.write(b"\0" * _ALIGN)  # the preamble, filled in at the end
+    layout: dict[str, dict[str, Any]] = {}
     offset = 0
-    for sha, arr in store.items():
-        arr_c = _c_order(arr)
-        dtype = arr_c.dtype.newbyteorder("<") if arr_c.dtype.byteorder == ">" else arr_c.dtype
-        layout[sha] = {"dtype": dtype.str, "shape": list(arr_c.shape), "offset": offset,
-                       "nbytes": int(arr_c.nbytes)}
-        offset += arr_c.nbytes + _pad(arr_c.nbytes)
-    header["arrays"] = layout
-    header["data_nbytes"] = offset
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="pyltpda-hash") as pool:
+        for refs in refs_by_array.values():
+            known = next((r._sha for r in refs if r._sha is not None), None)
+            if known is not None and known in layout:
+                sha = known
+            else:
+                arr = _c_order(refs[0].array)
+                if arr.dtype.byteorder == ">":
+                    arr = arr.astype(arr.dtype.newbyteorder("<"))
+                hasher = None if known is not None else _Hasher(arr, pool)
+                flat = _byte_view(arr)
+                for start in range(0, len(flat), _CHUNK):
+                    chunk = flat[start:start + _CHUNK]
+                    fh.write(chunk)
+                    if hasher is not None:
+                        hasher.update(chunk)
+                sha = known if hasher is None else hasher.hexdigest()
+                if sha not in layout:
+                    layout[sha] = {"dtype": arr.dtype.str, "shape": list(arr.shape), "offset": offset,
+                                   "nbytes": int(arr.nbytes)}
+                fh.write(b"\0" * _pad(arr.nbytes))
+                offset += arr.nbytes + _pad(arr.nbytes)
+            for r in refs:
+                r._sha = sha
+    header = {"format": "pyltpda", "format_version": FORMAT_VERSION, "objects": _entries(states),
+              "nodes": _file_nodes(topological(walk)), "arrays": layout}
     text = json.dumps(header, separators=(",", ":"), allow_nan=False).encode()
-    fh.write(_PREAMBLE.pack(MAGIC, FORMAT_VERSION, len(text)))
+    header_offset = _ALIGN + offset
     fh.write(text)
-    fh.write(b"\0" * _pad(_PREAMBLE.size + len(text)))
-    for arr in store.values():
-        arr_c = _c_order(arr)
-        if arr_c.dtype.byteorder == ">":
-            arr_c = arr_c.astype(arr_c.dtype.newbyteorder("<"))
-        flat = memoryview(arr_c.reshape(-1)).cast("B") if arr_c.size else memoryview(b"")
-        for start in range(0, len(flat), _CHUNK):
-            fh.write(flat[start:start + _CHUNK])
-        fh.write(b"\0" * _pad(arr_c.nbytes))
+    fh.seek(0)
+    fh.write(_PREAMBLE.pack(MAGIC, FORMAT_VERSION, header_offset, len(text)))
 
 
 def save(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLike[str]) -> None:
@@ -213,17 +296,22 @@ def _bad(reason: str) -> InvalidObjectError:
     return InvalidObjectError(f"not a valid pyltpda file: {reason}")
 
 
-def _read_header(fh: BinaryIO, size: int) -> tuple[dict[str, Any], int]:
+def _read_header(fh: BinaryIO, size: int) -> tuple[dict[str, Any], int, int]:
+    """The header, where the blobs start, and where they must end (the header's offset)."""
     pre = fh.read(_PREAMBLE.size)
     if len(pre) < _PREAMBLE.size:
         raise _bad("truncated (no preamble)")
-    magic, version, hlen = _PREAMBLE.unpack(pre)
+    magic, version, hoff, hlen = _PREAMBLE.unpack(pre)
     if magic != MAGIC:
         raise _bad(f"wrong magic bytes {magic!r}")
     if version != FORMAT_VERSION:
         raise _bad(f"unknown format version {version} (this pyltpda reads version {FORMAT_VERSION})")
-    if hlen > _MAX_HEADER or _PREAMBLE.size + hlen > size:
-        raise _bad(f"declared header length {hlen} exceeds the file size {size} or the limit")
+    if hlen > _MAX_HEADER:
+        raise _bad(f"declared header length {hlen} exceeds the limit {_MAX_HEADER}")
+    if hoff < _ALIGN or hoff + hlen != size:
+        raise _bad(f"file size {size} does not match the declared header at {hoff} of length {hlen} "
+                   "(truncated or appended to)")
+    fh.seek(hoff)
     text = fh.read(hlen)
     if len(text) != hlen:
         raise _bad("truncated header")
@@ -237,16 +325,19 @@ def _read_header(fh: BinaryIO, size: int) -> tuple[dict[str, Any], int]:
         raise _bad("header does not describe a pyltpda file")
     if header.get("format_version") != FORMAT_VERSION:
         raise _bad(f"header format version {header.get('format_version')!r} is unknown")
-    data_start = _PREAMBLE.size + hlen + _pad(_PREAMBLE.size + hlen)
-    declared = header.get("data_nbytes")
-    if not isinstance(declared, int) or isinstance(declared, bool) or data_start + declared != size:
-        raise _bad(f"file size {size} does not match the declared size "
-                   f"{data_start}+{declared!r} (truncated or appended to)")
-    return header, data_start
+    return header, _ALIGN, hoff
 
 
-def _read_arrays(fh: BinaryIO, header: Mapping[str, Any], data_start: int, size: int,
+def _read_arrays(fh: BinaryIO, header: Mapping[str, Any], data_start: int, data_end: int,
                  wanted: set[str] | None = None) -> dict[str, ArrayRef]:
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="pyltpda-hash") as pool:
+        return _read_arrays_with(fh, header, data_start, data_end, wanted, pool)
+
+
+def _read_arrays_with(fh: BinaryIO, header: Mapping[str, Any], data_start: int, data_end: int,
+                      wanted: set[str] | None, pool: Any) -> dict[str, ArrayRef]:
     layout = header.get("arrays")
     if not isinstance(layout, dict):
         raise _bad("header has no array table")
@@ -269,16 +360,15 @@ def _read_arrays(fh: BinaryIO, header: Mapping[str, Any], data_start: int, size:
         expected = int(np.prod(shape, dtype=object)) * dtype.itemsize
         if expected != nbytes:
             raise _bad(f"array {sha[:12]}: nbytes {nbytes} does not match shape {shape} × {dtype}")
-        if data_start + offset + nbytes > size:
-            raise _bad(f"array {sha[:12]}: extends beyond the end of the file (truncated?)")
+        if data_start + offset + nbytes > data_end:
+            raise _bad(f"array {sha[:12]}: extends beyond the data section (truncated?)")
         extents.append((offset, offset + nbytes))
         if wanted is not None and sha not in wanted:
             continue
         arr = np.empty(shape, dtype=dtype)
         fh.seek(data_start + offset)
         view = memoryview(arr.reshape(-1)).cast("B") if arr.size else memoryview(bytearray())
-        h = hashlib.sha256()
-        h.update(f"{arr.dtype.str}|{tuple(shape)}|".encode())
+        h = _Hasher(arr, pool)
         pos = 0
         while pos < nbytes:
             n = fh.readinto(view[pos:pos + _CHUNK])
@@ -383,8 +473,8 @@ def _objects(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef],
 
 def _load_stream(fh: BinaryIO, size: int) -> list[LTPDAObject]:
     try:
-        header, data_start = _read_header(fh, size)
-        arrays = _read_arrays(fh, header, data_start, size)
+        header, data_start, data_end = _read_header(fh, size)
+        arrays = _read_arrays(fh, header, data_start, data_end)
         nodes = _nodes(header, arrays)
         return _objects(header, arrays, nodes)
     except InvalidObjectError:
