@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ArrayRef", "Node", "ParentRef", "canonical_json", "iter_nodes", "topological"]
+__all__ = ["ArrayRef", "Node", "ParentRef", "canonical_json", "iter_nodes", "node_id", "topological"]
 
 
 class ArrayRef:
@@ -186,6 +186,17 @@ class Node:
 
     def __repr__(self) -> str:
         return f"<Node {self.op} v{self.version} parents={len(self.parents)} id={self.id[:12]}>"
+
+
+def node_id(op: str, version: int, params: dict[str, Any], parent_ids: list[str] | tuple[str, ...],
+            output: int | str | None, *, cache: dict[str, Any] | None = None) -> str:
+    """The id a node with this content has (for checking stored histories, e.g. ``fsck``).
+
+    ``params`` are encoded parameters (as in :attr:`Node.params`); ``cache`` may be shared by
+    the sibling outputs of one call, so their parameters are serialised once.
+    """
+    stubs = tuple(Node("", 0, {}, _id=[pid]) for pid in parent_ids)
+    return Node(op, version, params, stubs, output, _cache={} if cache is None else cache)._hash()
 
 
 def _iter_arrays(value: Any) -> Iterator[ArrayRef]:

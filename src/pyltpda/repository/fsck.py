@@ -12,7 +12,7 @@ from sqlalchemy import Connection, select
 
 from pyltpda.errors import HistoryError
 from pyltpda.history.encoding import from_jsonable
-from pyltpda.history.node import ArrayRef, Node
+from pyltpda.history.node import ArrayRef, node_id
 from pyltpda.repository.blobs import verify_blob
 from pyltpda.repository.schema import (
     blob_chunks,
@@ -73,8 +73,7 @@ def _node_id(row: Any, params: Any, parents: list[str], cache: dict[str, Any]) -
 
     ``cache`` is shared by the outputs of one call, as the core shares it.
     """
-    stubs = tuple(Node("", 0, {}, _id=[p]) for p in parents)
-    return Node(row.op, row.version, params, stubs, json.loads(row.output), _cache=cache)._hash()
+    return node_id(row.op, row.version, params, parents, json.loads(row.output), cache=cache)
 
 
 def _array_tags(value: Any) -> set[str]:
