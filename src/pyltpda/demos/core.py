@@ -30,8 +30,8 @@ def run(ctx: DemoContext) -> None:
     ctx.check(out.stdout.strip() == "equal", f"loaded in a new process and rebuilt: {out.stdout.strip()}"
               + (f" {out.stderr.strip()}" if out.returncode else ""))
     script = scaled.history.to_script()
-    ctx.say("  reconstruction script (tail):")
-    for line in script.strip().splitlines()[-8:]:
+    ctx.say("  reconstruction script (scaled.history.to_script()):")
+    for line in script.strip().splitlines():
         ctx.say("    " + line)
     (ctx.output / "core_script.py").write_text(script)
     ctx.check(lt.rebuild(scaled).equals(scaled), "rebuild in this process equals the original")
