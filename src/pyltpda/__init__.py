@@ -120,12 +120,12 @@ from pyltpda.models import ParFrac, PZModel, Rational
 __all__ += ["FilterBank", "MFIR", "MIIR", "PZModel", "ParFrac", "Rational", "sdomain_fit", "zdomain_fit"]
 
 # --- state-space models (issue 6) ---
-from pyltpda import ssm  # noqa: E402
-from pyltpda.ssm import SSM, Block, Port, assemble, ssm_model, ssm_models  # noqa: E402
+from pyltpda import ssm
+from pyltpda.ssm import SSM, Block, Port, assemble, ssm_model, ssm_models
 
 __all__ += ["SSM", "Block", "Port", "assemble", "ssm", "ssm_model", "ssm_models"]
 
 # --- repository (issue 7) ---
-from pyltpda.repository import Repository  # noqa: E402
+from pyltpda.repository import Repository
 
 __all__ += ["Repository"]
