@@ -44,3 +44,49 @@ def test_public_api_contract_names():
     assert issubclass(lt.errors.ParameterError, ValueError)
     for name in lt.__all__:
         assert hasattr(lt, name), name
+
+
+def test_api_md_contract_methods_and_parameters():
+    """The methods and parameter names that ../shared/API.md promises."""
+    import inspect
+
+    import pyltpda as lt
+
+    def params(func):
+        return set(inspect.signature(func).parameters)
+
+    ts = lt.TimeSeries.randn(fs=10, nsecs=100, seed=1)
+    for attr in ["x", "t", "y", "dy", "fs", "t0", "nsecs", "xunits", "yunits", "history", "name",
+                 "description", "uuid", "procinfo"]:
+        assert hasattr(ts, attr), attr
+    for name in ["zeros", "sine", "randn", "from_expression"]:
+        assert hasattr(lt.TimeSeries, name)
+    welch = {"nfft", "navs", "win", "olap", "order"}
+    for name in ["psd", "cpsd", "tfe", "cohere", "asd"]:
+        assert welch <= params(getattr(ts, name)), name
+    assert "scale" in params(ts.psd) and "scale" in params(ts.lpsd)
+    lp = {"kdes", "jdes", "kmin", "lmin", "win", "olap", "order"}
+    for name in ["lpsd", "lcpsd", "ltfe", "lcohere"]:
+        assert lp <= params(getattr(ts, name)), name
+    for name in ["filter", "filtfilt", "fftfilt"]:
+        assert "f" in params(getattr(ts, name))
+    assert "state" in params(ts.filter)
+    w = lt.Window("BH92", 64)
+    for attr in ["values", "nenbw", "psll", "rov", "w3db", "flatness"]:
+        assert hasattr(w, attr), attr
+    assert callable(w.enbw) and "BH92" in lt.windows()
+    assert {"gain", "poles", "zeros", "delay", "iunits", "ounits"} <= params(lt.PZModel)
+    for name in ["lowpass", "highpass", "bandpass", "bandreject", "from_model"]:
+        assert hasattr(lt.MIIR, name)
+    assert {"filters", "mode"} <= params(lt.FilterBank)
+    assert "fs" in params(lt.zdomain_fit)
+    model = lt.ssm_model("HARMONIC_OSC_1D")
+    assert {"inputs", "outputs"} <= params(model.select)
+    assert {"dt", "method"} <= params(model.discretize)
+    assert {"inputs", "noise", "constants", "outputs", "nsamples", "seed"} <= params(model.simulate)
+    assert {"inputs", "outputs", "f"} <= params(model.bode)
+    assert callable(model.set_parameters) and "HARMONIC_OSC_1D" in lt.ssm_models()
+    for name in ["submit", "retrieve", "query", "lineage"]:
+        assert hasattr(lt.Repository, name)
+    assert {"experiment_title", "experiment_description", "analysis_description"} <= \
+        params(lt.Repository.submit)
