@@ -170,7 +170,7 @@ def test_set_parameters_through_assembled_loop():
 
 
 def test_chain_against_python_control():
-    control = pytest.importorskip("control")
+    import control
     blocks = []
     for k in range(6):
         a = -0.3 - 0.1 * k
