@@ -62,7 +62,7 @@ def test_concurrent_writers(repo_url, tmp_path):
 def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
     import _repo_workers
 
-    kills = 50 if backend == "sqlite" else 25  # PostgreSQL is crash-safe by design: fewer rounds
+    kills = 50  # at least 50 kills on each backend, as the issue asks
     ctx = _context()
     rng = np.random.default_rng(2016)
     ack = tmp_path / "acks.txt"
