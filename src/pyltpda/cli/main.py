@@ -1,4 +1,4 @@
-"""``pyltpda`` command line: info, script, rebuild, demo, catalogue (and repo, later)."""
+"""``pyltpda`` command line: info, script, rebuild, demo, catalogue and repo (repositories)."""
 
 from __future__ import annotations
 
