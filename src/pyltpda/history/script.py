@@ -132,7 +132,8 @@ def _call_text(node: Node, writer: _Writer, parents: list[str]) -> str:
         func = how.split(":", 1)[1]
         args = []
         for name, value in params.items():
-            if sig[name].kind is inspect.Parameter.POSITIONAL_ONLY:
+            # names absent from the signature were taken by **kwargs (e.g. ssm_model's parameters)
+            if name in sig and sig[name].kind is inspect.Parameter.POSITIONAL_ONLY:
                 positional.append(writer.value(value, parents))
             else:
                 args.append(f"{name}={writer.value(value, parents)}")

@@ -532,6 +532,9 @@ def discretize_core(core: Core, dt: float, method: str = "internal", antialias: 
     """A continuous core discretised at ``dt`` (see :func:`pyltpda.ssm._linalg.discretize`)."""
     from pyltpda.ssm._linalg import DISCRETIZE_METHODS, discretize
 
+    # bool is an int subclass: float(True) == 1.0 would silently discretise at 1 s
+    if isinstance(dt, bool | np.bool_):
+        raise ParameterError(f"dt={dt!r} must be a positive time step in s")
     try:
         step = float(dt)
     except (TypeError, ValueError):
