@@ -206,7 +206,7 @@ def _miir_op(sos: Any = None, *, b: Any = None, a: Any = None, fs: float, iunits
         if not (np.all(np.isfinite(bb)) and np.all(np.isfinite(aa))):
             raise ParameterError("MIIR: b and a must be finite")
         if aa[0] == 0:
-            raise ParameterError(f"MIIR: a[0]={aa[0]!r} must be non-zero")
+            raise ParameterError(f"MIIR: a[0]={float(aa[0])!r} must be non-zero")
         n = max(bb.size, aa.size)
         if n <= 3:
             bb = np.pad(bb, (0, 3 - bb.size))
