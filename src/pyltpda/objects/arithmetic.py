@@ -234,26 +234,34 @@ def neg(a: Any) -> Any:
 
 # -- elementwise functions ---------------------------------------------------------------------
 
-def _angle_input(obj: DataObject, fname: str) -> np.ndarray:
+def _angle_scale(obj: DataObject, fname: str) -> float:
+    """The factor that converts the data to radians."""
     if obj.yunits == DIMENSIONLESS or obj.yunits == u.rad:
-        return obj.y
+        return 1.0
     try:
-        return obj.y * float(obj.yunits.to(u.rad))
+        return float(obj.yunits.to(u.rad))
     except u.UnitConversionError:
         raise UnitsError(f"{fname}: needs an angle or a dimensionless input, got "
                          f"[{format_unit(obj.yunits)}]") from None
 
 
-def _dimensionless_input(obj: DataObject, fname: str) -> np.ndarray:
+def _dimensionless_scale(obj: DataObject, fname: str) -> float:
+    """The factor that converts the data to a plain number (radians count as dimensionless)."""
     if obj.yunits == DIMENSIONLESS:
-        return obj.y
+        return 1.0
     try:
-        return obj.y * float(obj.yunits.to(DIMENSIONLESS, equivalencies=u.dimensionless_angles()))
+        return float(obj.yunits.to(DIMENSIONLESS, equivalencies=u.dimensionless_angles()))
     except u.UnitConversionError:
         raise UnitsError(f"{fname}: needs a dimensionless input, got [{format_unit(obj.yunits)}]") from None
 
 
-# name: (function, input rule, output unit rule, |derivative| or None for "same as dy")
+def _zero_if_real(gain: Callable) -> Callable:
+    """A gain that is 0 for real data (whose uncertainty lies along the real axis)."""
+    return lambda y: gain(y) if y.dtype.kind == "c" else np.zeros(y.shape)
+
+
+# name: (function, input rule, output unit rule, gain or None for "same as dy").
+# The gain is |f'(y)|; for complex data (dy bounds |δz|) it is the largest stretch of f at z.
 _KEEP, _DIMLESS, _ANGLE = "keep", "dimensionless", "angle"
 _ELEMENTWISE: dict[str, tuple[Callable, str, Callable[[Any], Any], Callable | None]] = {
     "abs": (np.abs, _KEEP, lambda un: un, None),
@@ -271,9 +279,9 @@ _ELEMENTWISE: dict[str, tuple[Callable, str, Callable[[Any], Any], Callable | No
     "cosh": (np.cosh, _DIMLESS, lambda un: DIMENSIONLESS, lambda y: np.abs(np.sinh(y))),
     "tanh": (np.tanh, _DIMLESS, lambda un: DIMENSIONLESS, lambda y: np.abs(1 - np.tanh(y) ** 2)),
     "real": (np.real, _KEEP, lambda un: un, None),
-    "imag": (np.imag, _KEEP, lambda un: un, None),
+    "imag": (np.imag, _KEEP, lambda un: un, _zero_if_real(lambda y: np.ones(y.shape))),
     "conj": (np.conj, _KEEP, lambda un: un, None),
-    "angle": (np.angle, _KEEP, lambda un: u.rad, lambda y: 1 / np.abs(y)),
+    "angle": (np.angle, _KEEP, lambda un: u.rad, _zero_if_real(lambda y: 1 / np.abs(y))),
 }
 
 
@@ -283,17 +291,15 @@ def _make_elementwise(fname: str) -> Callable[..., Any]:
     def elementwise(obj: Any) -> Any:
         if not isinstance(obj, DataObject):
             raise ParameterError(f"{fname}: obj must be a pyltpda data object, got {type(obj).__name__}")
-        if rule == _DIMLESS:
-            y = _dimensionless_input(obj, fname)
-        elif rule == _ANGLE:
-            y = _angle_input(obj, fname)
-        else:
-            y = obj.y
+        k = _dimensionless_scale(obj, fname) if rule == _DIMLESS else \
+            _angle_scale(obj, fname) if rule == _ANGLE else 1.0
+        y = obj.y if k == 1.0 else obj.y * k
         with np.errstate(divide="ignore", invalid="ignore"):
             out = func(y)
             dy = None
             if obj.dy is not None:
-                dy = obj.dy if deriv is None else deriv(y) * obj.dy
+                # the chain rule through the unit conversion: d f(k y) / dy = k f'(k y)
+                dy = obj.dy if deriv is None else deriv(y) * (obj.dy if k == 1.0 else obj.dy * abs(k))
         return _result(obj, out, dy, unit_rule(obj.yunits), _Operand(obj, "obj"), _Operand(obj, "obj"))
 
     elementwise.__name__ = fname
@@ -311,7 +317,10 @@ DataObject.phase = DataObject.angle  # type: ignore[attr-defined]
 
 @operation("unwrap", category="maths", methods=(DataObject,))
 def unwrap(obj: Any, *, discont: float | None = None) -> Any:
-    """Unwrap a phase (radians) along the data, removing 2π jumps.
+    """Unwrap a phase along the data, removing jumps of a full turn (2π rad, 360°, ...).
+
+    The data keeps its angle units (dimensionless data is taken as radians);
+    ``discont`` is in radians (default π).
 
     Examples
     --------
@@ -320,8 +329,10 @@ def unwrap(obj: Any, *, discont: float | None = None) -> Any:
     >>> bool(abs(p.y[1] - (2 * np.pi - 3.0)) < 1e-12)
     True
     """
-    y = _angle_input(obj, "unwrap")
-    out = np.unwrap(y, discont=discont) if y.ndim else y
+    k = _angle_scale(obj, "unwrap")
+    y = obj.y
+    out = np.unwrap(y, discont=None if discont is None else discont / k, period=2 * np.pi / k) \
+        if y.ndim else y
     return _result(obj, out, obj.dy, obj.yunits if obj.yunits != DIMENSIONLESS else u.rad,
                    _Operand(obj, "obj"), _Operand(obj, "obj"))
 
