@@ -1,0 +1,292 @@
+"""LPSD-family matrix against an independent, vectorised plain-numpy reference.
+
+The reference plans the bins as Tröbs & Heinzel (2006) write them (REFERENCES.md)
+— or takes LTPDA's plan from the result's procinfo, whose layout other tests
+check — builds the windows itself, detrends each segment with ``np.linalg.lstsq``
+and evaluates a single-frequency DFT per bin.
+"""
+
+import math
+
+import astropy.units as u
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.special import i0
+
+import pyltpda as lt
+from pyltpda.spectral._lpsd import lpsd_sums, plan_paper
+from pyltpda.spectral.windows import _table
+
+FS = 4.0
+COS = {name: row["coefficients"] for name, row in _table().items()}
+ROV = {name: row["rov"] for name, row in _table().items()}
+WINDOWS = ["BH92", "Hanning", "HFT95", "Rectangular", "Bartlett", "Welch", "Nuttall4c", "SFT5F", "FTHP",
+           ("Kaiser", 100.0), ("Kaiser", 200.0)]
+
+
+def wid(w):
+    return f"Kaiser{w[1]:g}" if isinstance(w, tuple) else w
+
+
+def spec(w):
+    return {"name": "Kaiser", "psll": w[1]} if isinstance(w, tuple) else w
+
+
+def kaiser_alpha(psll):
+    x = psll / 100
+    return -0.0821377 + 4.71469 * x - 0.493285 * x**2 + 0.0889732 * x**3
+
+
+def rov(w):
+    if isinstance(w, tuple):
+        a = kaiser_alpha(w[1])
+        return 100 - 1 / (0.0061076 + 0.00912223 * a - 0.000925946 * a**2 + 4.42204e-05 * a**3)
+    return ROV[w]
+
+
+def ref_window(w, L):
+    j = np.arange(L)
+    t = 2 * j / L - 1
+    if isinstance(w, tuple):
+        a = kaiser_alpha(w[1])
+        return i0(np.pi * a * np.sqrt(np.maximum(0, 1 - t**2))) / i0(np.pi * a)
+    if w == "Rectangular":
+        return np.ones(L)
+    if w == "Welch":
+        return 1 - t**2
+    if w == "Bartlett":
+        return 1 - np.abs(t)
+    return sum(c * np.cos(k * 2 * np.pi * j / L) for k, c in enumerate(COS[w]))
+
+
+def ref_plan(n, fs, *, kdes, jdes, kmin, lmin, olap, fmin=None, fmax=None):
+    xi = olap / 100
+    r_avg = fs / n * (1 + (1 - xi) * (kdes - 1))
+    r_min = fs / n * (1 + (1 - xi) * (kmin - 1))
+    fmin = r_min if fmin is None else fmin
+    fmax = fs / 2 if fmax is None else fmax
+    g = math.log(fmax) - math.log(fmin)
+    out = []
+    for j in range(jdes):
+        f = fmin * math.exp(j * g / (jdes - 1))
+        r1 = f * (math.exp(g / (jdes - 1)) - 1)
+        r2 = r1 if r1 >= r_avg else (math.sqrt(r_avg * r1) if math.sqrt(r_avg * r1) > r_min else r_min)
+        L = min(max(round(fs / r2), lmin, 1), n)
+        D = max(round((1 - xi) * L), 1)
+        K = (n - L) // D + 1
+        out.append((f, L, np.arange(K) * D))
+    return out
+
+
+def ref_bin(x, y, fs, f, L, starts, w, order, scale="PSD"):
+    """One bin: (auto, cross, dy of auto) from segments starting at ``starts``."""
+    win = ref_window(w, L)
+    m = f / (fs / L)
+    e = win * np.exp(-2j * np.pi * m * np.arange(L) / L)
+    idx = starts[:, None] + np.arange(L)
+    out = []
+    for d in (x, y):
+        segs = d[idx]
+        if order >= 0:
+            v = np.vander(np.linspace(-1, 1, L), order + 1)
+            coef, *_ = np.linalg.lstsq(v, segs.T, rcond=None)
+            segs = segs - (v @ coef).T
+        out.append(segs @ e)
+    a, b = out
+    norm = 2 / (fs * np.sum(win**2)) if scale == "PSD" else 2 / np.sum(win) ** 2
+    pxx = np.abs(a) ** 2
+    K = len(starts)
+    sd = np.std(pxx, ddof=1) / math.sqrt(K) if K > 1 else pxx.mean()
+    return pxx.mean() * norm, np.mean(np.conj(a) * b) * norm, sd * norm, np.mean(np.abs(b) ** 2) * norm
+
+
+@pytest.fixture(scope="module")
+def data():
+    rng = np.random.default_rng(1618)
+    n = 1200
+    t = np.arange(n) / FS
+    x = np.cumsum(rng.standard_normal(n)) * 0.05 + rng.standard_normal(n) + 3.0 + 0.01 * t
+    y = 0.7 * np.roll(x, 2) + rng.standard_normal(n) - 2.0
+    return lt.TimeSeries(x, fs=FS, yunits="m", name="x"), lt.TimeSeries(y, fs=FS, yunits="N", name="y")
+
+
+def check_against(s, c, bins, x, y, w, order, scale="PSD"):
+    ref = [ref_bin(x.y, y.y, FS, f, L, starts, w, order, scale) for f, L, starts in bins]
+    p, cx, sd, _ = (np.array(v) for v in zip(*ref, strict=True))
+    np.testing.assert_allclose(s.y, p, rtol=1e-8, atol=1e-12 * p.max())
+    np.testing.assert_allclose(s.dy, sd, rtol=1e-6, atol=1e-10 * p.max())
+    np.testing.assert_allclose(c.y, cx, rtol=1e-7, atol=1e-9 * np.abs(cx).max())
+
+
+@pytest.mark.parametrize("w", WINDOWS, ids=wid)
+@pytest.mark.parametrize("order", [-1, 0, 1, 2, 3])
+@pytest.mark.parametrize("olap", [None, 0.0])
+def test_paper_plan_against_reference(data, w, order, olap):
+    x, y = data
+    kw = {"kdes": 12, "jdes": 18, "kmin": 2, "win": spec(w), "olap": olap, "order": order}
+    s = x.lpsd(**kw)
+    c = x.lcpsd(y, **kw)
+    ov = rov(w) if olap is None else olap
+    assert s.procinfo["olap"] == pytest.approx(ov, rel=1e-13)
+    bins = ref_plan(len(x), FS, kdes=12, jdes=18, kmin=2, lmin=0, olap=ov)
+    np.testing.assert_allclose(s.f, [b[0] for b in bins], rtol=1e-13)
+    np.testing.assert_array_equal(s.procinfo["L"], [b[1] for b in bins])
+    np.testing.assert_array_equal(s.navs, [b[2].size for b in bins])
+    check_against(s, c, bins, x, y, w, order)
+
+
+@pytest.mark.parametrize("w", WINDOWS, ids=wid)
+@pytest.mark.parametrize("order", [-1, 2])
+def test_ltpda_plan_against_reference(data, w, order):
+    x, y = data
+    kw = {"kdes": 15, "jdes": 40, "win": spec(w), "order": order, "plan": "ltpda"}
+    s = x.lpsd(**kw)
+    c = x.lcpsd(y, **kw)
+    bins = []
+    for f, L, K, D in zip(s.f, s.procinfo["L"], s.navs, s.procinfo["D"], strict=True):
+        starts, st_ = [], 0.0
+        for _ in range(int(K)):  # LTPDA's core: start += shift, rounded half up
+            starts.append(math.floor(st_ + 0.5))
+            st_ += D
+        assert starts[-1] + L <= len(x)
+        bins.append((f, int(L), np.array(starts)))
+    check_against(s, c, bins, x, y, w, order)
+
+
+@pytest.mark.parametrize("w", ["BH92", "Hanning", ("Kaiser", 150.0)], ids=wid)
+@pytest.mark.parametrize("scale", ["PSD", "ASD", "PS", "AS"])
+@pytest.mark.parametrize("plan", ["paper", "ltpda"])
+def test_scales_against_reference(data, w, scale, plan):
+    x, y = data
+    kw = {"kdes": 10, "jdes": 20, "win": spec(w), "plan": plan}
+    s = x.lpsd(scale=scale, **kw)
+    power = "PSD" if scale in ("PSD", "ASD") else "PS"
+    L = s.procinfo["L"]
+    ref = []
+    for f, Lj, K, D in zip(s.f, L, s.navs, s.procinfo["D"], strict=True):
+        starts = np.floor(np.arange(int(K)) * D + 0.5).astype(int) if plan == "paper" else None
+        if starts is None:
+            starts, acc = [], 0.0
+            for _ in range(int(K)):
+                starts.append(math.floor(acc + 0.5))
+                acc += D
+            starts = np.array(starts)
+        ref.append(ref_bin(x.y, y.y, FS, f, int(Lj), starts, w, 0, power)[0])
+    ref = np.array(ref)
+    expect = np.sqrt(ref) if scale in ("ASD", "AS") else ref
+    np.testing.assert_allclose(s.y, expect, rtol=1e-8)
+    # enbw per bin: fs Σw² / (Σw)²
+    enbw = [FS * np.sum(ref_window(w, int(Lj)) ** 2) / np.sum(ref_window(w, int(Lj))) ** 2 for Lj in L]
+    np.testing.assert_allclose(s.enbw, enbw, rtol=1e-10)
+    unit = {"PSD": u.m**2 / u.Hz, "ASD": u.m / u.Hz**0.5, "PS": u.m**2, "AS": u.m}[scale]
+    assert s.yunits == unit
+    if scale in ("PS", "AS"):
+        assert x.lcpsd(y, scale="PS", **kw).yunits == u.m * u.N
+
+
+@pytest.mark.parametrize("w", WINDOWS, ids=wid)
+@pytest.mark.parametrize("order", [-1, 0, 1])
+def test_ltfe_and_lcohere_against_reference(data, w, order):
+    x, y = data
+    kw = {"kdes": 12, "jdes": 15, "win": spec(w), "order": order, "olap": 40.0}
+    bins = ref_plan(len(x), FS, kdes=12, jdes=15, kmin=2, lmin=0, olap=40.0)
+    ref = [ref_bin(x.y, y.y, FS, f, L, starts, w, order) for f, L, starts in bins]
+    pxx, pxy, _, pyy = (np.array(v) for v in zip(*ref, strict=True))
+    t = x.ltfe(y, **kw)
+    np.testing.assert_allclose(t.y, pxy / pxx, rtol=1e-7)
+    g2 = np.abs(pxy) ** 2 / (pxx * pyy)
+    c = x.lcohere(y, **kw)
+    np.testing.assert_allclose(c.y, g2, rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(c.dy, np.sqrt(2 * g2) * (1 - g2) / np.sqrt(c.navs), rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(x.lcohere(y, type="C", **kw).y, pxy / np.sqrt(pxx * pyy), rtol=1e-7)
+    np.testing.assert_allclose(t.dy, np.abs(t.y) * np.sqrt((1 - c.y) / (2 * t.navs * c.y)), rtol=1e-9)
+    assert t.yunits == u.N / u.m and c.yunits == u.dimensionless_unscaled
+
+
+@pytest.mark.parametrize("fmin,fmax,lmin", [(0.01, 1.0, 0), (0.05, 2.0, 0), (None, 0.5, 0), (0.02, None, 0),
+                                            (None, None, 50), (None, None, 400), (0.1, 1.5, 100)])
+@pytest.mark.parametrize("kmin", [1, 3])
+def test_band_lmin_kmin_against_reference(data, fmin, fmax, lmin, kmin):
+    x, y = data
+    kw = {"kdes": 8, "jdes": 12, "kmin": kmin, "lmin": lmin, "fmin": fmin, "fmax": fmax, "olap": 50.0}
+    s = x.lpsd(**kw)
+    c = x.lcpsd(y, **kw)
+    bins = ref_plan(len(x), FS, kdes=8, jdes=12, kmin=kmin, lmin=lmin, olap=50.0, fmin=fmin, fmax=fmax)
+    np.testing.assert_array_equal(s.procinfo["L"], [b[1] for b in bins])
+    assert np.all(s.procinfo["L"] >= min(lmin, len(x)))
+    if fmin is not None:
+        assert s.f[0] == pytest.approx(fmin, rel=1e-14)
+    assert s.f[-1] == pytest.approx(FS / 2 if fmax is None else fmax, rel=1e-13)
+    check_against(s, c, bins, x, y, "BH92", 0)
+
+
+@pytest.mark.parametrize("w", ["BH92", "HFT95", "Welch", "Bartlett", ("Kaiser", 120.0)], ids=wid)
+@pytest.mark.parametrize("order", [-1, 0, 1, 3])
+def test_block_path_equals_full_table_path(w, order):
+    # segments longer than full_max are swept block by block (1024 samples): same numbers
+    x = np.random.default_rng(3).standard_normal(6000) + 1.0
+    y = np.random.default_rng(4).standard_normal(6000)
+    win = lt.Window("Kaiser", 8, psll=w[1]) if isinstance(w, tuple) else lt.Window(w, 8)
+    plan = plan_paper(6000, FS, kdes=5, jdes=12, kmin=2, lmin=16, olap=50.0)  # L > order
+    assert plan.L.max() > 2048  # several blocks
+    args = {"kind": win.kind, "coeffs": win.coefficients, "alpha": win.alpha, "order": order}
+    full = lpsd_sums(x, y, plan, **args)
+    blocks = lpsd_sums(x, y, plan, full_max=0, **args)
+    np.testing.assert_allclose(blocks[:, [0, 2, 7, 8]], full[:, [0, 2, 7, 8]], rtol=1e-11)
+    np.testing.assert_allclose(blocks[:, 4:6], full[:, 4:6], rtol=1e-9, atol=1e-11 * np.abs(full[:, 4:6]).max())
+
+
+@pytest.fixture(scope="module")
+def white():
+    return lt.TimeSeries.randn(fs=FS, nsecs=5000, seed=5772, yunits="V")
+
+
+@pytest.mark.parametrize("w", WINDOWS, ids=wid)
+def test_white_noise_level_every_window(white, w):
+    # 2 var/fs (the sample variance: the level of this realisation); the bins with K >= 100 averaged.
+    # Neighbouring log bins overlap in frequency, so their errors are correlated: 3 % allowed.
+    s = white.lpsd(kdes=50, jdes=60, win=spec(w))
+    good = s.navs >= 100
+    assert good.sum() >= 20
+    assert s.y[good].mean() == pytest.approx(2 * white.y.var() / FS, rel=0.03)
+    a = white.lpsd(kdes=50, jdes=60, win=spec(w), scale="ASD")
+    np.testing.assert_allclose(a.y, np.sqrt(s.y), rtol=1e-14)
+
+
+@settings(max_examples=15)
+@given(st.floats(1e-20, 1e20), st.sampled_from([-1, 0, 1]))
+def test_quadratic_scaling(a, order):
+    x = lt.TimeSeries.randn(fs=FS, nsecs=200, seed=7)
+    b = (x * a).lpsd(jdes=15, kdes=10, order=order).y
+    np.testing.assert_allclose(b, x.lpsd(jdes=15, kdes=10, order=order).y * a * a, rtol=1e-9)
+
+
+@settings(max_examples=15)
+@given(st.floats(-1e3, 1e3), st.sampled_from(["BH92", "Hanning", "Welch"]))
+def test_offset_removed_by_mean_detrend(c, name):
+    x = lt.TimeSeries.randn(fs=FS, nsecs=200, seed=8)
+    base = x.lpsd(jdes=15, kdes=10, win=name).y
+    shifted = lt.TimeSeries(x.y + c, fs=FS).lpsd(jdes=15, kdes=10, win=name).y
+    np.testing.assert_allclose(shifted, base, rtol=1e-7, atol=1e-12 * base.max())
+
+
+@pytest.mark.parametrize("call", [
+    lambda x, y: x.lpsd(jdes=15, win="Hanning", order=2, scale="AS", olap=20.0),
+    lambda x, y: x.lpsd(jdes=15, fmin=0.01, fmax=1.0, lmin=20, kmin=3),
+    lambda x, y: x.lcpsd(y, jdes=15, scale="PS", plan="ltpda"),
+    lambda x, y: x.ltfe(y, jdes=15, win={"name": "Kaiser", "psll": 90}),
+    lambda x, y: x.lcohere(y, jdes=15, order=-1),
+])
+def test_round_trips(tmp_path, call):
+    x = lt.TimeSeries.randn(fs=FS, nsecs=200, seed=1, yunits="m")
+    y = lt.TimeSeries.randn(fs=FS, nsecs=200, seed=2, yunits="N")
+    r = call(x, y)
+    assert lt.rebuild(r).equals(r)
+    ns = {"__name__": "rebuilt"}
+    exec(r.history.to_script(), ns)
+    assert ns["result"].equals(r)
+    r.save(tmp_path / "r.lt")
+    back = lt.load(tmp_path / "r.lt")
+    assert back.equals(r) and not back.differences(r)
