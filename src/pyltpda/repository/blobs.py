@@ -16,6 +16,7 @@ import numpy as np
 from sqlalchemy import Connection, bindparam, func, select
 
 from pyltpda.errors import IntegrityError
+from pyltpda.history.node import c_order
 from pyltpda.repository.schema import blob_chunks, blobs
 
 __all__ = ["CHUNK_BYTES", "insert_blobs", "read_blobs", "verify_blob"]
@@ -27,7 +28,9 @@ _ALLOWED = frozenset({"|b1", "|i1", "|u1", "<i2", "<u2", "<i4", "<u4", "<i8", "<
 
 
 def _le_contiguous(arr: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(arr)
+    # c_order, not np.ascontiguousarray: that makes a 0-d array 1-d, so the stored shape [1] no
+    # longer matched the array's hash (computed on shape ()) and retrieve failed its checksum
+    a = c_order(arr)
     if a.dtype.byteorder == ">":
         a = a.astype(a.dtype.newbyteorder("<"))
     return a
