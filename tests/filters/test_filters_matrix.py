@@ -518,3 +518,17 @@ def test_filter_objects_rebuild_script_save_load(which, tmp_path):
     obj.save(tmp_path / "o.lt")
     back = lt.load(tmp_path / "o.lt")
     assert back.equals(obj) and not back.differences(obj)
+
+
+@pytest.mark.parametrize("op", ["filter", "filtfilt", "fftfilt"])
+@pytest.mark.parametrize("which", ["miir", "mfir", "bank", "model"])
+def test_empty_series_gives_empty_result(op, which):
+    flt = {"miir": lt.MIIR.lowpass(order=2, fc=1.0, fs=FS, iunits="V", ounits="m"),
+           "mfir": lt.MFIR([0.5, 0.5], fs=FS, iunits="V", ounits="m"),
+           "bank": lt.FilterBank([lt.MIIR.lowpass(order=2, fc=1.0, fs=FS),
+                                  lt.MFIR([0.5, 0.5], fs=FS)], mode="series"),
+           "model": lt.PZModel(poles=[1.0], iunits="V", ounits="m")}[which]
+    y = getattr(lt.TimeSeries(np.zeros(0), fs=FS, yunits="V"), op)(flt)
+    assert y.y.shape == (0,) and y.y.dtype.kind == "f"
+    power = 2 if op == "filtfilt" else 1
+    assert y.yunits == lt.parse_unit("V") * (flt.ounits / flt.iunits) ** power

@@ -421,3 +421,13 @@ def test_rebuild_script_and_save_load(which, tmp_path):
     back = lt.load(path)
     assert back.equals(back) and back.equals(obj)
     assert not obj.differences(back)
+
+
+@pytest.mark.parametrize("t", list(TYPES))
+@pytest.mark.parametrize("g", [np.int64(4), np.float64(0.5), np.float32(2.0), 3])
+def test_numpy_scalar_gains_every_type(t, g):
+    a = TYPES[t](lt.PZModel(gain=1.5, poles=[(1.0, 2.0)], zeros=[0.1], iunits="V", ounits="m"))
+    f = np.logspace(-2, 1, 10)
+    assert np.allclose((a / g).resp(f).y, a.resp(f).y / float(g), rtol=1e-13)
+    assert np.allclose((a * g).resp(f).y, a.resp(f).y * float(g), rtol=1e-13)
+    assert (a / g).iunits == a.iunits and (a / g).ounits == a.ounits

@@ -156,7 +156,10 @@ def filtfilt(ts: Any, f: Any, *, padlen: int | None = None, prewarp: float | Non
     if pl < 0:
         raise ParameterError(f"padlen={padlen!r} must be >= 0")
     pl = min(pl, n - 1) if n > 1 else 0
-    if isinstance(flt, MIIR):
+    if n == 0:
+        # scipy's sosfiltfilt rejects an empty input; filter and fftfilt return an empty series
+        y = np.zeros(0, dtype=np.result_type(x, float))
+    elif isinstance(flt, MIIR):
         y = signal.sosfiltfilt(np.array(flt.sos), x, padlen=pl)
     else:
         ext = _odd_ext(x, pl) if pl > 0 else x

@@ -250,7 +250,9 @@ def _install_operators() -> None:
         cls.__rmul__ = lambda self, other: series(self, other)  # type: ignore[method-assign]
         cls.__add__ = lambda self, other: parallel(self, other)  # type: ignore[method-assign]
         cls.__truediv__ = lambda self, other: (  # type: ignore[method-assign]
-            series(self, 1.0 / other) if isinstance(other, int | float) else series(self, inverse(other)))
+            series(self, 1.0 / other)
+            if isinstance(other, int | float | np.integer | np.floating) and not isinstance(other, bool)
+            else series(self, inverse(other)))  # numpy scalars are gains too, as in series()
 
 
 _install_operators()
