@@ -532,3 +532,15 @@ def test_empty_series_gives_empty_result(op, which):
     assert y.y.shape == (0,) and y.y.dtype.kind == "f"
     power = 2 if op == "filtfilt" else 1
     assert y.yunits == lt.parse_unit("V") * (flt.ounits / flt.iunits) ** power
+
+
+@pytest.mark.parametrize("model", [lt.PZModel(poles=[0.0, 1.0]), lt.PZModel(poles=[0.0]),
+                                   lt.PZModel(gain=2.0, poles=[0.0, (0.5, 3.0)], zeros=[0.2], delay=0.0123)],
+                         ids=["integrator+pole", "integrator", "integrator+pair+delay"])
+def test_fit_method_with_a_pole_at_the_origin(model):
+    # the fit grid used to include DC, where an integrator's response is infinite (LinAlgError)
+    d = lt.MIIR.from_model(model, fs=10.0, method="fit")
+    f = np.logspace(-3, np.log10(0.5), 40)
+    assert np.max(np.abs(d.resp(f).y / model.resp(f).y - 1)) < 1e-3
+    assert np.isfinite(d.procinfo["max_relative_error"]) and d.procinfo["max_relative_error"] < 2e-3
+    assert np.any(np.isclose(d.zpk()[1], 1.0, atol=1e-12))     # s = 0 maps to z = 1 exactly

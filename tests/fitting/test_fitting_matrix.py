@@ -208,6 +208,7 @@ MEAS = lt.PZModel(poles=[1.0]).resp(f1=0.1, f2=4.0, nf=30)
     ({"weights": np.ones(29)}, r"weights must be 30 finite non-negative numbers"),
     ({"weights": -np.ones(30)}, r"weights must be 30 finite"),
     ({"weights": np.full(30, np.inf)}, r"weights must be 30 finite"),
+    ({"weights": np.zeros(30)}, r"weights are all zero"),
     ({"chi2tol": 0.0}, r"chi2tol=0.0 must be a positive number"),
     ({"chi2tol": True}, r"chi2tol=True"),
 ])

@@ -242,7 +242,9 @@ def fitted_sos(response: Any, poles_s: np.ndarray, fs: float, fmax: float, fmin:
     pz = np.exp(np.asarray(poles_s, dtype=complex) / fs)
     den = np.real(np.poly(pz)) if n else np.array([1.0])
     lo = max(min(fmin, fmax / 10), fmax * 1e-7)
-    f = np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(fmax), npoints - 1)])
+    # DC is on the grid unless a pole sits at s = 0 (z = 1): there H and 1/D are infinite
+    dc = [] if np.any(np.asarray(poles_s) == 0) else [0.0]
+    f = np.concatenate([dc, np.logspace(np.log10(lo), np.log10(fmax), npoints - len(dc))])
     h = np.asarray(response(f), dtype=complex)
     mag = np.abs(h)
     floor = 1e-12 * float(np.max(mag)) if np.max(mag) > 0 else 1.0

@@ -61,6 +61,9 @@ def _prepare(fseries: Any, weights: Any, min_order: Any, max_order: Any, n_iter:
         w = np.asarray(weights, dtype=float).reshape(-1)
         if w.shape != h.shape or not np.all(np.isfinite(w)) or np.any(w < 0):
             raise ParameterError(f"{opname}: weights must be {h.size} finite non-negative numbers")
+        if not np.any(w > 0):
+            # all-zero weights make every fit "exact" (relative error 0/0 taken as 0)
+            raise ParameterError(f"{opname}: weights are all zero")
     return f, h, w, dy
 
 
