@@ -210,8 +210,6 @@ def test_parseval_one_segment(values, name, order):
     # one segment, any window: Σ_k PSD_k Δf = Σ (w x̃)² / Σ w²  (x̃ = x, or x minus its mean)
     x = np.asarray(values)
     w = window_of(name, x.size).values
-    if not np.any(w):
-        return
     s = lt.TimeSeries(x, fs=FS).psd(win=spec_of(name), order=order)
     xt = x - x.mean() if order == 0 else x
     expect = np.sum((w * xt) ** 2) / np.sum(w**2)

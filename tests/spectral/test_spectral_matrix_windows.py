@@ -60,7 +60,7 @@ def ref_psll(w):
 
 def ref_w3db(w):
     bins, spec = padded_spectrum(w, over=256)
-    target = 1 / math.sqrt(2)
+    target = 10 ** (-3 / 20)  # exactly -3 dB, as the published table
     i = int(np.flatnonzero(spec < target)[0])
     # linear interpolation between the two grid points straddling -3 dB
     b = bins[i - 1] + (spec[i - 1] - target) / (spec[i - 1] - spec[i]) * (bins[i] - bins[i - 1])
@@ -100,8 +100,10 @@ def test_psll_from_padded_fft_against_table(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_3db_width_against_table(name):
     w3 = ref_w3db(ref_values(name, N))
-    assert w3 == pytest.approx(float(ROWS[name]["w3db_bins"]), abs=0.01)
-    assert lt.Window(name, N).w3db == pytest.approx(w3, abs=2e-3)
+    # the table gives 4-5 significant digits
+    assert w3 == pytest.approx(float(ROWS[name]["w3db_bins"]), abs=6e-4)
+    assert lt.Window(name, N).w3db == pytest.approx(float(ROWS[name]["w3db_bins"]), abs=3e-4)
+    assert lt.Window(name, N).w3db == pytest.approx(w3, abs=5e-4)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -110,6 +112,18 @@ def test_flatness_from_dtft_against_table(name):
     flat = 20 * math.log10(dtft(w, 0.5) / dtft(w, 0.0))
     assert flat == pytest.approx(float(ROWS[name]["flatness_db"]), abs=0.02)
     assert lt.Window(name, N).flatness == pytest.approx(flat, abs=1e-6)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_table_flatness_semantics(name):
+    # the table's flatness is the gain at half a bin, except for flat tops whose passband ripple
+    # rises above the peak: there it is the highest ripple (Heinzel's e_max), positive
+    w = ref_values(name, N)
+    b = np.linspace(0, 0.5, 201)
+    gain = np.array([20 * math.log10(dtft(w, v) / dtft(w, 0.0)) for v in b])
+    table = float(ROWS[name]["flatness_db"])
+    expect = gain.max() if table > 0 else gain[-1]
+    assert table == pytest.approx(expect, abs=2e-4)
 
 
 @pytest.mark.parametrize("name", NAMES)

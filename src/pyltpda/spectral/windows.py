@@ -156,7 +156,7 @@ class Window:
     rov : float
         Recommended overlap (%), from the table (Kaiser: Heinzel's fit).
     w3db : float
-        3-dB bandwidth (bins), computed.
+        3-dB bandwidth (bins, full width at exactly −3 dB, as the table), computed.
     flatness : float
         Amplitude at half a bin relative to the peak (dB), computed.
 
@@ -352,7 +352,9 @@ class Window:
     def w3db(self) -> float:
         def compute() -> float:
             bins, spec, _ = self._grid()
-            target = spec[0] / math.sqrt(2.0)
+            # exactly -3 dB (10^(-3/20)), as Heinzel's table: half power (1/sqrt 2, -3.0103 dB)
+            # would make every width ~0.15 % wider than the published W3dB
+            target = spec[0] * 10.0 ** (-3.0 / 20.0)
             below = np.flatnonzero(spec < target)
             i = int(below[0])
             a, b = bins[i - 1], bins[i]
