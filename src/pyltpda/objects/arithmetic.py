@@ -213,8 +213,15 @@ def power(a: Any, b: Any) -> Any:
         dy = None
         if x.dy is not None or y.dy is not None:
             dy = _quad(None if x.dy is None else np.abs(y.y * np.power(x.y, y.y - 1)) * x.dy,
-                       None if y.dy is None else np.abs(r * np.log(np.abs(x.y))) * y.dy)
+                       # d(x^b)/db = x^b log x, with the complex log for complex or negative x
+                       None if y.dy is None else np.abs(r * _log(x.y)) * y.dy)
     return _result(container, r, dy, unit, x, y)
+
+
+def _log(x: np.ndarray) -> np.ndarray:
+    """log x, complex where x is complex or negative."""
+    x = np.asarray(x)
+    return np.log(x) if x.dtype.kind == "c" or not np.any(x < 0) else np.log(x.astype(np.complex128))
 
 
 @operation("neg", category="arithmetic", script="unary:-")

@@ -45,6 +45,17 @@ class CData(DataObject):
         """The value as a Python scalar (0-d data) or the array."""
         return self._y.item() if self._y.ndim == 0 else self._y
 
+    @property
+    def unit(self) -> Any:
+        """Alias of ``yunits``.
+
+        With ``.value`` and ``.unit`` a CData reads as a Quantity to astropy, which unwraps it
+        before pyltpda is asked when a Quantity comes first (``quantity * cdata`` is a
+        Quantity): the alias makes astropy use the CData's units instead of taking it as a
+        dimensionless number, and ``astropy.units.Quantity(cdata)`` keep them.
+        """
+        return self._yunits
+
     def __float__(self) -> float:
         if self._y.size != 1:
             raise TypeError(f"only a single-valued CData converts to float (size {self._y.size})")
