@@ -3,6 +3,8 @@ corner figures, FIR designs, chunked/steady-state/zero-phase/FFT filtering, bad 
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import signal
 
 import pyltpda as lt
@@ -452,6 +454,8 @@ def test_bad_fir_design(kind, bad, match):
     (lambda: lt.MIIR.from_model(lt.PZModel(poles=[1.0]), fs=FS, method="fit", fmax=0.0), "fmax=0.0"),
     (lambda: lt.MFIR.from_model(lt.PZModel(poles=[1.0]), fs=FS, ntaps=0), "ntaps=0"),
     (lambda: lt.MFIR.from_model(lt.PZModel(zeros=[1.0]), fs=FS, ntaps=10), "improper"),
+    (lambda: lt.MFIR.from_model(lt.PZModel(poles=[1.0], delay=-0.2), fs=FS, ntaps=10),
+     r"delay=-0.2 s is negative \(non-causal\)"),
     (lambda: lt.MFIR.from_response(lt.PZModel(poles=[1.0]), ntaps=11, fs=FS), "FrequencySeries"),
     (lambda: lt.MFIR.from_response(lt.FrequencySeries([1.0, 1.0], f=[0.0, 1.0]), ntaps=10, fs=FS),
      "even-length"),
@@ -544,3 +548,82 @@ def test_fit_method_with_a_pole_at_the_origin(model):
     assert np.max(np.abs(d.resp(f).y / model.resp(f).y - 1)) < 1e-3
     assert np.isfinite(d.procinfo["max_relative_error"]) and d.procinfo["max_relative_error"] < 2e-3
     assert np.any(np.isclose(d.zpk()[1], 1.0, atol=1e-12))     # s = 0 maps to z = 1 exactly
+
+
+# -- impulse invariance and frequency sampling -------------------------------------------------
+
+@pytest.mark.parametrize("f0", [0.3, 1.0, 2.5])
+@pytest.mark.parametrize("q", [0.7, 3.0, 20.0])
+@pytest.mark.parametrize("delay", [0.0, 0.2, 0.137])
+def test_mfir_from_model_pair_impulse_response(f0, q, delay):
+    fs, n = 20.0, 256
+    m = lt.PZModel(gain=1.0, poles=[(f0, q)], delay=delay)
+    h = lt.MFIR.from_model(m, fs=fs, ntaps=n).h
+    w0 = 2 * np.pi * f0
+    sig, wd = w0 / (2 * q), w0 * np.sqrt(1 - 1 / (4 * q * q))
+    t = np.arange(n) / fs - delay
+    ref = np.where(t > 0, w0**2 / wd * np.exp(-sig * t) * np.sin(wd * np.clip(t, 0, None)), 0.0) / fs
+    assert np.allclose(h, ref, rtol=1e-10, atol=1e-14)
+
+
+@pytest.mark.parametrize("fp, fz", [(1.0, 3.0), (2.0, 0.5)])
+def test_mfir_from_model_direct_term_is_an_impulse(fp, fz):
+    fs = 20.0
+    m = lt.PZModel(gain=1.0, poles=[fp], zeros=[fz])
+    h = lt.MFIR.from_model(m, fs=fs, ntaps=50).h
+    wp, wz = 2 * np.pi * fp, 2 * np.pi * fz
+    d, r = wp / wz, wp / wz * (wz - wp)        # H = d + r / (s + wp)
+    t = np.arange(50) / fs
+    ref = r * np.exp(-wp * t) / fs
+    ref[0] = 0.5 * ref[0] + d
+    assert np.allclose(h, ref, rtol=1e-11, atol=1e-14)
+
+
+@pytest.mark.parametrize("ntaps", [15, 51])
+@pytest.mark.parametrize("window", ["hamming", "hann", ("kaiser", 5.0)])
+def test_mfir_from_real_response_equals_firwin2(ntaps, window):
+    f = np.array([0.0, 1.0, 2.0, 3.5, 10.0])
+    g = np.array([1.0, 1.0, 0.5, 0.0, 0.0])
+    flt = lt.MFIR.from_response(lt.FrequencySeries(g, f=f), ntaps=ntaps, fs=FS, window=window)
+    ref = signal.firwin2(ntaps, f, g, fs=FS, window=window)
+    assert np.allclose(flt.h, ref, rtol=1e-12, atol=1e-15)
+
+
+def test_miir_sections_are_normalised_to_a0():
+    raw = [[2.0, 1.0, 0.5, 2.0, -1.0, 0.25], [3.0, 0.0, 0.0, 1.5, 0.3, 0.0]]
+    flt = lt.MIIR(sos=raw, fs=FS)
+    assert np.allclose(flt.sos[:, 3], 1.0)
+    f = np.linspace(0, FS / 2, 17)
+    h = np.ones(f.size, dtype=complex)
+    x = _x(100)
+    ref = x
+    for row in raw:                         # lfilter divides by a0 itself
+        h *= signal.freqz(row[:3], row[3:], worN=f, fs=FS)[1]
+        ref = signal.lfilter(row[:3], row[3:], ref)
+    assert np.allclose(flt.resp(f).y, h, rtol=1e-13)
+    assert np.allclose(lt.TimeSeries(x, fs=FS).filter(flt).y, ref, rtol=1e-12)
+
+
+@pytest.mark.parametrize("b, a", [([1.0, 2.0, 3.0, 4.0, 5.0], [1.0]), ([1.0], [1.0, -0.5, 0.1, 0.01, 0.001]),
+                                  ([0.2, 0.1], [2.0, -0.4]), ([1.0, -1.0, 0.5, 0.3], [1.0, 0.2, 0.1, -0.05])])
+def test_miir_from_b_a_equals_lfilter(b, a):
+    flt = lt.MIIR(b=b, a=a, fs=FS)
+    x = _x(120, 4)
+    assert np.allclose(lt.TimeSeries(x, fs=FS).filter(flt).y, signal.lfilter(b, a, x), rtol=1e-10, atol=1e-12)
+    f = np.linspace(0, FS / 2, 11)
+    _, h = signal.freqz(b, a, worN=f, fs=FS)
+    assert np.allclose(flt.resp(f).y, h, rtol=1e-10, atol=1e-12)
+    assert np.allclose(flt.b, np.asarray(b) / a[0], rtol=1e-9, atol=1e-14)
+    assert np.allclose(flt.a, np.asarray(a) / a[0], rtol=1e-9, atol=1e-14)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.sampled_from(list(KINDS)), st.sampled_from(TYPES), st.integers(1, 6), st.integers(1, 199),
+       st.sampled_from(["zero", "steady"]))
+def test_split_anywhere_every_family(kind, ftype, order, cut, initial):
+    flt = design(kind, ftype, order)
+    y = np.random.default_rng(cut).standard_normal(200) - 0.7
+    whole = lt.TimeSeries(y, fs=FS).filter(flt, initial=initial)
+    a = lt.TimeSeries(y[:cut], fs=FS).filter(flt, initial=initial)
+    b = lt.TimeSeries(y[cut:], fs=FS).filter(flt, state=a.procinfo["state"])
+    assert np.max(np.abs(np.concatenate([a.y, b.y]) - whole.y)) <= 1e-11 * max(1.0, np.max(np.abs(whole.y)))

@@ -266,6 +266,10 @@ def from_model(model: Any, *, fs: float, ntaps: int, window: Any = None, name: s
     fs_v = _design.check_fs(fs)
     n = _check_ntaps(ntaps)
     win = None if window is None else _check_window(window, n)
+    if model.delay < 0:
+        # the taps start at t = 0: an advance would silently drop the response before −delay
+        raise ParameterError(f"the model's delay={model.delay!r} s is negative (non-causal); an FIR "
+                             "cannot advance the signal")
     if hasattr(model, "residues"):
         r, p, d = model.residues, model.poles, model.direct
     else:
