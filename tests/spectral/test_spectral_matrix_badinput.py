@@ -153,6 +153,28 @@ def test_band_order_and_ltpda_band(xy, est):
         LPSD[est](*xy, jdes=10, plan="ltpda", fmin=0.1)
 
 
+@pytest.mark.parametrize("est", list(LPSD))
+@pytest.mark.parametrize("kw,match", [
+    ({"kmin": 10**6}, "kmin=1000000 puts the default fmin=3390.01 Hz"),
+    ({"kmin": 10**6, "jdes": 1}, "kmin=1000000 puts the default fmin"),
+    ({"kmin": 1000, "olap": 50.0}, "kmin=1000 puts the default fmin=5.005 Hz"),
+    ({"fmax": 1e-3}, "fmax=0.001 must be above the default fmin=0.01339 Hz"),
+    ({"fmax": 0.01, "olap": 0.0}, "fmax=0.01 must be above the default fmin=0.02 Hz"),
+    ({"fmin": 2.0}, "fmin=2.0 must be < fmax=fs/2=2 Hz"),
+])
+def test_empty_band(xy, est, kw, match):
+    # an empty band names the parameter that emptied it (it was blamed on jdes)
+    kw = {"jdes": 10, **kw}
+    with pytest.raises(ParameterError, match=re.escape(match)):
+        LPSD[est](*xy, **kw)
+
+
+@pytest.mark.parametrize("kw", [{"fmin": 2.0, "jdes": 1}, {"kmin": 200, "jdes": 5}, {"fmax": 0.02, "jdes": 3}])
+def test_narrow_but_valid_bands(xy, kw):
+    s = xy[0].lpsd(**kw)
+    assert len(s) == kw["jdes"] and np.all(s.f <= FS / 2) and np.all(np.isfinite(s.y))
+
+
 @pytest.mark.parametrize("est", list(ALL))
 @pytest.mark.parametrize("bad", [np.ones(50), 3.0, None, "x"])
 def test_inputs_that_are_not_series(xy, est, bad):

@@ -69,6 +69,18 @@ def make_plan(n: int, fs: float, *, kdes: Any, jdes: Any, kmin: Any, lmin: Any, 
             raise ParameterError(f"{name}={value!r} must be a frequency in (0, fs/2={fs / 2:g}] Hz")
     if fmin is not None and fmax is not None and not float(fmin) < float(fmax):
         raise ParameterError(f"fmin={fmin!r} must be < fmax={fmax!r}")
+    # the band with its defaults (plan_paper's): an empty or inverted band would otherwise be
+    # reported as "coincident frequencies" of jdes, or give frequencies above fs/2
+    lo = float(fmin) if fmin is not None else fs / n * (1.0 + (1.0 - olap / 100.0) * (kmin - 1))
+    hi = float(fmax) if fmax is not None else fs / 2.0
+    if not (lo < hi or (jdes == 1 and lo <= hi)):
+        if fmin is None and fmax is not None:
+            raise ParameterError(f"fmax={fmax!r} must be above the default fmin={lo:g} Hz (bin 1 of the "
+                                 f"longest segment allowing kmin={kmin} averages): raise it or give fmin")
+        if fmin is None:
+            raise ParameterError(f"kmin={kmin} puts the default fmin={lo:g} Hz (bin 1 of the longest segment "
+                                 f"allowing kmin averages) above fmax={hi:g} Hz: lower kmin or give fmin")
+        raise ParameterError(f"fmin={fmin!r} must be < fmax=fs/2={hi:g} Hz")
     p = plan_paper(n, fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, olap=olap,
                    fmin=None if fmin is None else float(fmin), fmax=None if fmax is None else float(fmax))
     if np.any(np.diff(p.f) <= 0):
