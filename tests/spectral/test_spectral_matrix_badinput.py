@@ -285,3 +285,21 @@ def test_welch_round_trips(tmp_path, xy, est, kw):
     # a different parameter gives a different object, and equals() notices
     other = WELCH[est](*xy, **{**kw, "order": 1 if kw.get("order", 0) != 1 else 0})
     assert not other.equals(r) and other.differences(r)
+
+
+@pytest.mark.parametrize("est", [*ALL, "spectrogram"])
+def test_unevenly_sampled(xy, est):
+    y = np.random.default_rng(1).standard_normal(20)
+    uneven = lt.TimeSeries(y, x=np.cumsum(np.random.default_rng(2).random(20)), name="u")
+    with pytest.raises(ParameterError, match=re.escape(f"{est}: u is unevenly sampled (fs=None)")):
+        if est in ("psd", "asd", "lpsd", "spectrogram"):
+            getattr(uneven, est)()
+        else:
+            ALL[est](uneven, uneven)
+
+
+@pytest.mark.parametrize("toffset", [0.0, 12.5, -3.0])
+def test_spectrogram_times_follow_toffset(toffset):
+    y = np.random.default_rng(1).standard_normal(400)
+    sg = lt.TimeSeries(y, fs=FS, toffset=toffset).spectrogram(nfft=64, olap=0.0)
+    np.testing.assert_allclose(sg.procinfo["t"], toffset + (np.arange(6) * 64 + 32) / FS, rtol=1e-14)

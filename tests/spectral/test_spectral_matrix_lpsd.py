@@ -11,7 +11,7 @@ import math
 import astropy.units as u
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.special import i0
 
@@ -290,3 +290,31 @@ def test_round_trips(tmp_path, call):
     r.save(tmp_path / "r.lt")
     back = lt.load(tmp_path / "r.lt")
     assert back.equals(r) and not back.differences(r)
+
+
+@settings(max_examples=40)
+@given(st.integers(50, 5000), st.floats(0, 95), st.integers(5, 300), st.integers(1, 200), st.integers(0, 40))
+def test_ltpda_plan_segments_stay_inside_the_data(n, olap, jdes, kdes, lmin):
+    from pyltpda.spectral._lpsd import plan_ltpda, segment_starts
+
+    p = plan_ltpda(n, FS, kdes=kdes, jdes=jdes, lmin=lmin, olap=olap)
+    assert np.all(p.f < FS / 2) and np.all(np.diff(p.f) > 0)
+    assert np.all((p.L >= 1) & (n >= p.L) & (p.K >= 1))
+    for j in range(0, len(p), max(1, len(p) // 10)):
+        starts = segment_starts(int(p.K[j]), float(p.shift[j]))
+        assert starts[0] == 0 and starts[-1] + p.L[j] <= n
+        assert np.all(np.diff(starts) >= 1)
+
+
+@settings(max_examples=40)
+@given(st.integers(50, 5000), st.floats(0, 95), st.integers(2, 300), st.integers(1, 200), st.integers(1, 5))
+def test_paper_plan_properties(n, olap, jdes, kdes, kmin):
+    r_min = FS / n * (1 + (1 - olap / 100) * (kmin - 1))
+    assume(r_min < FS / 2)  # an empty band is refused by the wrappers (tested with the bad input)
+    p = plan_paper(n, FS, kdes=kdes, jdes=jdes, kmin=kmin, lmin=0, olap=olap)
+    assert p.f[0] == pytest.approx(r_min) and p.f[-1] == pytest.approx(FS / 2)
+    assert np.all((p.L >= 1) & (n >= p.L) & (p.K >= 1))
+    D = p.shift.astype(int)
+    assert np.all(n >= (p.K - 1) * D + p.L)  # the last segment ends inside the data
+    assert np.all(n < p.K * D + p.L)  # and one more would not fit
+    np.testing.assert_allclose(p.r, FS / p.L, rtol=1e-15)

@@ -190,6 +190,7 @@ def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     >>> x.asd(navs=4).yunits
     Unit("m / Hz(1/2)")
     """
+    check_series(ts, "asd")  # so that bad data is reported by asd, not by the psd it delegates to
     return psd.operation.func(ts, nfft=nfft, navs=navs, win=win, olap=olap, order=order, scale="ASD",
                               progress=progress)._replace(name=f"asd({ts.name})")
 
