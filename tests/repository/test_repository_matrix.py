@@ -84,7 +84,15 @@ def test_every_object_type_roundtrips(scratch, kind):
         assert type(got) is type(obj)
         assert got.equals(obj), got.differences(obj)
         assert got.uuid == obj.uuid and got.history.node.id == obj.history.node.id
-    assert lt.rebuild(scratch.retrieve(obj.uuid)).equals(obj)
+    got = scratch.retrieve(obj.uuid)
+    assert lt.rebuild(got).equals(obj)
+    ns = {}  # the retrieved history writes a script that makes the object again
+    exec(compile(got.history.to_script(), "<script>", "exec"), ns)
+    assert ns["result"].equals(obj)
+    if isinstance(obj, lt.SSM) and obj.settable_parameters:  # the builder recipe survives the database
+        p = obj.settable_parameters[0]
+        v = obj.parameters[p].value * 1.5 + 0.1
+        np.testing.assert_array_equal(got.set_parameters(**{p: v}).A, obj.set_parameters(**{p: v}).A)
     rec = scratch.record(obj.uuid)
     assert rec.type == obj.type_name and rec.name == obj.name and rec.id == res.ids[0]
     assert [r.uuid for r in scratch.query(keywords=kind)] == [obj.uuid]
