@@ -431,3 +431,41 @@ def test_numpy_scalar_gains_every_type(t, g):
     assert np.allclose((a / g).resp(f).y, a.resp(f).y / float(g), rtol=1e-13)
     assert np.allclose((a * g).resp(f).y, a.resp(f).y * float(g), rtol=1e-13)
     assert (a / g).iunits == a.iunits and (a / g).ounits == a.ounits
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(1e-3, 100.0), st.floats(0.01, 0.499))
+def test_low_q_pair_is_two_real_roots_property(f0, q):
+    m = lt.PZModel(poles=[(f0, q)])
+    w0 = 2 * np.pi * f0
+    assert np.all(m.poles_s.imag == 0) and np.all(m.poles_s.real < 0)
+    a, b = sorted(m.poles_s.real)
+    assert a * b == pytest.approx(w0**2, rel=1e-10)
+    assert a + b == pytest.approx(-w0 / q, rel=1e-10)
+    # LTPDA's description of the split pair: two real poles (f = |root| / 2π)
+    assert sorted(m.poles) == pytest.approx(sorted([-a / (2 * np.pi), -b / (2 * np.pi)]), rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_zpk_gain_matches_scipy_freqs_zpk(seed):
+    m = random_model(seed)
+    z, p, k = m.zpk()
+    f = np.logspace(-2, 1.5, 30)
+    _, h = signal.freqs_zpk(z, p, k, worN=2 * np.pi * f)
+    assert np.allclose(m.resp(f).y, h * np.exp(-2j * np.pi * f * m.delay), rtol=1e-10)
+    # k = gain Π(−p)/Π(−z) over the non-origin roots
+    assert k == pytest.approx(m.gain * np.prod(-p).real / np.prod(-z).real, rel=1e-12)
+
+
+@pytest.mark.parametrize("spec, band", [
+    ({"poles": [1.0]}, (0.1, 10.0)),
+    ({"poles": [(2.0, 3.0)], "zeros": [0.05]}, (0.005, 20.0)),
+    ({"poles": [0.0]}, (1e-3, 1e3)),
+    ({}, (1e-3, 1e3)),
+])
+@pytest.mark.parametrize("t", list(TYPES))
+def test_default_response_band(spec, band, t):
+    m = TYPES[t](lt.PZModel(**spec))
+    r = m.resp(nf=7)
+    assert r.f[0] == pytest.approx(band[0], rel=1e-9) and r.f[-1] == pytest.approx(band[1], rel=1e-9)
+    assert np.allclose(np.diff(np.log(r.f)), np.log(band[1] / band[0]) / 6, rtol=1e-9)
