@@ -415,3 +415,18 @@ def test_roundtrips(tmp_path, label, kind, make):
         other = m.set_parameters(**{p: m.parameters[p].value * 1.5 + 0.1})
         assert not other.equals(m)
         assert other.differences(m)
+
+
+@pytest.mark.parametrize(("name", "param", "value", "what"), [
+    ("HARMONIC_OSC_1D", "M", 0.0, "non-zero"), ("SIMPLE_PENDULUM", "M", 0.0, "non-zero"),
+    ("SIMPLE_PENDULUM", "L", 0.0, "positive"), ("SIMPLE_PENDULUM", "L", -1.0, "positive"),
+    ("SIMPLE_PENDULUM", "Q", 0.0, "non-zero")])
+@pytest.mark.parametrize("how", ["build", "set_parameters", "matrices"])
+def test_builtin_degenerate_parameter_names_it(name, param, value, what, how):
+    with pytest.raises(ParameterError, match=rf"{name}.*{param}={value!r} must be {what}"):
+        if how == "build":
+            lt.ssm_model(name, **{param: value})
+        elif how == "set_parameters":
+            lt.ssm_model(name).set_parameters(**{param: value})
+        else:
+            lt.ssm_model(name).discretize(0.1).matrices(**{param: value})

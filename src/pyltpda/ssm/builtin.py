@@ -118,7 +118,15 @@ def build_core(name: str, values: Mapping[str, Any], *, spec: ModelSpec | None =
 
 # -- LTPDA's built-in models ---------------------------------------------------------------------
 
+def _require(model: str, name: str, value: float, ok: bool, what: str) -> None:
+    # the builders divide by these: without the check M=0 raised a bare ZeroDivisionError and
+    # L<0 a 'non-finite value nan in A' that did not name the parameter
+    if not ok:
+        raise ParameterError(f"ssm model {model!r}: parameter {name}={value!r} must be {what}")
+
+
 def _harmonic_osc_1d(M: float, K: float, VBETA: float) -> tuple:
+    _require("HARMONIC_OSC_1D", "M", M, M != 0, "non-zero")
     A = [[0.0, 1.0], [-K / M, -VBETA / M]]
     B = [[0.0, 0.0], [1.0 / M, 0.0]]
     C = [[1.0, 0.0]]
@@ -171,6 +179,9 @@ _G = 9.8
 
 
 def _simple_pendulum(M: float, L: float, Q: float) -> tuple:
+    _require("SIMPLE_PENDULUM", "M", M, M != 0, "non-zero")
+    _require("SIMPLE_PENDULUM", "L", L, L > 0, "positive")
+    _require("SIMPLE_PENDULUM", "Q", Q, Q != 0, "non-zero")
     w2 = _G / L
     A = [[0.0, 1.0], [-w2, -np.sqrt(w2) / Q]]
     B = [[0.0], [1.0 / M]]
