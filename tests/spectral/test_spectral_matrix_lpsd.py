@@ -318,3 +318,20 @@ def test_paper_plan_properties(n, olap, jdes, kdes, kmin):
     assert np.all(n >= (p.K - 1) * D + p.L)  # the last segment ends inside the data
     assert np.all(n < p.K * D + p.L)  # and one more would not fit
     np.testing.assert_allclose(p.r, FS / p.L, rtol=1e-15)
+
+
+@pytest.mark.parametrize("order", [0, 1, 2])
+@pytest.mark.parametrize("offset", [1e6, 1e10, -3e11])
+def test_large_offsets_do_not_cancel(order, offset):
+    # regression: the kernel's segment means came from prefix sums of x - mean(x) without the
+    # mean added back, so d = x - mu kept the whole offset and Σ c d − b Σ c cancelled
+    # (relative error ~1e-4 at an offset of 1e10 times the noise, 1e-2 at 1e12)
+    n = lt.TimeSeries.randn(fs=FS, nsecs=400, seed=11)
+    m = lt.TimeSeries.randn(fs=FS, nsecs=400, seed=12)
+    shifted = lt.TimeSeries(n.y + offset, fs=FS)
+    kw = {"jdes": 20, "kdes": 10, "order": order, "lmin": 4}
+    base = n.lpsd(**kw).y
+    np.testing.assert_allclose(shifted.lpsd(**kw).y, base, rtol=1e-5 * abs(offset) / 1e10 + 1e-9)
+    cross = n.lcpsd(m, **kw).y
+    np.testing.assert_allclose(shifted.lcpsd(lt.TimeSeries(m.y - offset, fs=FS), **kw).y, cross,
+                               rtol=0, atol=(1e-5 * abs(offset) / 1e10 + 1e-9) * np.abs(cross).max())

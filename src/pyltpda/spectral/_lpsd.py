@@ -240,7 +240,8 @@ def _seg2(xs, ys, nb, cr, ci, mu, mv):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _bin(x, y, two, cs_x, cs_y, L, m, K, starts, kind, coeffs, alpha, order, full_max, out):  # pragma: no cover
+def _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, starts, kind, coeffs, alpha, order, full_max,
+         out):  # pragma: no cover
     B = _BLOCK
     nq = order + 1
     nq1 = max(nq, 1)
@@ -253,9 +254,11 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, starts, kind, coeffs, alpha, order, ful
     for k in range(K):
         s = starts[k]
         if order >= 0:
-            mux[k] = (cs_x[s + L] - cs_x[s]) / L
+            # the prefix sums are of x - mean(x): add the mean back, so that d = x - mu is small
+            # (without it d carried the whole offset and Σ c d - b Σ c cancelled catastrophically)
+            mux[k] = (cs_x[s + L] - cs_x[s]) / L + mean_x
             if two:
-                muy[k] = (cs_y[s + L] - cs_y[s]) / L
+                muy[k] = (cs_y[s + L] - cs_y[s]) / L + mean_y
     acc_xr = np.zeros(K)
     acc_xi = np.zeros(K)
     acc_yr = np.zeros(K)
@@ -476,24 +479,25 @@ def _bin(x, y, two, cs_x, cs_y, L, m, K, starts, kind, coeffs, alpha, order, ful
 
 
 @numba.njit(cache=True, parallel=True)
-def _run_dynamic(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, order_idx,
+def _run_dynamic(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, order_idx,
                  out):  # pragma: no cover
     # bins longest first, handed to whichever thread is free (chunk size 1, set by the caller)
     for i in numba.prange(order_idx.size):
         j = order_idx[i]
         starts = _starts(K[j], shift[j])  # called from here: compiled without fast-math
-        _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], starts, kind, coeffs, alpha, order, full_max, out[j])
+        _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L[j], m[j], K[j], starts, kind, coeffs, alpha, order,
+             full_max, out[j])
 
 
 @numba.njit(cache=True, parallel=True)
-def _run(x, y, two, cs_x, cs_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, assign, counts,
+def _run(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, assign, counts,
          out):  # pragma: no cover
     nthreads = counts.size
     for t in numba.prange(nthreads):
         for i in range(counts[t]):
             j = assign[t, i]
             starts = _starts(K[j], shift[j])
-            _bin(x, y, two, cs_x, cs_y, L[j], m[j], K[j], starts, kind, coeffs, alpha, order, full_max,
+            _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L[j], m[j], K[j], starts, kind, coeffs, alpha, order, full_max,
                  out[j])
 
 
@@ -537,6 +541,8 @@ def lpsd_sums(x: np.ndarray, y: np.ndarray | None, plan: Plan, *, kind: str, coe
     yy = np.ascontiguousarray(y, dtype=np.float64) if two else x
     cs_x = _prefix(x) if order >= 0 else np.zeros(1)
     cs_y = (_prefix(yy) if order >= 0 else np.zeros(1)) if two else cs_x
+    mean_x = float(x.mean()) if order >= 0 else 0.0  # the offset _prefix removed
+    mean_y = (float(yy.mean()) if order >= 0 else 0.0) if two else mean_x
     nbins = len(plan)
     out = np.zeros((nbins, 9))
     cost = plan.K * plan.L.astype(np.float64) + plan.L
@@ -558,13 +564,13 @@ def lpsd_sums(x: np.ndarray, y: np.ndarray | None, plan: Plan, *, kind: str, coe
             order_idx = np.argsort(-cost[g], kind="stable").astype(np.int64)
             old = numba.set_parallel_chunksize(1)
             try:
-                _run_dynamic(x, yy, two, cs_x, cs_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c,
+                _run_dynamic(x, yy, two, cs_x, cs_y, mean_x, mean_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c,
                              float(alpha), int(order), int(full_max), order_idx, sub)
             finally:
                 numba.set_parallel_chunksize(old)
         else:
             assign, counts = _assign(cost[g], nthreads)
-            _run(x, yy, two, cs_x, cs_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c,
+            _run(x, yy, two, cs_x, cs_y, mean_x, mean_y, plan.L[g], plan.m[g], plan.K[g], plan.shift[g], code, c,
                  float(alpha), int(order), int(full_max), assign, counts, sub)
         out[g] = sub
         if progress_bar is not None:
