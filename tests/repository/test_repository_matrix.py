@@ -8,6 +8,8 @@ from datetime import UTC, datetime, timedelta
 import numpy as np
 import pytest
 from astropy.time import Time
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, RepositoryError
@@ -432,3 +434,54 @@ def test_copy_across_backends(scratch, target_backend, request, tmp_path_factory
         assert all(not any(r.new) for r in scratch.copy_to(other, [o.uuid for o in objs]))
         assert other.count() == 4
         assert other.fsck().clean
+
+
+# -- property: any combination of filters equals the same filter applied in Python ---------------------
+
+def _model_of_stock(ids, colls):
+    """Per object: type, name, keywords and the searchable texts, as submit stores them."""
+    from pyltpda.repository.metadata import fold
+
+    meta = {"alpha": ("TimeSeries", "alpha", ""), "beta": ("TimeSeries", "beta", ""),
+            "gamma": ("FrequencySeries", "gamma", ""), "delta": ("PZModel", "delta", ""),
+            "alpha3": ("TimeSeries", "alpha", "third alpha"), "eps": ("XYData", "eps", ""),
+            "zeta": ("CData", "zeta", "a_constant 100%")}
+    out = {}
+    for c, names in zip(colls, (C1, C2, C3), strict=True):
+        fields = [c.experiment_title, c.experiment_description, c.analysis_description, c.quantity,
+                  c.additional_authors, c.additional_comments]
+        coll_text = "\x1f".join(fold(v) for v in (*[v for v in fields if v], *c.keywords, *c.reference_ids))
+        for n in names:
+            t, name, desc = meta[n]
+            out[ids[n]] = (t, name, set(c.keywords), fold(name) + "\x1f" + fold(desc), coll_text)
+    return out
+
+
+_FRAGMENTS = ["a", "al", "alpha", "ph", "e", "ta", "lpf", "LPF", "noise", "psd", "run", "set", "ü", "Ü",
+              "_", "%", "a_c", "0%", "estimate", "x", " ", "third", "batch", "de"]
+
+
+@settings(suppress_health_check=[HealthCheck.function_scoped_fixture], max_examples=40, deadline=None)
+@given(type_=st.sampled_from([None, "TimeSeries", "FrequencySeries", "PZModel", "CData", "XYData"]),
+       name=st.sampled_from([None, "alpha", "beta", "zeta", "gamma", "nope"]),
+       keywords=st.one_of(st.none(), st.lists(st.sampled_from(["lpf", "noise", "psd", "LPF"]), max_size=2)),
+       text=st.one_of(st.none(), st.sampled_from(_FRAGMENTS)),
+       limit=st.sampled_from([None, 1, 2, 5]))
+def test_query_combinations_match_python_filter(stock, type_, name, keywords, text, limit):
+    from pyltpda.repository.metadata import fold
+
+    repo, ids, colls = stock
+    model = _model_of_stock(ids, colls)
+    want = []
+    for oid, (t, n, kws, obj_text, coll_text) in sorted(model.items()):
+        if type_ is not None and t != type_:
+            continue
+        if name is not None and n != name:
+            continue
+        if keywords is not None and not all(fold(k) in kws for k in keywords):
+            continue
+        if text is not None and fold(text) not in obj_text and fold(text) not in coll_text:
+            continue
+        want.append(oid)
+    got = repo.query(type=type_, name=name, keywords=keywords, text=text, limit=limit)
+    assert [r.id for r in got] == want[:limit]
