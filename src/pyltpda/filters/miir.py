@@ -312,7 +312,10 @@ def discretise(model: Any, fs: float, prewarp: float | None = None, *, ignore_de
         nd = 0
         if model.delay and not ignore_delay:
             samples = model.delay * fs_v
-            if samples < 0 or abs(samples - round(samples)) > 1e-9 * max(1.0, abs(samples)):
+            if samples < 0:
+                raise ParameterError(f"the model's delay={model.delay!r} s is negative (non-causal); use "
+                                     "ignore_delay=True or fftfilt")
+            if abs(samples - round(samples)) > 1e-9 * max(1.0, abs(samples)):
                 raise ParameterError(f"the model's delay={model.delay!r} s is not a whole number of samples "
                                      f"at fs={fs_v:g} Hz; use method='fit', ignore_delay=True, "
                                      "MFIR.from_model or fftfilt")
