@@ -238,3 +238,26 @@ def test_series_is_product_and_parallel_is_sum(w1, w2, z1, z2):
     np.testing.assert_allclose(_h(ser, "A.u", "C.u"), h1 * h2, rtol=1e-8, atol=1e-12 * np.max(np.abs(h1 * h2)))
     par = sec("A", "B", w1, z1, "X1").parallel(sec("A", "B", w2, z2, "X2"))
     np.testing.assert_allclose(_h(par, "A.u", "B.u"), h1 + h2, rtol=1e-8, atol=1e-12 * np.max(np.abs(h1 + h2)))
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(1, 199), st.sampled_from(["internal", "zoh", "foh", "tustin"]),
+       st.sampled_from(["HARMONIC_OSC_1D", "SMD", "SIMPLE_PENDULUM"]), st.integers(0, 2**31))
+def test_continuation_from_any_cut_and_initial_state(cut, method, name, seed):
+    d = lt.ssm_model(name).discretize(0.1, method=method)
+    rng = np.random.default_rng(seed)
+    U = rng.standard_normal((200, d.ninputs))
+    x0 = rng.standard_normal(d.nstates)
+    units = [p.units for b in d.inputs for p in b.ports]
+
+    def run(sl, start):
+        ins = {n: lt.TimeSeries(U[sl, k], fs=10.0, yunits=units[k]) for k, n in enumerate(d.input_names)}
+        return d.simulate(ins, x0=start)[d.output_names[0]]
+
+    full = run(slice(0, 200), x0)
+    first = run(slice(0, cut), x0)
+    second = run(slice(cut, 200), first.procinfo["final_state"])
+    scale = np.max(np.abs(full.y))
+    np.testing.assert_allclose(np.concatenate([first.y, second.y]), full.y, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(second.procinfo["final_state"], full.procinfo["final_state"], rtol=1e-11,
+                               atol=1e-13)
