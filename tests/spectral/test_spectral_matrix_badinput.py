@@ -303,3 +303,24 @@ def test_spectrogram_times_follow_toffset(toffset):
     y = np.random.default_rng(1).standard_normal(400)
     sg = lt.TimeSeries(y, fs=FS, toffset=toffset).spectrogram(nfft=64, olap=0.0)
     np.testing.assert_allclose(sg.procinfo["t"], toffset + (np.arange(6) * 64 + 32) / FS, rtol=1e-14)
+
+
+@pytest.mark.parametrize("call", [
+    lambda x, y: x.psd(nfft=np.int64(64), olap=np.float64(30.0), order=np.int32(1)),
+    lambda x, y: x.cpsd(y, navs=np.int16(4)),
+    lambda x, y: x.lpsd(jdes=np.int32(10), kdes=np.int64(5), fmin=np.float32(0.1), lmin=np.uint8(4)),
+    lambda x, y: x.ltfe(y, jdes=np.int64(10), olap=np.float32(25.0)),
+    lambda x, y: x.psd(nfft=64).psdconf(conf=np.float64(90))[0],
+    lambda x, y: x.psd(nfft=64).linedetect(thresh=np.float64(2), bw=np.int64(7), fsearch=[0.1, 1.0]),
+])
+def test_numpy_scalar_parameters_round_trip(tmp_path, xy, call):
+    # numpy scalars are accepted and recorded as plain numbers: rebuild, script and save/load agree
+    r = call(*xy)
+    assert lt.rebuild(r).equals(r)
+    ns = {"__name__": "rebuilt"}
+    exec(r.history.to_script(), ns)
+    assert ns["result"].equals(r)
+    r.save(tmp_path / "r.lt")
+    assert lt.load(tmp_path / "r.lt").equals(r)
+    for v in r.history.node.params.values():
+        assert not isinstance(v, np.generic)
