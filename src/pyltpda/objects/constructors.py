@@ -133,7 +133,11 @@ def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None,
     (10000, Unit("m"))
     """
     t = _grid(fs, nsecs)
-    y = np.broadcast_to(np.asarray(evaluate(expression, {"t": t})), t.shape)
+    value = evaluate(expression, {"t": t})
+    try:
+        y = np.broadcast_to(np.asarray(value), t.shape)
+    except ValueError:
+        raise ParameterError(f"expression={expression!r} does not give one value per sample") from None
     return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or expression,
                              description=description)
 

@@ -64,7 +64,8 @@ def _parse(expr: str) -> ast.Expression:
 
 def validate(expr: str, variables: tuple[str, ...] = ("t",)) -> None:
     """Check that ``expr`` uses only allowed constructs and names."""
-    _Walker(dict.fromkeys(variables, 0.0), dry=True).visit(_parse(expr).body, 0)
+    with np.errstate(all="ignore"):
+        _Walker(dict.fromkeys(variables, 0.0), dry=True).visit(_parse(expr).body, 0)
 
 
 def evaluate(expr: str, variables: Mapping[str, Any]) -> Any:
@@ -88,6 +89,9 @@ class _Walker:
         if isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, int | float | complex):
                 raise ParameterError(f"expression: constant {node.value!r} is not a number")
+            if isinstance(node.value, int) and abs(node.value) > 2**53:
+                return np.float64(node.value) if abs(node.value) < 2**1023 else \
+                    (np.inf if node.value > 0 else -np.inf)  # large literals as floats, inf beyond
             return node.value
         if isinstance(node, ast.Name):
             if node.id in self.variables:
@@ -105,6 +109,10 @@ class _Walker:
             if isinstance(node.op, ast.Pow) and np.isscalar(right) and abs(right) > 1e4 and \
                     np.isscalar(left) and abs(left) > 1:
                 raise ParameterError("expression: exponent too large")
+            if isinstance(left, int | float | complex) and isinstance(right, int | float | complex):
+                # two Python numbers: compute in numpy (inf/nan, as for arrays), never with
+                # Python's unbounded integers ((9**9999)**9999 would run for hours)
+                left = np.complex128(left) if isinstance(left, complex) else np.float64(left)
             return _BINOPS[type(node.op)](left, right)
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             return _UNARY[type(node.op)](self.visit(node.operand, d))
@@ -128,5 +136,9 @@ class _Walker:
             args = [self.visit(a, d) for a in node.args]
             if self.dry:
                 return 0.0
-            return FUNCTIONS[node.func.id](*args)
+            try:
+                return FUNCTIONS[node.func.id](*args)
+            except (TypeError, ValueError) as exc:
+                raise ParameterError(f"expression: {node.func.id}(...) with {len(args)} "
+                                     f"argument(s): {exc}") from None
         raise ParameterError(f"expression: {type(node).__name__} is not allowed")
