@@ -66,7 +66,10 @@ def export_hdf5(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLi
                 g.attrs["type"] = obj.type_name
                 g.attrs["uuid"] = obj.uuid
                 for key, value in entry["meta"].items():
-                    if isinstance(value, str | int | float) and not isinstance(value, bool):
+                    if isinstance(value, str):
+                        # HDF5 strings cannot hold NUL; the header keeps the exact text
+                        g.attrs[key] = value.replace("\0", "\\0")
+                    elif isinstance(value, int | float) and not isinstance(value, bool):
                         g.attrs[key] = value
                 for key, sha in entry["arrays"].items():
                     g[key] = h5py.SoftLink(f"/arrays/{sha}")

@@ -232,11 +232,14 @@ def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
                     if hasher is not None:
                         hasher.update(chunk)
                 sha = known if hasher is None else hasher.hexdigest()
-                if sha not in layout:
+                if sha in layout:  # equal content in another array: drop the copy just written
+                    fh.seek(_ALIGN + offset)
+                    fh.truncate()
+                else:
                     layout[sha] = {"dtype": arr.dtype.str, "shape": list(arr.shape), "offset": offset,
                                    "nbytes": int(arr.nbytes)}
-                fh.write(b"\0" * _pad(arr.nbytes))
-                offset += arr.nbytes + _pad(arr.nbytes)
+                    fh.write(b"\0" * _pad(arr.nbytes))
+                    offset += arr.nbytes + _pad(arr.nbytes)
             for r in refs:
                 r._sha = sha
     header = {"format": "pyltpda", "format_version": FORMAT_VERSION, "objects": _entries(states),
