@@ -228,7 +228,11 @@ def running(y: np.ndarray, width: int, method: str) -> np.ndarray:
     if method == "mean":
         return _ndimage.uniform_filter1d(y, width, mode="nearest")
     if method == "median":
-        return _ndimage.median_filter(y, size=width, mode="nearest")
+        if width % 2:
+            return _ndimage.median_filter(y, size=width, mode="nearest")
+        # an even window has two middle values: their mean (median_filter alone gives the upper)
+        lower = _ndimage.rank_filter(y, width // 2 - 1, size=width, mode="nearest")
+        return 0.5 * (lower + _ndimage.rank_filter(y, width // 2, size=width, mode="nearest"))
     if method == "min":
         return _ndimage.minimum_filter1d(y, width, mode="nearest")
     if method == "max":
