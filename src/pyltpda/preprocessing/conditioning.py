@@ -498,7 +498,7 @@ def offset(obj: Any, value: Any) -> Any:
     if not isinstance(obj, DataObject):
         raise ParameterTypeError(f"offset: needs a data object, got {type(obj).__name__}")
     v = np.asarray(_value_in(obj, value, "offset", "value"))
-    if v.size != 1:
+    if v.size != 1 or v.dtype.kind not in "biufc":
         raise ParameterError(f"offset: value={value!r} must be a single number")
     return like(obj, obj.y + v.reshape(-1)[0], dy=obj.dy)
 
