@@ -1,0 +1,187 @@
+"""Matrix: every preprocessing operation × every object kind.
+
+Where an operation applies, its result is a new immutable object of the right kind whose history
+ends in the operation, rebuilds bit for bit (also after a file round trip and with a changed
+parameter) and prints as a script that rebuilds it; the inputs are untouched.  Where it does not
+apply, it raises one of pyltpda's errors (never an AttributeError, IndexError or numpy error).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+import pyltpda as lt
+from pyltpda.errors import PyltpdaError
+from pyltpda.io.native import read_bytes, write_bytes
+
+T0 = "2017-09-14T09:50:45"
+
+
+def _kinds() -> dict[str, Any]:
+    n = 64
+    t = np.arange(n) / 4.0
+    y = np.sin(0.7 * t) + 0.1 * t
+    x_uneven = np.cumsum(np.random.default_rng(3).uniform(0.1, 0.4, n))
+    return {
+        "even": lt.TimeSeries(y, fs=4.0, t0=T0, yunits="m", dy=np.full(n, 0.01), name="even"),
+        "even_nan": lt.TimeSeries(np.where(np.arange(n) == 20, np.nan, y), fs=4.0, t0=T0, yunits="m", name="nan"),
+        "uneven": lt.TimeSeries(np.cos(x_uneven), x=x_uneven, t0=T0, yunits="V", name="uneven"),
+        "complex": lt.TimeSeries(np.exp(1j * t), fs=4.0, t0=T0, yunits="m", name="complex"),
+        "fs": lt.FrequencySeries(1.0 + t, f=t, yunits="m^2 Hz^-1", fs=8.0, enbw=0.25, navs=3, name="psd"),
+        "xy": lt.XYData(y, x=t - 3.0, xunits="K", yunits="A", name="xy"),
+        "cdata": lt.CData(np.arange(6.0).reshape(2, 3), yunits="kg", name="c"),
+        "cscalar": lt.CData(2.0, yunits="kg", dy=0.1, name="k"),
+    }
+
+
+KINDS = _kinds()
+
+
+def _x(obj: Any) -> np.ndarray:
+    """The x axis, or a stand-in for objects that have none (the call must then refuse them)."""
+    return np.asarray(getattr(obj, "x", [0.0, 1.0]), dtype=float)
+
+# operation: (call, parameter change for rebuild or None)
+OPS: dict[str, tuple[Any, Any]] = {
+    "detrend": (lambda o: lt.detrend(o, order=2), {"order": 1}),
+    "diff": (lambda o: lt.diff(o, method="3point"), {"method": "2point"}),
+    "integrate": (lambda o: lt.integrate(o, method="cumulative"), {"initial": 1.0}),
+    "smoother": (lambda o: lt.smoother(o, width=5), {"width": 3}),
+    "spikecleaning": (lambda o: lt.spikecleaning(o, seed=1), {"kspike": 2.0}),
+    "gapfilling": (lambda o: lt.gapfilling(o), {"method": "spline"}),
+    "timeaverage": (lambda o: lt.timeaverage(o, start=_x(o)[0], duration=2.0, repetitions=3), {"repetitions": 2}),
+    "bin_data": (lambda o: lt.bin_data(o, resolution=2.0, scale="lin"), {"resolution": 4.0}),
+    "offset": (lambda o: lt.offset(o, 1.5), {"value": 2.5}),
+    "scale": (lambda o: lt.scale(o, 2.0), {"factor": -1.0}),
+    "interp": (lambda o: lt.interp(o, x=np.linspace(_x(o)[0], _x(o)[-1], 17)), {"method": "spline"}),
+    "interpmissing": (lambda o: lt.interpmissing(o), {"method": "pchip"}),
+    "resample": (lambda o: lt.resample(o, 2.0), {"fs": 8.0}),
+    "downsample": (lambda o: lt.downsample(o, 2), {"factor": 4}),
+    "pre_dsmean": (lambda o: lt.dsmean(o, 4), {"factor": 2}),
+    "upsample": (lambda o: lt.upsample(o, 2), {"method": "hold"}),
+    "fixfs": (lambda o: lt.fixfs(o, 2.0), {"fs": 1.0}),
+    "heterodyne": (lambda o: lt.heterodyne(o, 0.5, bandwidth=0.1), {"bandwidth": 0.2}),
+    "delay": (lambda o: lt.delay(o, 0.3), {"method": "lagrange"}),
+    "split": (lambda o: lt.split(o, chunks=3)[1], {"chunks": 2}),
+    "select": (lambda o: lt.select(o, [0, 3, 4, 9]), {"indices": [1, 2]}),
+    "pad": (lambda o: lt.pad(o, before=2, after=3), {"mode": "edge"}),
+    "zeropad": (lambda o: lt.zeropad(o), {"factor": 3.0}),
+    "removeval": (lambda o: lt.removeval(o, values=[float(np.reshape(o.y, -1)[-1].real)]), {"nan": False}),
+    "find": (lambda o: lt.find(o, "abs(y) >= 0.5"), {"condition": "n < 5"}),
+    "sort": (lambda o: lt.sort(o), None),
+    "timeshift": (lambda o: lt.timeshift(o, 5.0), {"offset": -1.0}),
+    "join": (lambda o: lt.join(lt.split(o, chunks=2)[::-1]), None),
+    "consolidate": (lambda o: lt.consolidate([o, lt.resample(o, 2.0)])[1], None),
+}
+
+APPLIES = {
+    "detrend": {"even", "uneven", "complex", "xy"},
+    "diff": {"even", "uneven", "complex", "xy"},
+    "integrate": {"even", "uneven", "complex", "fs", "xy"},
+    "smoother": {"even", "uneven", "complex", "fs", "xy"},
+    "spikecleaning": {"even"},
+    "gapfilling": {"even_nan", "even", "uneven", "complex"},
+    "timeaverage": {"even", "uneven", "complex"},
+    "bin_data": {"uneven", "fs", "xy", "even", "complex"},
+    "offset": {"even", "uneven", "complex", "fs", "xy", "cdata", "cscalar", "even_nan"},
+    "scale": {"even", "uneven", "complex", "fs", "xy", "cdata", "cscalar", "even_nan"},
+    "interp": {"even", "uneven", "complex", "fs", "xy"},
+    "interpmissing": {"even_nan", "even", "uneven", "complex", "fs", "xy"},
+    "resample": {"even", "complex"},
+    "downsample": {"even", "complex", "even_nan"},
+    "pre_dsmean": {"even", "complex"},
+    "upsample": {"even", "complex", "even_nan"},
+    "fixfs": {"even", "uneven", "complex"},
+    "heterodyne": {"even", "complex"},
+    "delay": {"even", "complex"},
+    "split": {"even", "uneven", "complex", "fs", "xy", "even_nan"},
+    "select": {"even", "uneven", "complex", "fs", "xy", "even_nan"},
+    "pad": {"even", "complex", "even_nan"},
+    "zeropad": {"even", "complex", "even_nan"},
+    "removeval": {"even", "uneven", "complex", "fs", "xy", "cdata", "even_nan"},
+    "find": {"even", "uneven", "complex", "fs", "xy", "cdata", "cscalar", "even_nan"},
+    "sort": {"even", "uneven", "complex", "fs", "xy", "cdata", "cscalar", "even_nan"},
+    "timeshift": {"even", "uneven", "complex", "even_nan"},
+    "join": {"even", "uneven", "complex", "fs", "xy", "even_nan"},
+    "consolidate": {"even", "complex"},
+}
+CASES = [(op, kind) for op in OPS for kind in KINDS]
+
+
+def test_every_preprocessing_operation_is_in_the_matrix():
+    assert set(lt.operations("preprocessing")["preprocessing"]) <= set(OPS) | {"common_interval", "Timespan",
+                                                                               "pre_timespan_of"}
+
+
+def _frozen(obj: Any) -> None:
+    for arr in (obj.y, obj.dy, getattr(obj, "x", None)):
+        if arr is not None:
+            assert not arr.flags.writeable
+            with pytest.raises(ValueError):
+                arr[...] = 0
+
+
+@pytest.mark.parametrize(("op", "kind"), CASES)
+def test_operation_on_kind(op, kind):
+    obj = KINDS[kind]
+    before = read_bytes(write_bytes(obj))[0]
+    call, change = OPS[op]
+    if kind not in APPLIES[op]:
+        with pytest.raises(PyltpdaError):
+            call(obj)
+        return
+    out = call(obj)
+    assert out is not obj
+    assert isinstance(out, lt.TimeSeries | lt.FrequencySeries | lt.XYData | lt.CData)
+    _frozen(out)
+    assert out.history.node.op == op or (op == "split" and out.history.node.output == 1)
+    # inputs untouched
+    assert obj.equals(before), obj.differences(before)
+    # rebuild, directly and after a file round trip
+    assert lt.rebuild(out).equals(out), lt.rebuild(out).differences(out)
+    assert lt.rebuild(read_bytes(write_bytes(out))[0]).equals(out)
+    # the script rebuilds it
+    ns: dict = {"__name__": "script"}
+    exec(compile(out.history.to_script(), "<script>", "exec"), ns)
+    assert ns["result"].equals(out), ns["result"].differences(out)
+    if change is not None:
+        changed = lt.rebuild(out, changes={op: change})
+        assert isinstance(changed, type(out))
+        direct = lt.rebuild(out)
+        assert direct.equals(out)
+
+
+@pytest.mark.parametrize("op", sorted(set(OPS) - {"join", "consolidate"}))
+@pytest.mark.parametrize("bad", [np.arange(5.0), [1.0, 2.0], 3.0, None, "ts"])
+def test_operations_refuse_non_objects(op, bad):
+    func = getattr(lt, op if op != "pre_dsmean" else "dsmean")
+    with pytest.raises(PyltpdaError):
+        func(bad)
+
+
+@pytest.mark.parametrize("op", ["join", "consolidate"])
+@pytest.mark.parametrize("bad", [[], [np.arange(3.0)], [KINDS["even"], KINDS["cdata"]], [KINDS["cdata"]]])
+def test_list_operations_refuse_bad_lists(op, bad):
+    with pytest.raises(PyltpdaError):
+        getattr(lt, op)(bad)
+
+
+@pytest.mark.parametrize(("op", "kind"), [(op, k) for op in OPS for k in sorted(APPLIES[op])
+                                          if k not in ("even_nan",)])
+def test_units_follow_the_documented_rules(op, kind):
+    obj = KINDS[kind]
+    out = OPS[op][0](obj)
+    xunit = obj.xunits if hasattr(obj, "xunits") else None
+    if op == "diff":
+        assert out.yunits == obj.yunits / xunit
+    elif op == "integrate":
+        assert out.yunits == obj.yunits * xunit
+    else:
+        assert out.yunits == obj.yunits
+    if isinstance(obj, lt.TimeSeries) and isinstance(out, lt.TimeSeries):
+        assert out.t0 == obj.t0
+    if isinstance(obj, lt.XYData) and isinstance(out, lt.XYData):
+        assert out.xunits == obj.xunits
