@@ -441,15 +441,36 @@ def _install_operators() -> None:
              np.conjugate: ELEMENTWISE["conj"]}
 
     def __array_ufunc__(self: Any, ufunc: Any, method: str, *inputs: Any, **kwargs: Any) -> Any:
-        if method != "__call__" or kwargs:
-            return NotImplemented
-        if ufunc in binary and len(inputs) == 2:
-            return binary[ufunc](*inputs)
-        if ufunc in unary and len(inputs) == 1:
-            return unary[ufunc](inputs[0])
-        return NotImplemented
+        if method == "__call__" and not kwargs:
+            if ufunc in binary and len(inputs) == 2:
+                return binary[ufunc](*inputs)
+            if ufunc in unary and len(inputs) == 1:
+                return unary[ufunc](inputs[0])
+        # any other ufunc (isfinite, maximum, ...), method (reduce, ...) or keyword (out=...):
+        # numpy's answer on the plain values, as for an array
+        arrays = [x.y if isinstance(x, DataObject) else x for x in inputs]
+        return getattr(ufunc, method)(*arrays, **kwargs)
+
+    # numpy functions that would otherwise call our methods with numpy's signature
+    # (np.real(obj) returned the bound method obj.real; np.mean(obj) passed dtype= and out=)
+    functions = {np.real: ELEMENTWISE["real"], np.imag: ELEMENTWISE["imag"]}
+    reductions = {np.mean: mean, np.median: median, np.std: std, np.var: var, np.sum: total,
+                  np.min: minimum, np.max: maximum, np.amin: minimum, np.amax: maximum}
+
+    def __array_function__(self: Any, func: Any, types: Any, args: Any, kwargs: Any) -> Any:
+        obj = args[0] if args else None
+        if isinstance(obj, DataObject):
+            if func in functions and len(args) == 1 and not kwargs:
+                return functions[func](obj)
+            if func in reductions:
+                if len(args) <= 2 and set(kwargs) <= {"axis"}:
+                    axis = args[1] if len(args) == 2 else kwargs.get("axis")
+                    return reductions[func](obj, axis=axis)
+                return func._implementation(obj.y, *args[1:], **kwargs)  # dtype=, ddof=, ...: numpy's
+        return func._implementation(*args, **kwargs)
 
     cls.__array_ufunc__ = __array_ufunc__  # type: ignore[attr-defined]
+    cls.__array_function__ = __array_function__  # type: ignore[attr-defined]
 
 
 _install_operators()
