@@ -380,3 +380,27 @@ def test_quantities_take_a_cdatas_units():
     with pytest.raises(UnitsError):
         (2 * u.m) + c
     assert c.unit == c.yunits
+
+
+SPECIAL_NUMBERS = [2**70, -(2**63), 2**63, complex(float("nan"), 1.0), complex(1.0, float("-inf")), float("nan"),
+                   float("inf"), -0.0, np.float32(1.5), np.int8(-3), np.uint64(2**64 - 1), True, 5e-324]
+
+
+@pytest.mark.parametrize("sym", ["+", "-", "*", "/"])
+@pytest.mark.parametrize("number", SPECIAL_NUMBERS, ids=repr)
+def test_special_numbers_compute_record_and_script(number, sym):
+    a = lt.TimeSeries([1.0, -2.0, 0.5], fs=1.0, yunits="m")
+    with np.errstate(all="ignore"):
+        r = OPS[sym](a, number)
+        ref = OPS[sym](a.y, np.asarray(number, dtype=np.complex128 if isinstance(number, complex) else float))
+    np.testing.assert_array_equal(r.y, ref)
+    assert lt.rebuild(r).equals(r)
+    ns: dict = {}
+    with np.errstate(all="ignore"):
+        exec(compile(r.history.to_script(), "<script>", "exec"), ns)
+    assert ns["result"].equals(r), ns["result"].differences(r)
+
+
+def test_numbers_beyond_float_range_are_refused():
+    with pytest.raises(ParameterError, match="too large"):
+        lt.TimeSeries([1.0], fs=1.0) * 10**400

@@ -88,7 +88,7 @@ class _Writer:
                     items = [self.value(x, parents) for x in payload]
                     return "(" + ", ".join(items) + ("," if len(items) == 1 else "") + ")"
                 if tag == "__complex__":
-                    return f"complex({payload[0]!r}, {payload[1]!r})"
+                    return f"complex({self.value(payload[0], parents)}, {self.value(payload[1], parents)})"
                 if tag == "__unit__":
                     return f"lt.parse_unit({payload!r})"
                 if tag == "__time__":

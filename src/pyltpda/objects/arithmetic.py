@@ -37,11 +37,20 @@ class _Operand:
         elif isinstance(value, u.Quantity):
             self.y, self.unit = np.asarray(value.value), value.unit
         elif isinstance(value, int | float | complex | np.number | np.ndarray | list | tuple):
+            if isinstance(value, int) and not -2**63 <= value < 2**63:
+                value = _big_int(value, where)  # beyond int64: numpy would make an object array
             self.y = np.asarray(value)
             if self.y.dtype.kind not in "biufc":
                 raise ParameterError(f"{where}={value!r} is not numeric")
         else:
             raise ParameterError(f"{where}: cannot do arithmetic with a {type(value).__name__}")
+
+
+def _big_int(value: int, where: str) -> float:
+    try:
+        return float(value)
+    except OverflowError:
+        raise ParameterError(f"{where}={value!r} is too large for a float") from None
 
 
 def _container(a: _Operand, b: _Operand, op: str) -> DataObject:
