@@ -19,6 +19,7 @@ from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import LTPDAObject, readonly
 from pyltpda.objects.cdata import CData
+from pyltpda.objects.data import split_quantity
 from pyltpda.objects.expression import evaluate
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
@@ -50,7 +51,25 @@ def _timeseries_op(y: Any, *, fs: float | None = None, x: Any = None, t0: Any = 
                              description=description, dy=dy)
 
 
+def _values(y: Any, kw: dict[str, Any], axes: dict[str, str] | None = None) -> Any:
+    """Quantities given as data become values and units: ``y``'s units unless ``yunits`` is
+    given (then ``y`` is converted), ``dy`` in the y units, each axis in its units."""
+    y, units = split_quantity(y, kw.get("yunits", ""), "y")
+    if units is not None:
+        kw["yunits"] = units
+    kw["dy"] = split_quantity(kw.get("dy"), kw.get("yunits", ""), "dy", adopt=False)[0]
+    for key, unit_key in (axes or {}).items():
+        if unit_key in ("s", "Hz"):  # fixed axis units
+            kw[key] = split_quantity(kw.get(key), unit_key, key, adopt=False)[0]
+        else:
+            kw[key], xunits = split_quantity(kw.get(key), kw.get(unit_key, ""), key)
+            if xunits is not None:
+                kw[unit_key] = xunits
+    return y
+
+
 def timeseries(y: Any, **kw: Any) -> TimeSeries:
+    y = _values(y, kw, {"x": "s"})
     kw["x"], kw["dy"] = _arr(kw.get("x")), _arr(kw.get("dy"))
     return _timeseries_op(_arr(y), **kw)
 
@@ -65,6 +84,7 @@ def _frequencyseries_op(y: Any, *, f: Any, yunits: Any = "", fs: float | None = 
 
 
 def frequencyseries(y: Any, **kw: Any) -> FrequencySeries:
+    y = _values(y, kw, {"f": "Hz"})
     for key in ("f", "dy", "enbw", "navs"):
         kw[key] = _arr(kw.get(key))
     return _frequencyseries_op(_arr(y), **kw)
@@ -78,6 +98,7 @@ def _xydata_op(y: Any, *, x: Any, xunits: Any = "", yunits: Any = "", dy: Any = 
 
 
 def xydata(y: Any, **kw: Any) -> XYData:
+    y = _values(y, kw, {"x": "xunits"})
     kw["x"], kw["dy"] = _arr(kw.get("x")), _arr(kw.get("dy"))
     return _xydata_op(_arr(y), **kw)
 
@@ -89,6 +110,7 @@ def _cdata_op(y: Any, *, yunits: Any = "", dy: Any = None, name: str = "", descr
 
 
 def cdata(y: Any, **kw: Any) -> CData:
+    y = _values(y, kw)
     kw["dy"] = _arr(kw.get("dy"))
     return _cdata_op(_arr(y), **kw)
 

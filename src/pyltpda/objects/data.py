@@ -14,11 +14,11 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
-from pyltpda.errors import InvalidObjectError, XAxisError
+from pyltpda.errors import InvalidObjectError, ParameterError, UnitsError, XAxisError
 from pyltpda.objects.base import LTPDAObject, readonly
 from pyltpda.units import format_unit, parse_unit
 
-__all__ = ["DataObject", "Series", "as_data_array", "as_dy"]
+__all__ = ["DataObject", "Series", "as_data_array", "as_dy", "as_number", "split_quantity"]
 
 
 def as_data_array(y: Any, name: str = "y") -> np.ndarray:
@@ -42,6 +42,33 @@ def _frozen(arr: np.ndarray) -> bool:
             return False
         a = a.base
     return a is None
+
+
+def as_number(value: Any, name: str, unit: u.UnitBase | None = None) -> float:
+    """A real number (a Quantity converted to ``unit``), or ParameterError quoting ``name``."""
+    if isinstance(value, u.Quantity) and unit is not None:
+        try:
+            value = value.to_value(unit)
+        except u.UnitConversionError:
+            raise UnitsError(f"{name}={value!r} cannot be converted to [{unit}]") from None
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}={value!r} must be a real number") from None
+
+
+def split_quantity(value: Any, units: Any, name: str, *, adopt: bool = True) -> tuple[Any, Any]:
+    """(values, units) of ``value``: a Quantity's values converted to ``units``, or, when no
+    units are given and ``adopt``, its own units; anything else unchanged."""
+    if not isinstance(value, u.Quantity):
+        return value, units
+    if adopt and (units is None or (isinstance(units, str) and units.strip() == "")):
+        return value.value, value.unit
+    try:
+        return value.to_value(parse_unit(units)), units
+    except u.UnitConversionError:
+        raise UnitsError(f"{name} in [{format_unit(value.unit) or 'dimensionless'}] cannot be converted to "
+                         f"[{format_unit(parse_unit(units)) or 'dimensionless'}]") from None
 
 
 def as_dy(dy: Any, shape: tuple[int, ...]) -> np.ndarray | None:

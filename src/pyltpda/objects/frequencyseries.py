@@ -9,16 +9,21 @@ import astropy.units as u
 import numpy as np
 
 from pyltpda.errors import InvalidObjectError, XAxisError
-from pyltpda.objects.data import Series, as_data_array, as_dy
+from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
 from pyltpda.units import format_unit, parse_unit
 
 __all__ = ["FrequencySeries"]
 
 
-def _scalar_or_array(value: Any, name: str) -> float | np.ndarray | None:
+def _scalar_or_array(value: Any, name: str, shape: tuple[int, ...]) -> float | np.ndarray | None:
     if value is None:
         return None
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidObjectError(f"{name}={value!r} must be a number or an array of numbers") from None
+    if arr.ndim and arr.shape != shape:
+        raise InvalidObjectError(f"{name} has shape {arr.shape} but y has shape {shape}")
     if arr.ndim == 0:
         return float(arr)
     out = arr.copy()
@@ -80,7 +85,7 @@ class FrequencySeries(Series):
             if np.any(np.diff(farr) <= 0):
                 raise InvalidObjectError("f must be strictly increasing")
         if fs is not None:
-            fs = float(fs)
+            fs = as_number(fs, "fs", u.Hz)
             if not np.isfinite(fs) or fs <= 0:
                 raise InvalidObjectError(f"fs={fs!r} must be positive")
         if isinstance(navs, np.ndarray) and navs.ndim:
@@ -91,11 +96,11 @@ class FrequencySeries(Series):
             if navs_v.shape != yarr.shape:
                 raise InvalidObjectError(f"navs has shape {navs_v.shape} but y has shape {yarr.shape}")
         else:
-            navs_v = None if navs is None else (_scalar_or_array(navs, "navs"))
+            navs_v = None if navs is None else (_scalar_or_array(navs, "navs", yarr.shape))
             if isinstance(navs_v, float) and navs_v.is_integer():
                 navs_v = int(navs_v)
         return cls._make(y=yarr, dy=as_dy(dy, yarr.shape) if copy else dy, yunits=parse_unit(yunits),
-                         f=farr, fs=fs, enbw=_scalar_or_array(enbw, "enbw"), navs=navs_v,
+                         f=farr, fs=fs, enbw=_scalar_or_array(enbw, "enbw", yarr.shape), navs=navs_v,
                          name=name, description=description, procinfo=procinfo)
 
     @property

@@ -10,7 +10,7 @@ import numpy as np
 from astropy.time import Time
 
 from pyltpda.errors import InvalidObjectError, ParameterError, XAxisError
-from pyltpda.objects.data import Series, as_data_array, as_dy
+from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
 from pyltpda.units import format_unit, parse_unit
 
 __all__ = ["DEFAULT_T0", "TimeSeries", "as_time"]
@@ -92,6 +92,9 @@ class TimeSeries(Series):
         yarr = as_data_array(y) if copy else y
         if yarr.ndim != 1:
             raise InvalidObjectError(f"y must be 1-D, got shape {yarr.shape}")
+        if fs is not None:
+            fs = as_number(fs, "fs", u.Hz)
+        toffset = as_number(toffset, "toffset", u.s)
         xarr = None
         if x is not None:
             xarr = as_data_array(x, "x") if copy else x
@@ -115,6 +118,8 @@ class TimeSeries(Series):
                     toffset, xarr = float(xarr[0]), None
                 elif even:
                     fs, toffset, xarr = 1.0 / step, float(xarr[0]), None
+            elif fs is not None:  # one sample (or none) at x, sampled at fs
+                toffset, xarr = float(xarr[0]) if xarr.size else toffset, None
         if xarr is None:
             if fs is None:
                 raise ParameterError("TimeSeries needs fs (evenly sampled) or x (sample times)")

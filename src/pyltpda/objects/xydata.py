@@ -39,6 +39,8 @@ class XYData(Series):
                procinfo: Mapping[str, Any] | None = None) -> XYData:
         yarr = as_data_array(y) if copy else y
         xarr = as_data_array(x, "x") if copy else x
+        if xarr.dtype.kind == "c":
+            raise InvalidObjectError("x must be real")
         if yarr.ndim != 1 or xarr.shape != yarr.shape:
             raise InvalidObjectError(f"x and y must be 1-D of equal length (x {xarr.shape}, y {yarr.shape})")
         return cls._make(y=yarr, x=xarr, dy=as_dy(dy, yarr.shape) if copy else dy,
