@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 import pytest
 
@@ -185,3 +186,40 @@ def test_units_follow_the_documented_rules(op, kind):
         assert out.t0 == obj.t0
     if isinstance(obj, lt.XYData) and isinstance(out, lt.XYData):
         assert out.xunits == obj.xunits
+
+
+SHORT = {"empty": lt.TimeSeries([], fs=1.0, name="empty"), "one": lt.TimeSeries([1.0], fs=1.0, name="one"),
+         "two": lt.TimeSeries([1.0, 2.0], fs=1.0, name="two")}
+SHORT_CALLS = {
+    "detrend": lambda o: lt.detrend(o), "diff": lambda o: lt.diff(o), "integrate": lambda o: lt.integrate(o),
+    "smoother": lambda o: lt.smoother(o, width=1), "spikecleaning": lambda o: lt.spikecleaning(o),
+    "gapfilling": lambda o: lt.gapfilling(o), "timeaverage": lambda o: lt.timeaverage(o, times=[0, 1]),
+    "bin_data": lambda o: lt.bin_data(o, resolution=1.0), "interp_fs": lambda o: lt.interp(o, fs=2.0),
+    "interp_x": lambda o: lt.interp(o, x=[0.5]), "interpmissing": lambda o: lt.interpmissing(o),
+    "resample": lambda o: lt.resample(o, 2.0), "downsample": lambda o: lt.downsample(o, 2),
+    "dsmean": lambda o: lt.dsmean(o, 2), "upsample": lambda o: lt.upsample(o, 2), "fixfs": lambda o: lt.fixfs(o),
+    "heterodyne": lambda o: lt.heterodyne(o, 0.25), "delay": lambda o: lt.delay(o, 1.0),
+    "split": lambda o: lt.split(o, chunks=1), "pad": lambda o: lt.pad(o, before=1), "zeropad": lambda o: lt.zeropad(o),
+    "removeval": lambda o: lt.removeval(o), "find": lambda o: lt.find(o, "y > 0"), "sort": lambda o: lt.sort(o),
+    "timeshift": lambda o: lt.timeshift(o, 1.0), "join": lambda o: lt.join([o]),
+}
+
+
+@pytest.mark.parametrize("op", sorted(SHORT_CALLS))
+@pytest.mark.parametrize("kind", sorted(SHORT))
+def test_empty_and_short_series_work_or_raise_pyltpda_errors(op, kind):
+    try:
+        out = SHORT_CALLS[op](SHORT[kind])
+    except PyltpdaError:
+        return
+    for o in out if isinstance(out, list) else [out]:
+        assert lt.rebuild(o).equals(o)
+
+
+@pytest.mark.parametrize("times", [np.array([1.0, 3.0]) * u.s, np.array([[1.0, 3.0], [4.0, 6.0]]) * u.s,
+                                   [1 * u.s, 3000 * u.ms]])
+def test_times_may_be_quantities(times):
+    ts = KINDS["even"]
+    parts = ts.split(times=times)
+    assert parts[0].x[0] == pytest.approx(1.0) and parts[0].x[-1] < 3.0
+    assert ts.timeaverage(times=times).x[0] == pytest.approx(2.0)

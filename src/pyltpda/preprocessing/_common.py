@@ -46,11 +46,13 @@ def frozen(arr: Any, dtype: Any = None) -> np.ndarray | None:
 
 def pairs(value: Any, name: str) -> list[tuple[Any, Any]]:
     """``[a, b]``, ``[a, b, c, d]`` or ``[(a, b), (c, d)]`` → list of pairs."""
-    if isinstance(value, np.ndarray):
+    if isinstance(value, u.Quantity):
+        value = list(value) if value.ndim else value  # keep the units of each time
+    elif isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, list | tuple) or not value:
         raise ParameterError(f"{name}={value!r} must be a list of [start, end] pairs")
-    if all(isinstance(v, list | tuple | np.ndarray) for v in value):
+    if all(isinstance(v, list | tuple | np.ndarray) and np.ndim(v) > 0 for v in value):
         pairs = [tuple(v) for v in value]
         if any(len(p) != 2 for p in pairs):
             raise ParameterError(f"{name}={value!r}: every interval needs [start, end]")

@@ -232,7 +232,11 @@ def spikecleaning(ts: TimeSeries, *, kspike: float = 3.3, fc: float | None = Non
         raise ParameterError(f"spikecleaning: fc={fc!r} must be between 0 and fs/2={ts.fs / 2:g} Hz")
     sos = _signal.butter(int(order), f, btype="high", fs=ts.fs, output="sos")
     y0, x = ts.y, ts.x
-    hp = _signal.sosfiltfilt(sos, y0)
+    try:
+        hp = _signal.sosfiltfilt(sos, y0)
+    except ValueError as exc:  # fewer samples than the filter's padding
+        raise ParameterError(f"spikecleaning: {ts.name!r} has {len(ts)} samples, too few for the "
+                             f"order-{int(order)} high-pass: {exc}") from None
     threshold = float(kspike * np.std(hp))
     bad = np.zeros(len(ts), dtype=bool)
     y = y0
@@ -347,6 +351,8 @@ def timeaverage(ts: TimeSeries, *, times: Any = None, start: Any = None, duratio
     (array([ 2.,  7., 12., 17.]), array([ 2.5,  7.5, 12.5, 17.5]))
     """
     check_series(ts, "timeaverage", (TimeSeries,))
+    if len(ts) == 0:
+        raise ParameterError(f"timeaverage: the data {ts.name!r} is empty")
     if method not in ("mean", "median"):
         raise ParameterError(f"timeaverage: method={method!r} must be 'mean' or 'median'")
     if (times is None) == (start is None):

@@ -45,10 +45,14 @@ def _grid(x0: float, x1: float, fs: float) -> np.ndarray:
     return x0 + np.arange(n) / fs
 
 
-def _interp_values(obj: Any, xnew: np.ndarray, method: str, extrapolate: bool, opname: str) -> np.ndarray:
-    x = obj.x
+def _need_two(obj: Any, opname: str) -> None:
     if len(obj) < 2:
         raise ParameterError(f"{opname}: needs at least 2 samples, {obj.name!r} has {len(obj)}")
+
+
+def _interp_values(obj: Any, xnew: np.ndarray, method: str, extrapolate: bool, opname: str) -> np.ndarray:
+    x = obj.x
+    _need_two(obj, opname)
     if not extrapolate and xnew.size:
         eps = 1e-9 * max(1.0, abs(float(x[-1])), abs(float(x[0])))
         lo, hi = float(xnew.min()), float(xnew.max())
@@ -99,6 +103,7 @@ def interp(obj: Any, *, x: Any = None, fs: float | None = None, method: str = "l
             raise ParameterError(f"interp: fs={fs!r} must be a positive frequency")
         if not isinstance(obj, TimeSeries):
             raise ParameterTypeError("interp: fs= is for time series; give x= for spectra and XYData")
+        _need_two(obj, "interp")
         xnew = _grid(float(obj.x[0]), float(obj.x[-1]), f)
         return like(obj, _interp_values(obj, xnew, method, extrapolate, "interp"), fs=f,
                     toffset=float(obj.x[0]))
@@ -353,6 +358,7 @@ def fixfs(ts: TimeSeries, fs: float | None = None, *, method: str = "linear", an
     """
     check_series(ts, "fixfs", (TimeSeries,))
     _method(method)
+    _need_two(ts, "fixfs")
     check_finite(ts, "fixfs")
     target = _rate(ts) if fs is None else float(fs)
     if not np.isfinite(target) or target <= 0:
@@ -466,6 +472,8 @@ def heterodyne(ts: TimeSeries, f0: float, *, bandwidth: float | None = None, ord
     """
     check_even(ts, "heterodyne")
     check_finite(ts, "heterodyne")
+    if len(ts) == 0:
+        raise ParameterError(f"heterodyne: the data {ts.name!r} is empty")
     f0 = float(f0)
     if not 0 < f0 < ts.fs / 2:
         raise ParameterError(f"heterodyne: f0={f0!r} Hz must be between 0 and fs/2={ts.fs / 2:g} Hz")
@@ -509,6 +517,8 @@ def delay(ts: TimeSeries, delay: float, *, method: str = "fft", order: int = 31)
     """
     check_even(ts, "delay")
     check_finite(ts, "delay")
+    if len(ts) == 0:
+        return like(ts, ts.y, dy=None)
     shift = float(delay) * ts.fs
     if not np.isfinite(shift):
         raise ParameterError(f"delay: delay={delay!r} must be finite")
