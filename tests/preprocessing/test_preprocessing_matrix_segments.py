@@ -232,6 +232,10 @@ def test_join_undoes_split(make, how, order):
     assert type(j) is type(s) and j.yunits == s.yunits
     if isinstance(s, lt.TimeSeries) and s.fs is not None:
         assert j.fs == s.fs
+    if isinstance(s, lt.FrequencySeries):  # per-bin metadata follows the bins
+        np.testing.assert_array_equal(j.enbw, s.enbw)
+        np.testing.assert_array_equal(j.navs, s.navs)
+        assert j.fs == s.fs
 
 
 @pytest.mark.parametrize("fill", ["nan", "zeros", "linear"])
@@ -298,6 +302,23 @@ def test_join_refuses_mismatched_series(other, err):
     a = even(n=10)
     with pytest.raises(err):
         lt.join([a, other().timeshift(100.0) if isinstance(other(), lt.TimeSeries) else other()])
+
+
+@pytest.mark.parametrize(("enbw", "navs", "expect_enbw", "expect_navs"), [
+    ((0.1, 0.1), (4, 4), 0.1, 4),
+    ((0.1, 0.2), (4, 8), [0.1, 0.1, 0.2, 0.2], [4, 4, 8, 8]),
+    ((0.1, None), (4, 4), None, 4),
+    ((np.array([0.1, 0.3]), 0.2), (None, 2), [0.1, 0.3, 0.2, 0.2], None),
+])
+def test_join_of_spectra_keeps_what_the_parts_agree_on(enbw, navs, expect_enbw, expect_navs):
+    a = lt.FrequencySeries([1.0, 2.0], f=[0.0, 1.0], enbw=enbw[0], navs=navs[0])
+    b = lt.FrequencySeries([3.0, 4.0], f=[2.0, 3.0], enbw=enbw[1], navs=navs[1])
+    for j in (lt.join([a, b]), lt.join([b, a])):
+        for got, want in ((j.enbw, expect_enbw), (j.navs, expect_navs)):
+            if want is None:
+                assert got is None
+            else:
+                np.testing.assert_array_equal(got, want)
 
 
 def test_join_of_spectra_refuses_shared_frequencies():

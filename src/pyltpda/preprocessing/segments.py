@@ -231,7 +231,8 @@ def join(objects: Sequence[Any], *, fill: str | None = None, overlap: str = "dro
     are dropped (``overlap="drop"``, as LTPDA) or refused (``"error"``).  A gap
     is refused unless ``fill`` is ``"nan"``, ``"zeros"`` or ``"linear"``
     (straight line between the samples on each side).  The result keeps the
-    first series' ``t0``.  Spectra and XYData are merged by x (duplicates refused).
+    first series' ``t0``.  Spectra and XYData are merged by x (duplicates refused); spectra keep
+    ``enbw`` and ``navs`` as one value where the parts agree, else per bin.
 
     Examples
     --------
@@ -282,9 +283,21 @@ def join(objects: Sequence[Any], *, fill: str | None = None, overlap: str = "dro
     y = np.concatenate([o.y for o in items])[order]
     dy = np.concatenate([o.dy for o in items])[order] if all(has_dy) else None
     if isinstance(first, FrequencySeries):
-        return like(first, y, x=xs_sorted, dy=dy, enbw=None if isinstance(first.enbw, np.ndarray)
-                    else first.enbw, navs=None)
+        sizes = [len(o) for o in items]
+        return like(first, y, x=xs_sorted, dy=dy, enbw=_merged([o.enbw for o in items], sizes, order),
+                    navs=_merged([o.navs for o in items], sizes, order))
     return like(first, y, x=xs_sorted, dy=dy)
+
+
+def _merged(values: list[Any], sizes: list[int], order: np.ndarray) -> Any:
+    """Spectra's enbw/navs after a merge: one value if all agree, else per bin (None if unknown)."""
+    if any(v is None for v in values):
+        return None
+    if all(not isinstance(v, np.ndarray) for v in values) and len(set(values)) == 1:
+        return values[0]
+    per_bin = np.concatenate([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v, n in
+                              zip(values, sizes, strict=True)])
+    return per_bin[order]
 
 
 def _join_even(items: list[TimeSeries], fill: str | None, overlap: str, tolerance: float) -> TimeSeries:
