@@ -46,7 +46,8 @@ _ALIASES = {
     "Ohm": "Ohm",
 }
 
-_FACTOR = re.compile(r"^\(?\s*([A-Za-z_µ%][A-Za-z0-9_µ]*)\s*\)?\s*(?:\^\s*\(?\s*([-+]?\d+(?:\.\d+)?(?:/\d+)?)\s*\)?)?$")
+_FACTOR = re.compile(r"^\(?\s*([A-Za-z_µ%][A-Za-z0-9_µ]*)\s*\)?\s*"
+                     r"(?:\^\s*\(?\s*([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?:/\d+)?)\s*\)?)?$")
 
 
 @functools.lru_cache(maxsize=1024)
@@ -67,6 +68,9 @@ def _parse_string(text: str) -> u.UnitBase:
                 base = u.Unit(name, parse_strict="raise")
             except ValueError as exc:
                 raise UnitsError(f"unit {text!r}: unknown unit {name!r}") from exc
+            if exp is not None and "/" not in exp and any(c in exp for c in ".eE"):
+                result = result * base ** float(exp)  # a decimal power, as written
+                continue
             power = Fraction(exp) if exp is not None else Fraction(1)
             result = result * base ** (power if power.denominator != 1 else int(power))
         return result
@@ -117,6 +121,8 @@ _ORDER = {name: i for i, name in enumerate(
 
 def _fmt_power(p: Any) -> str:
     frac = Fraction(p).limit_denominator(1000)
+    if float(frac) != float(p):  # not a simple fraction: the exact decimal
+        return f"({float(p)!r})"
     return str(frac.numerator) if frac.denominator == 1 else f"{frac.numerator}/{frac.denominator}"
 
 

@@ -312,6 +312,18 @@ def test_format_then_parse_is_the_identity(unit):
     assert (text == "") == (unit == u.dimensionless_unscaled)
 
 
+@pytest.mark.parametrize("power", [0.123456, 1e-5, -2.5e-7, 1 / 1024, 0.1234567891234, 1 / 3, 2 / 7, -1.5, 3.75])
+def test_any_power_survives_format_and_files(power):
+    unit = u.m**power * u.s
+    assert lt.parse_unit(lt.format_unit(unit)) == unit
+    obj = lt.CData(2.0, yunits="m") ** power * lt.CData(1.0, yunits="s")
+    assert obj.yunits == unit
+    from pyltpda.io.native import read_bytes, write_bytes
+
+    assert read_bytes(write_bytes(obj))[0].yunits == unit
+    assert lt.rebuild(obj).yunits == unit
+
+
 @pytest.mark.parametrize(("unit", "text"), [(u.m / u.s**2, "m s^-2"), (u.m**2 / u.Hz, "m^2 Hz^-1"),
                                             (u.m / u.Hz**0.5, "m Hz^-1/2"), (u.kg * u.m, "m kg"),
                                             (u.V / u.m, "V m^-1"), (u.s * u.m, "m s")])
