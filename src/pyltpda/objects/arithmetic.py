@@ -315,7 +315,7 @@ def _make_elementwise(fname: str) -> Callable[..., Any]:
             dy = None
             if obj.dy is not None:
                 # the chain rule through the unit conversion: d f(k y) / dy = k f'(k y)
-                dy = obj.dy if deriv is None else deriv(y) * (obj.dy if k == 1.0 else obj.dy * abs(k))
+                dy = obj.dy if deriv is None else deriv(y) * obj.dy * abs(k)
         return _result(obj, out, dy, unit_rule(obj.yunits), _Operand(obj, "obj"), _Operand(obj, "obj"))
 
     elementwise.__name__ = fname

@@ -51,25 +51,22 @@ def _timeseries_op(y: Any, *, fs: float | None = None, x: Any = None, t0: Any = 
                              description=description, dy=dy)
 
 
-def _values(y: Any, kw: dict[str, Any], axes: dict[str, str] | None = None) -> Any:
-    """Quantities given as data become values and units: ``y``'s units unless ``yunits`` is
-    given (then ``y`` is converted), ``dy`` in the y units, each axis in its units."""
-    y, units = split_quantity(y, kw.get("yunits", ""), "y")
-    if units is not None:
-        kw["yunits"] = units
-    kw["dy"] = split_quantity(kw.get("dy"), kw.get("yunits", ""), "dy", adopt=False)[0]
-    for key, unit_key in (axes or {}).items():
-        if unit_key in ("s", "Hz"):  # fixed axis units
-            kw[key] = split_quantity(kw.get(key), unit_key, key, adopt=False)[0]
-        else:
-            kw[key], xunits = split_quantity(kw.get(key), kw.get(unit_key, ""), key)
-            if xunits is not None:
-                kw[unit_key] = xunits
+def _values(y: Any, kw: dict[str, Any]) -> Any:
+    """``y`` and ``dy`` given as Quantities become values: ``y``'s units unless ``yunits`` is
+    given (then ``y`` is converted), ``dy`` converted to the y units."""
+    y, kw["yunits"] = split_quantity(y, kw.get("yunits", ""), "y")
+    kw["dy"] = _in_units(kw.get("dy"), kw["yunits"], "dy")
     return y
 
 
+def _in_units(value: Any, units: Any, name: str) -> Any:
+    """A Quantity's values in ``units``; anything else unchanged."""
+    return split_quantity(value, units, name, adopt=False)[0]
+
+
 def timeseries(y: Any, **kw: Any) -> TimeSeries:
-    y = _values(y, kw, {"x": "s"})
+    y = _values(y, kw)
+    kw["x"] = _in_units(kw.get("x"), "s", "x")
     kw["x"], kw["dy"] = _arr(kw.get("x")), _arr(kw.get("dy"))
     return _timeseries_op(_arr(y), **kw)
 
@@ -84,7 +81,8 @@ def _frequencyseries_op(y: Any, *, f: Any, yunits: Any = "", fs: float | None = 
 
 
 def frequencyseries(y: Any, **kw: Any) -> FrequencySeries:
-    y = _values(y, kw, {"f": "Hz"})
+    y = _values(y, kw)
+    kw["f"] = _in_units(kw.get("f"), "Hz", "f")
     for key in ("f", "dy", "enbw", "navs"):
         kw[key] = _arr(kw.get(key))
     return _frequencyseries_op(_arr(y), **kw)
@@ -98,7 +96,8 @@ def _xydata_op(y: Any, *, x: Any, xunits: Any = "", yunits: Any = "", dy: Any = 
 
 
 def xydata(y: Any, **kw: Any) -> XYData:
-    y = _values(y, kw, {"x": "xunits"})
+    y = _values(y, kw)
+    kw["x"], kw["xunits"] = split_quantity(kw.get("x"), kw.get("xunits", ""), "x")
     kw["x"], kw["dy"] = _arr(kw.get("x")), _arr(kw.get("dy"))
     return _xydata_op(_arr(y), **kw)
 
