@@ -220,6 +220,18 @@ def test_operator_matrix_complex_data(prim, side, oth, sym):
 
 
 @pytest.mark.parametrize("sym", list(OPS))
+@pytest.mark.parametrize("oth", ["same", "float", "array", "cdata_scalar", "cdata_same"])
+@pytest.mark.parametrize(("dy_a", "dy_b"), [(False, False), (True, False), (False, True)])
+@pytest.mark.parametrize("prim", ["ts", "fs", "cdata2d"])
+def test_uncertainty_only_where_an_operand_has_one(prim, dy_a, dy_b, oth, sym):
+    a = primary(prim, "", with_dy=dy_a)
+    b = other(oth, prim, "", with_dy=dy_b)
+    for left, right in ((a, b), (b, a)):
+        exp = expected(sym, left, right)
+        check(OPS[sym](left.value, right.value), exp, a.value)
+
+
+@pytest.mark.parametrize("sym", list(OPS))
 @pytest.mark.parametrize("prim", ["ts", "fs", "xy", "cdata2d"])
 def test_series_with_cdata_keeps_the_series(prim, sym):
     """A CData of the series' shape (or a single value) combines with a series; the series wins."""
