@@ -3,7 +3,7 @@
 import astropy.units as u
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy import interpolate, ndimage
 
@@ -333,6 +333,10 @@ def test_property_split_times_selects_exactly_the_half_open_interval(start, widt
     ts = lt.TimeSeries(np.arange(100.0), fs=fs, t0=T0, toffset=1.0)
     lo, hi = start, start + width
     tol = 1e-6 / fs  # bounds within 1e-6 of a sample period of a sample count as on it
+    # Bounds right at the edge of that tolerance band are decided by rounding: not a property.
+    for bound in (lo, hi):
+        gap = abs((bound - 1.0) * fs - round((bound - 1.0) * fs)) / fs
+        assume(not 0.5 * tol < gap < 2 * tol)
     inside = (ts.x >= lo - tol) & (ts.x < hi - tol)
     if not inside.any():
         with pytest.raises(lt.errors.ParameterError, match="outside"):
