@@ -98,22 +98,8 @@ def _parent(results: Mapping[str, Any], node: Node, index: int) -> Any:
 
 
 def _call(op: Operation, kwargs: dict[str, Any]) -> Any:
-    import inspect
-
-    positional: list[Any] = []
-    params = op.signature.parameters
-    if any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in params.values()):
-        for name, p in params.items():
-            if p.kind in (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD):
-                positional.append(kwargs.pop(name))
-            elif p.kind is inspect.Parameter.VAR_POSITIONAL:
-                positional.extend(kwargs.pop(name, ()))
-                break
-    else:
-        for name, p in params.items():
-            if p.kind is inspect.Parameter.POSITIONAL_ONLY:
-                positional.append(kwargs.pop(name))
-    return op.call(*positional, **kwargs)
+    positional, keywords = op.split_arguments(kwargs)
+    return op.call(*positional, **keywords)
 
 
 def _select(result: Any, node: Node) -> Any:

@@ -94,23 +94,27 @@ class Operation:
             return {k: attach(obj, k) for k, obj in result.items()}
         raise HistoryError(f"operation {self.name!r} returned {type(result).__name__}")
 
-    def _run(self, arguments: dict[str, Any]) -> Any:
-        positional, keywords = [], {}
-        for pname, p in self.signature.parameters.items():
+    def split_arguments(self, arguments: Mapping[str, Any]) -> tuple[list[Any], dict[str, Any]]:
+        """(positional, keyword) arguments for the function from a name → value mapping.
+
+        Positional-only parameters, and when the function takes ``*args`` every
+        parameter up to them, go positionally, in signature order.
+        """
+        keywords = dict(arguments)
+        positional: list[Any] = []
+        params = self.signature.parameters.values()
+        has_var = any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in params)
+        for p in params:
             if p.kind is inspect.Parameter.VAR_POSITIONAL:
-                positional.extend(arguments.pop(pname, ()))
-            elif p.kind is inspect.Parameter.POSITIONAL_ONLY:
-                positional.append(arguments.pop(pname))
-        if positional:
-            # Parameters before *args must then be passed positionally too.
-            ordered = []
-            for pname, p in self.signature.parameters.items():
-                if p.kind is inspect.Parameter.VAR_POSITIONAL:
-                    break
-                if pname in arguments:
-                    ordered.append(arguments.pop(pname))
-            positional = ordered + positional
-        keywords.update(arguments)
+                positional.extend(keywords.pop(p.name, ()))
+                break
+            if p.kind is inspect.Parameter.POSITIONAL_ONLY or \
+                    (has_var and p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD):
+                positional.append(keywords.pop(p.name))
+        return positional, keywords
+
+    def _run(self, arguments: dict[str, Any]) -> Any:
+        positional, keywords = self.split_arguments(arguments)
         return self.func(*positional, **keywords)
 
 

@@ -39,16 +39,17 @@ def readonly(array: Any, *, dtype: Any = None, copy: bool = True) -> np.ndarray:
     return arr
 
 
-def _freeze(value: Any) -> Any:
+def freeze(value: Any) -> Any:
+    """Read-only version of an array (copied if writeable), mapping (proxy) or list (tuple)."""
     if isinstance(value, np.ndarray):
         if value.flags.writeable:
             value = value.copy()
             value.flags.writeable = False
         return value
     if isinstance(value, Mapping):
-        return MappingProxyType({k: _freeze(v) for k, v in value.items()})
+        return MappingProxyType({k: freeze(v) for k, v in value.items()})
     if isinstance(value, list):
-        return tuple(_freeze(v) for v in value)
+        return tuple(freeze(v) for v in value)
     return value
 
 
@@ -88,7 +89,7 @@ class LTPDAObject:
         set_(obj, "_description", str(description))
         set_(obj, "_uuid", str(_uuid.uuid4()))
         set_(obj, "_history", None)
-        set_(obj, "_procinfo", _freeze(dict(procinfo or {})))
+        set_(obj, "_procinfo", freeze(dict(procinfo or {})))
         for key, value in fields.items():
             set_(obj, "_" + key, value)
         return obj
@@ -100,7 +101,7 @@ class LTPDAObject:
             set_(new, slot, getattr(self, slot, None))
         for key, value in changes.items():
             if key == "procinfo":
-                value = _freeze(dict(value or {}))
+                value = freeze(dict(value or {}))
             set_(new, "_" + key, value)
         set_(new, "_uuid", str(_uuid.uuid4()))
         return new

@@ -9,6 +9,7 @@ import astropy.units as u
 import numpy as np
 
 from pyltpda.errors import InvalidObjectError, XAxisError
+from pyltpda.objects.base import freeze
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
 from pyltpda.units import format_unit, parse_unit
 
@@ -89,10 +90,7 @@ class FrequencySeries(Series):
             if not np.isfinite(fs) or fs <= 0:
                 raise InvalidObjectError(f"fs={fs!r} must be positive")
         if isinstance(navs, np.ndarray) and navs.ndim:
-            navs_v: Any = navs
-            if navs_v.flags.writeable:  # per-bin averages (LPSD): frozen like every array of ours
-                navs_v = navs_v.copy()
-                navs_v.flags.writeable = False
+            navs_v: Any = freeze(navs)  # per-bin averages (LPSD): frozen like every array of ours
             if navs_v.shape != yarr.shape:
                 raise InvalidObjectError(f"navs has shape {navs_v.shape} but y has shape {yarr.shape}")
         else:
