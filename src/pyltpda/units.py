@@ -50,6 +50,10 @@ _FACTOR = re.compile(r"^\(?\s*([A-Za-z_µ%][A-Za-z0-9_µ]*)\s*\)?\s*"
                      r"(?:\^\s*\(?\s*([-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?:/\d+)?)\s*\)?)?$")
 
 
+#: Longest unit string :func:`parse_unit` accepts (stored files are read with it too).
+MAX_UNIT_LENGTH = 1000
+
+
 @functools.lru_cache(maxsize=1024)
 def _parse_string(text: str) -> u.UnitBase:
     text = text.strip()
@@ -71,7 +75,10 @@ def _parse_string(text: str) -> u.UnitBase:
             if exp is not None and "/" not in exp and any(c in exp for c in ".eE"):
                 result = result * base ** float(exp)  # a decimal power, as written
                 continue
-            power = Fraction(exp) if exp is not None else Fraction(1)
+            try:
+                power = Fraction(exp) if exp is not None else Fraction(1)
+            except ZeroDivisionError:
+                raise UnitsError(f"unit {text!r}: power {exp!r} divides by zero") from None
             result = result * base ** (power if power.denominator != 1 else int(power))
         return result
     try:
@@ -110,6 +117,9 @@ def parse_unit(value: Any) -> u.UnitBase:
     if isinstance(value, u.Quantity) and value.isscalar and value.value == 1:
         return value.unit
     if isinstance(value, str):
+        if len(value) > MAX_UNIT_LENGTH:
+            raise UnitsError(f"unit string of {len(value)} characters is longer than "
+                             f"{MAX_UNIT_LENGTH} (no real unit needs that many)")
         return _parse_string(value)
     raise UnitsError(f"unit={value!r} is neither a string nor an astropy unit")
 

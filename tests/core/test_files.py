@@ -14,7 +14,7 @@ from hypothesis.extra.numpy import arrays
 import pyltpda as lt
 from pyltpda.errors import HistoryError, InvalidObjectError
 from pyltpda.history.node import canonical_json
-from pyltpda.io.native import FORMAT_VERSION, MAGIC, read_bytes, write_bytes
+from pyltpda.io.native import FORMAT_VERSION, MAGIC, preamble, read_bytes, write_bytes
 
 PRE = struct.Struct("<8sIQQ")
 ALIGN = 64
@@ -29,6 +29,7 @@ def split_file(data: bytes):
 def join_file(header: dict, blobs: bytes, version: int = FORMAT_VERSION) -> bytes:
     text = json.dumps(header).encode()
     pre = PRE.pack(MAGIC, version, ALIGN + len(blobs), len(text))
+    pre += hashlib.sha256(pre + text).digest()  # the header checksum
     return pre + b"\0" * (ALIGN - len(pre)) + blobs + text
 
 
@@ -147,13 +148,13 @@ def test_huge_header_length_refused():
 
 def test_deeply_nested_json_refused():
     text = ("[" * 100_000 + "]" * 100_000).encode()
-    pre = PRE.pack(MAGIC, FORMAT_VERSION, ALIGN, len(text))
+    pre = preamble(ALIGN, text)
     with pytest.raises(InvalidObjectError, match="nested too deeply"):
         read_bytes(pre + b"\0" * (ALIGN - len(pre)) + text)
     data = write_bytes(lt.TimeSeries([1.0], fs=1.0, name="NAME"))
     header, blobs = split_file(data)
     text = json.dumps(header).replace('"NAME"', '{"a":' * 5000 + "1" + "}" * 5000, 1).encode()
-    pre = PRE.pack(MAGIC, FORMAT_VERSION, ALIGN + len(blobs), len(text))
+    pre = preamble(ALIGN + len(blobs), text)
     with pytest.raises(InvalidObjectError):
         read_bytes(pre + b"\0" * (ALIGN - len(pre)) + blobs + text)
 
@@ -167,8 +168,8 @@ def test_wrong_checksum_detected():
 
 def test_unknown_format_version():
     header, blobs = split_file(write_bytes(lt.CData(1.0)))
-    with pytest.raises(InvalidObjectError, match="unknown format version 2"):
-        read_bytes(join_file(header, blobs, version=2))
+    with pytest.raises(InvalidObjectError, match="unknown format version 3"):
+        read_bytes(join_file(header, blobs, version=3))
     header["format_version"] = 7
     with pytest.raises(InvalidObjectError, match="format version 7"):
         read_bytes(join_file(header, blobs))

@@ -20,14 +20,17 @@ def register_command(add: Callable[[argparse._SubParsersAction], None]) -> None:
 
 def _info(args: argparse.Namespace) -> int:
     import pyltpda as lt
+    from pyltpda.history.stored import printable
 
+    # Stored text (names, descriptions, parameter values) is shown with control characters
+    # escaped: a name cannot move the cursor, clear the screen or fake further lines.
     for obj in lt.load_all(args.file):
-        print(repr(obj))
+        print(printable(repr(obj)))
         for key, value in obj._summary().items():
-            print(f"  {key}: {value}")
+            print(f"  {printable(str(key))}: {printable(str(value))}")
         print(f"  history ({len(obj.history)} steps):")
         for step in obj.history.steps():
-            print(f"    {step}")
+            print(f"    {printable(str(step))}")
     return 0
 
 

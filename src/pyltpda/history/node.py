@@ -129,9 +129,18 @@ class Node:
     def id(self) -> str:
         """SHA-256 content hash (computed once, iteratively: deep chains are fine)."""
         if not self._id:
-            for node in topological([self]):
-                if not node._id:
+            # Walk only the ancestors whose id is not yet known: a node whose parents all have
+            # ids costs O(1), so building or loading a chain of N steps costs O(N), not O(N²).
+            stack: list[tuple[Node, bool]] = [(self, False)]
+            while stack:
+                node, expanded = stack.pop()
+                if node._id:
+                    continue
+                if expanded:
                     node._id.append(node._hash())
+                    continue
+                stack.append((node, True))
+                stack.extend((p, False) for p in reversed(node.parents) if not p._id)
         return self._id[0]
 
     def params_json(self) -> str:

@@ -30,12 +30,14 @@ goes to a temporary file that replaces the target only when complete.
 from __future__ import annotations
 
 import contextlib
+import errno
 import hashlib
 import itertools
 import json
 import os
+import secrets
+import stat
 import struct
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -47,13 +49,16 @@ from pyltpda.history.encoding import Encoder, from_jsonable, to_jsonable
 from pyltpda.history.history import History
 from pyltpda.history.node import ArrayRef, Node, array_sha256, topological
 from pyltpda.history.node import c_order as _c_order
+from pyltpda.history.stored import check_stored_node, printable
 from pyltpda.objects.base import LTPDAObject, object_types
 
 __all__ = ["FORMAT_VERSION", "MAGIC", "load", "load_all", "read_bytes", "save", "write_bytes"]
 
 MAGIC = b"PYLTPDA\0"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+_READABLE_VERSIONS = (1, 2)  # version 1 files have no header checksum
 _PREAMBLE = struct.Struct("<8sIQQ")
+_DIGEST = 32  # the header checksum follows the preamble
 _ALIGN = 64
 _MAX_HEADER = 512 * 2**20
 _MAX_NODES = 10_000_000
@@ -248,7 +253,18 @@ def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
     header_offset = _ALIGN + offset
     fh.write(text)
     fh.seek(0)
-    fh.write(_PREAMBLE.pack(MAGIC, FORMAT_VERSION, header_offset, len(text)))
+    fh.write(preamble(header_offset, text))
+
+
+def preamble(header_offset: int, header: bytes) -> bytes:
+    """The first bytes of a file whose JSON ``header`` starts at ``header_offset``.
+
+    Magic, format version, the header's offset and length, then the SHA-256 of
+    those 28 bytes followed by the header: every byte of the header and of the
+    preamble is covered by a checksum, as every array is by its own.
+    """
+    pre = _PREAMBLE.pack(MAGIC, FORMAT_VERSION, header_offset, len(header))
+    return pre + hashlib.sha256(pre + header).digest()
 
 
 def save(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLike[str]) -> None:
@@ -269,8 +285,17 @@ def save(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLike[str]
     items = [objs] if isinstance(objs, LTPDAObject) else list(objs)
     if not items:
         raise ParameterError("objs=[] : nothing to save")
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    target = Path(_check_path(path))
+    tmp = target.parent / f".{target.name}.{secrets.token_hex(8)}.tmp"
+    try:
+        # os.open with mode 0o666 lets the umask decide the permissions (0644 under umask 022),
+        # as for any file the user writes; mkstemp would make it 0600.
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+    except FileNotFoundError:
+        raise FileNotFoundError(errno.ENOENT, "cannot save: no such directory",
+                                os.fspath(path)) from None
+    except OSError as exc:
+        raise type(exc)(exc.errno, f"cannot save: {exc.strerror}", os.fspath(path)) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             _write(fh, items)
@@ -281,6 +306,25 @@ def save(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLike[str]
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+_MAX_PATH = 4096
+
+
+def _check_path(path: Any) -> str:
+    """``path`` as a string; ParameterError for a non-path or one longer than any file system allows."""
+    try:
+        text = os.fspath(path)
+    except TypeError:
+        raise ParameterError(f"path={path!r} is not a file path") from None
+    if isinstance(text, bytes):
+        text = os.fsdecode(text)
+    if not text or "\0" in text:
+        raise ParameterError(f"path={text!r} is not a file path")
+    if len(text) > _MAX_PATH:
+        raise ParameterError(f"path of {len(text)} characters is longer than {_MAX_PATH}, "
+                             "the limit of the file system")
+    return text
 
 
 def write_bytes(objs: LTPDAObject | Iterable[LTPDAObject]) -> bytes:
@@ -307,8 +351,10 @@ def _read_header(fh: BinaryIO, size: int) -> tuple[dict[str, Any], int, int]:
     magic, version, hoff, hlen = _PREAMBLE.unpack(pre)
     if magic != MAGIC:
         raise _bad(f"wrong magic bytes {magic!r}")
-    if version != FORMAT_VERSION:
-        raise _bad(f"unknown format version {version} (this pyltpda reads version {FORMAT_VERSION})")
+    if version not in _READABLE_VERSIONS:
+        raise _bad(f"unknown format version {version} (this pyltpda reads versions "
+                   f"{', '.join(map(str, _READABLE_VERSIONS))})")
+    digest = fh.read(_DIGEST) if version >= 2 else b""
     if hlen > _MAX_HEADER:
         raise _bad(f"declared header length {hlen} exceeds the limit {_MAX_HEADER}")
     if hoff < _ALIGN or hoff + hlen != size:
@@ -318,17 +364,51 @@ def _read_header(fh: BinaryIO, size: int) -> tuple[dict[str, Any], int, int]:
     text = fh.read(hlen)
     if len(text) != hlen:
         raise _bad("truncated header")
+    if version >= 2 and hashlib.sha256(pre + text).digest() != digest:
+        raise InvalidObjectError("not a valid pyltpda file: the header does not match its checksum "
+                                 "(the file is corrupted)")
+    header = parse_header(text)
+    if header.get("format_version") != version:
+        raise _bad(f"header format version {header.get('format_version')!r} does not match the "
+                   f"file's version {version}")
+    return header, _ALIGN, hoff
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not JSON")
+
+
+#: Bytes of memory a parsed JSON container may cost (a dict with a key or two; a list), for the
+#: estimate that refuses a header before parsing it when it would need far more memory than its size.
+_COST_DICT, _COST_LIST, _COST_ITEM = 240, 72, 40
+_HEADER_MEMORY_FACTOR = 12
+_HEADER_MEMORY_FLOOR = 8 * 2**20
+
+
+def parse_header(text: bytes) -> dict[str, Any]:
+    """The JSON header of a file (or of an HDF5 export), refused early when hostile.
+
+    Before parsing, the memory the parsed structure would take is estimated
+    from the counts of ``{``, ``[`` and ``,`` (over-counting those inside
+    strings, so the estimate errs high); a header that would need more than
+    ``_HEADER_MEMORY_FACTOR`` times its own size is refused.  Real headers
+    (nodes, arrays, parameters) stay well below; a header of millions of
+    empty objects does not.  ``NaN``/``Infinity`` are not JSON and refused.
+    """
+    estimate = (_COST_DICT * text.count(b"{") + _COST_LIST * text.count(b"[")
+                + _COST_ITEM * text.count(b","))
+    if estimate > _HEADER_MEMORY_FACTOR * len(text) + _HEADER_MEMORY_FLOOR:
+        raise _bad(f"header of {len(text)} bytes would take about {estimate // 2**20} MiB to parse "
+                   "(far more structure than any real header)")
     try:
-        header = json.loads(text.decode("utf-8"))
+        header = json.loads(text.decode("utf-8"), parse_constant=_no_constant)
     except RecursionError:
         raise _bad("header JSON is nested too deeply") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (UnicodeDecodeError, ValueError) as exc:
         raise _bad(f"header is not JSON: {exc}") from None
     if not isinstance(header, dict) or header.get("format") != "pyltpda":
         raise _bad("header does not describe a pyltpda file")
-    if header.get("format_version") != FORMAT_VERSION:
-        raise _bad(f"header format version {header.get('format_version')!r} is unknown")
-    return header, _ALIGN, hoff
+    return header
 
 
 def _read_arrays(fh: BinaryIO, header: Mapping[str, Any], data_start: int, data_end: int,
@@ -341,31 +421,9 @@ def _read_arrays(fh: BinaryIO, header: Mapping[str, Any], data_start: int, data_
 
 def _read_arrays_with(fh: BinaryIO, header: Mapping[str, Any], data_start: int, data_end: int,
                       wanted: set[str] | None, pool: Any) -> dict[str, ArrayRef]:
-    layout = header.get("arrays")
-    if not isinstance(layout, dict):
-        raise _bad("header has no array table")
+    specs = _array_specs(header, data_start, data_end)
     out: dict[str, ArrayRef] = {}
-    extents = []
-    for sha, spec in layout.items():
-        if not isinstance(sha, str) or len(sha) != 64 or any(c not in "0123456789abcdef" for c in sha):
-            raise _bad(f"array key {sha!r} is not a SHA-256")
-        if not isinstance(spec, dict):
-            raise _bad(f"array {sha[:12]}: bad description")
-        dtype_s, shape, offset, nbytes = (spec.get(k) for k in ("dtype", "shape", "offset", "nbytes"))
-        if dtype_s not in _ALLOWED_DTYPES:
-            raise _bad(f"array {sha[:12]}: dtype {dtype_s!r} is not a plain numeric dtype")
-        if not isinstance(shape, list) or len(shape) > 32 or not all(
-                isinstance(d, int) and not isinstance(d, bool) and d >= 0 for d in shape):
-            raise _bad(f"array {sha[:12]}: bad shape {shape!r}")
-        if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in (offset, nbytes)):
-            raise _bad(f"array {sha[:12]}: bad offset/nbytes")
-        dtype = np.dtype(dtype_s)
-        expected = int(np.prod(shape, dtype=object)) * dtype.itemsize
-        if expected != nbytes:
-            raise _bad(f"array {sha[:12]}: nbytes {nbytes} does not match shape {shape} × {dtype}")
-        if data_start + offset + nbytes > data_end:
-            raise _bad(f"array {sha[:12]}: extends beyond the data section (truncated?)")
-        extents.append((offset, offset + nbytes))
+    for sha, dtype, shape, offset, nbytes in specs:
         if wanted is not None and sha not in wanted:
             continue
         arr = np.empty(shape, dtype=dtype)
@@ -383,11 +441,47 @@ def _read_arrays_with(fh: BinaryIO, header: Mapping[str, Any], data_start: int, 
             raise InvalidObjectError(f"array {sha[:12]}: checksum mismatch (the file is corrupted)")
         arr.flags.writeable = False
         out[sha] = ArrayRef(arr, sha)
-    extents.sort()
+    return out
+
+
+def _array_specs(header: Mapping[str, Any], data_start: int,
+                 data_end: int) -> list[tuple[str, np.dtype, tuple[int, ...], int, int]]:
+    """Every array's (sha, dtype, shape, offset, nbytes), all validated before any is read.
+
+    Each extent lies inside the data section and no two overlap, so the arrays
+    together never need more memory than the file's size.
+    """
+    layout = header.get("arrays")
+    if not isinstance(layout, dict):
+        raise _bad("header has no array table")
+    specs = []
+    for sha, spec in layout.items():
+        if not isinstance(sha, str) or len(sha) != 64 or any(c not in "0123456789abcdef" for c in sha):
+            raise _bad(f"array key {printable(str(sha))[:70]!r} is not a SHA-256")
+        if not isinstance(spec, dict):
+            raise _bad(f"array {sha[:12]}: bad description")
+        dtype_s, shape, offset, nbytes = (spec.get(k) for k in ("dtype", "shape", "offset", "nbytes"))
+        if dtype_s not in _ALLOWED_DTYPES:
+            raise _bad(f"array {sha[:12]}: dtype {printable(str(dtype_s))[:20]!r} is not a plain "
+                       "numeric dtype")
+        if not isinstance(shape, list) or len(shape) > 32 or not all(
+                isinstance(d, int) and not isinstance(d, bool) and 0 <= d < 2**63 for d in shape):
+            raise _bad(f"array {sha[:12]}: bad shape {str(shape)[:80]}")
+        if not all(isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2**63
+                   for v in (offset, nbytes)):
+            raise _bad(f"array {sha[:12]}: bad offset/nbytes")
+        dtype = np.dtype(dtype_s)
+        expected = int(np.prod(shape, dtype=object)) * dtype.itemsize
+        if expected != nbytes:
+            raise _bad(f"array {sha[:12]}: nbytes {nbytes} does not match shape {shape} × {dtype}")
+        if data_start + offset + nbytes > data_end:
+            raise _bad(f"array {sha[:12]}: extends beyond the data section (truncated?)")
+        specs.append((sha, dtype, tuple(shape), offset, nbytes))
+    extents = sorted((offset, offset + nbytes) for _s, _d, _sh, offset, nbytes in specs if nbytes)
     for (_a0, a1), (b0, _b1) in itertools.pairwise(extents):
         if b0 < a1:
             raise _bad("array extents overlap")
-    return out
+    return specs
 
 
 def _nodes(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef]) -> dict[str, Node]:
@@ -398,22 +492,21 @@ def _nodes(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef]) -> dict[st
     for item in raw:
         if not isinstance(item, dict):
             raise _bad("bad node entry")
+        nid, op, version, plist = item.get("id"), item.get("op"), item.get("version"), item.get("parents")
+        if not isinstance(nid, str) or not isinstance(plist, list):
+            raise _bad("bad node entry")
         try:
-            nid, op, version = item["id"], item["op"], item["version"]
-            parents = tuple(nodes[p] for p in item["parents"])
-        except KeyError as exc:
-            raise _bad(f"node refers to missing {exc}") from None
-        except TypeError:
-            raise _bad("bad node entry") from None
+            parents = tuple(nodes[p] for p in plist)
+        except (KeyError, TypeError):
+            raise _bad(f"node {nid[:12]} refers to a parent that is not before it in the file") from None
         output = item.get("output")
-        if output is not None and not isinstance(output, int | str):
-            raise _bad(f"bad node output {output!r}")
-        sibling = nodes.get(item["params_of"]) if "params_of" in item else None
+        sibling = nodes.get(item["params_of"]) if "params_of" in item and isinstance(
+            item["params_of"], str) else None
         if "params_of" in item and (sibling is None or sibling.parents != parents):
-            raise _bad(f"node {str(nid)[:12]} shares parameters with an unknown call")
-        if not isinstance(op, str) or not isinstance(version, int) or \
+            raise _bad(f"node {nid[:12]} shares parameters with an unknown call")
+        if not isinstance(op, str) or isinstance(version, bool) or not isinstance(version, int) or \
                 (sibling is None and not isinstance(item.get("params"), dict)):
-            raise _bad(f"bad node {str(nid)[:12]}")
+            raise _bad(f"bad node {nid[:12]}")
         if sibling is not None:
             params, cache = sibling.params, sibling._cache
         else:
@@ -421,10 +514,14 @@ def _nodes(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef]) -> dict[st
                 params, cache = from_jsonable(item["params"], arrays), {}
             except HistoryError as exc:
                 raise _bad(str(exc)) from None
-        node = Node(op, version, params, parents, output, str(item.get("package_version", "")),
-                    str(item.get("time", "")), _cache=cache)
+        try:
+            check_stored_node(op, params, len(parents), output)
+        except HistoryError as exc:
+            raise _bad(f"history node {nid[:12]}: {exc}") from None
+        node = Node(op, version, params, parents, output, str(item.get("package_version", ""))[:64],
+                    str(item.get("time", ""))[:64], _cache=cache)
         if node.id != nid:
-            raise InvalidObjectError(f"history node {str(nid)[:12]} does not match its content "
+            raise InvalidObjectError(f"history node {nid[:12]} does not match its content "
                                      "(the history was altered)")
         nodes[nid] = node
     return nodes
@@ -452,7 +549,9 @@ def _objects(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef],
         tname = entry.get("type")
         cls = types.get(tname) if isinstance(tname, str) else None
         if cls is None:
-            raise _bad(f"unknown object type {tname!r}")
+            raise _bad(f"unknown object type {printable(str(tname))[:80]!r}")
+        if getattr(cls._from_state, "__func__", None) is _ABSTRACT_FROM_STATE:
+            raise _bad(f"object type {tname!r} is abstract: no object is of exactly this type")
         named = entry.get("arrays", {})
         meta = entry.get("meta", {})
         if not isinstance(named, dict) or not isinstance(meta, dict):
@@ -462,6 +561,7 @@ def _objects(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef],
         except (KeyError, TypeError):
             raise _bad("object refers to a missing array") from None
         obj = cls._from_state(meta, data)
+        _check_times(obj)
         root = nodes.get(entry.get("history"))
         if root is None:
             raise _bad("object refers to a missing history node")
@@ -474,6 +574,32 @@ def _objects(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef],
     return out
 
 
+# What malformed content can make the object constructors raise (none of them is a pyltpda error).
+_LOAD_ERRORS = (KeyError, TypeError, ValueError, AttributeError, IndexError, ArithmeticError,
+                NotImplementedError, struct.error)
+
+_ABSTRACT_FROM_STATE = LTPDAObject.__dict__["_from_state"].__func__
+
+
+def _check_times(obj: LTPDAObject) -> None:
+    """Refuse times astropy cannot represent (they would load, then fail when shown)."""
+    t0 = getattr(obj, "_t0", None)
+    if t0 is None:
+        return
+    try:
+        jd = float(t0.jd1) + float(t0.jd2)
+        if not (_MIN_JD <= jd <= _MAX_JD):
+            raise _bad(f"t0 (JD {jd:g}) lies outside the years -4712..9999")
+        t0.isot  # noqa: B018  (formatting is what fails for unrepresentable times)
+    except InvalidObjectError:
+        raise
+    except Exception as exc:
+        raise _bad(f"t0 cannot be represented: {type(exc).__name__}: {exc}") from None
+
+
+_MIN_JD, _MAX_JD = 0.0, 5_373_484.5  # 4713 BC January 1 .. AD 9999 December 31
+
+
 def _load_stream(fh: BinaryIO, size: int) -> list[LTPDAObject]:
     try:
         header, data_start, data_end = _read_header(fh, size)
@@ -484,8 +610,7 @@ def _load_stream(fh: BinaryIO, size: int) -> list[LTPDAObject]:
         raise
     except RecursionError:
         raise _bad("structure nested too deeply") from None
-    except (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError,
-            struct.error, MemoryError) as exc:
+    except _LOAD_ERRORS as exc:
         raise _bad(f"{type(exc).__name__}: {exc}") from None
 
 
@@ -495,11 +620,27 @@ def load_all(path: str | os.PathLike[str]) -> list[LTPDAObject]:
     Raises
     ------
     InvalidObjectError
-        When the file is truncated, corrupted, of an unknown version, or hostile.
+        When the file is truncated, corrupted, of an unknown version, or hostile,
+        or is no regular file (a named pipe, a device, a directory).
     """
-    with open(path, "rb") as fh:
-        size = os.fstat(fh.fileno()).st_size
-        return _load_stream(fh, size)
+    text = _check_path(path)
+    try:
+        # O_NONBLOCK: opening a named pipe must not wait for a writer (it is refused just below)
+        fd = os.open(text, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            raise ParameterError(f"path of {len(text)} characters: {exc.strerror}") from None
+        raise
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise _bad(f"{text!r} is not a regular file (a pipe, device or directory cannot be loaded)")
+        fh = open(fd, "rb")  # noqa: SIM115  (closes fd)
+    except BaseException:
+        os.close(fd)
+        raise
+    with fh:
+        return _load_stream(fh, st.st_size)
 
 
 def load(path: str | os.PathLike[str]) -> Any:
@@ -568,5 +709,5 @@ def decode_objects(header: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) 
         raise
     except RecursionError:
         raise _bad("structure nested too deeply") from None
-    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+    except _LOAD_ERRORS as exc:
         raise _bad(f"{type(exc).__name__}: {exc}") from None

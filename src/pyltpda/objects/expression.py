@@ -25,7 +25,7 @@ import numpy as np
 
 from pyltpda.errors import ParameterError
 
-__all__ = ["CONSTANTS", "FUNCTIONS", "evaluate", "validate"]
+__all__ = ["CONSTANTS", "FUNCTIONS", "MAX_WORK", "evaluate", "validate"]
 
 FUNCTIONS: Mapping[str, Any] = {
     name: getattr(np, name)
@@ -59,7 +59,8 @@ def _parse(expr: str) -> ast.Expression:
     try:
         return ast.parse(expr.replace("^", "**"), mode="eval")
     except (SyntaxError, ValueError, RecursionError, MemoryError) as exc:
-        raise ParameterError(f"expression={expr!r} is not valid: {exc}") from None
+        shown = expr if len(expr) <= 80 else expr[:77] + "..."
+        raise ParameterError(f"expression={shown!r} is not valid: {exc}") from None
 
 
 def validate(expr: str, variables: tuple[str, ...] = ("t",)) -> None:
@@ -68,13 +69,31 @@ def validate(expr: str, variables: tuple[str, ...] = ("t",)) -> None:
         _Walker(dict.fromkeys(variables, 0.0), dry=True).visit(_parse(expr).body, 0)
 
 
+#: Most element operations one evaluation may ask for (operations in the expression × samples):
+#: about a few seconds of numpy work.  ``sin(2*pi*t)`` on 10⁸ samples is 4·10⁸.
+MAX_WORK = 2_000_000_000
+
+
 def evaluate(expr: str, variables: Mapping[str, Any]) -> Any:
     """Evaluate ``expr`` with the given variables (e.g. ``{"t": array}``).
 
-    ``^`` means power, as in LTPDA/MATLAB.
+    ``^`` means power, as in LTPDA/MATLAB.  An expression whose operations
+    times the variables' size exceed :data:`MAX_WORK` is refused before any
+    is computed.
     """
+    tree = _parse(expr)
+    size = max((int(np.size(v)) for v in variables.values()), default=1)
+    ops = sum(isinstance(n, ast.BinOp | ast.UnaryOp | ast.Compare | ast.Call) for n in ast.walk(tree))
+    if ops * size > MAX_WORK:
+        raise ParameterError(f"expression of {ops} operations on {size} samples asks for "
+                             f"{ops * size:.3g} element operations, more than MAX_WORK={MAX_WORK:.3g}")
     with np.errstate(all="ignore"):
-        return _Walker(dict(variables)).visit(_parse(expr).body, 0)
+        return _Walker(dict(variables)).visit(tree.body, 0)
+
+
+def _kind(value: Any) -> str:
+    arr = np.asarray(value)
+    return f"an array of {arr.dtype}" if arr.ndim else f"{arr.dtype} {value!r}"
 
 
 class _Walker:
@@ -113,7 +132,12 @@ class _Walker:
                 # two Python numbers: compute in numpy (inf/nan, as for arrays), never with
                 # Python's unbounded integers ((9**9999)**9999 would run for hours)
                 left = np.complex128(left) if isinstance(left, complex) else np.float64(left)
-            return _BINOPS[type(node.op)](left, right)
+            try:
+                return _BINOPS[type(node.op)](left, right)
+            except (ValueError, TypeError, ArithmeticError) as exc:
+                # e.g. integers to negative integer powers: n**-1 with an integer sample index
+                raise ParameterError(f"expression: {type(node.op).__name__} of "
+                                     f"{_kind(left)} and {_kind(right)}: {exc}") from None
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             return _UNARY[type(node.op)](self.visit(node.operand, d))
         if isinstance(node, ast.Compare):
