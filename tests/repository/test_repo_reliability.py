@@ -70,9 +70,17 @@ def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
     for k in range(kills):
         ready = ctx.Event()
         p = ctx.Process(target=_repo_workers.doomed, args=(repo_url, str(ack), k, ready))
+        before = ack.stat().st_size if ack.exists() else 0
         p.start()
-        if k % 5:  # most kills once the repository is open (mid-submit), some while it opens
-            assert ready.wait(timeout=60)
+        if k % 5:
+            # most kills once the child has had a submit acknowledged (so the test does not depend
+            # on how fast the machine is), then at a random point of a later submit; some while
+            # it opens the repository
+            assert ready.wait(timeout=120)
+            deadline = time.monotonic() + 120
+            while (ack.stat().st_size if ack.exists() else 0) == before:
+                assert time.monotonic() < deadline, f"child {k} acknowledged nothing in 120 s"
+                time.sleep(0.005)
         time.sleep(float(rng.uniform(0.0, 0.25)))
         assert p.is_alive(), f"child {k} died on its own (exit code {p.exitcode})"
         os.kill(p.pid, signal.SIGKILL)
@@ -81,7 +89,7 @@ def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
         killed += 1
     assert killed >= kills
     acked = [u for u in ack.read_text().splitlines() if u] if ack.exists() else []
-    assert len(acked) > kills // 2  # children got submits acknowledged before being killed
+    assert len(acked) >= kills * 4 // 5  # each child that was waited for had a submit acknowledged
     if backend == "sqlite":
         db = sqlite3.connect(sa.engine.make_url(repo_url).database)
         assert db.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
