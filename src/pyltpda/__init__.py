@@ -126,6 +126,21 @@ from pyltpda.ssm import SSM, Block, Port, assemble, ssm_model, ssm_models
 __all__ += ["SSM", "Block", "Port", "assemble", "ssm", "ssm_model", "ssm_models"]
 
 # --- repository (issue 7) ---
-from pyltpda.repository import Repository
+# Imported lazily: `import pyltpda` does not import SQLAlchemy (``lt.Repository`` does).
+from typing import TYPE_CHECKING
+
+from pyltpda import repository  # noqa: F401  (registers `pyltpda repo`; light, see its __getattr__)
+
+if TYPE_CHECKING:
+    from pyltpda.repository.store import Repository
 
 __all__ += ["Repository"]
+
+
+def __getattr__(name: str) -> object:
+    if name == "Repository":
+        from pyltpda.repository.store import Repository
+
+        globals()["Repository"] = Repository
+        return Repository
+    raise AttributeError(f"module 'pyltpda' has no attribute {name!r}")

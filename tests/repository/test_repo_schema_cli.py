@@ -59,23 +59,36 @@ def test_downgrade_then_upgrade(repo_url):
 
 
 def test_uninitialised_database_clear_error(backend, tmp_path, request):
-    if backend == "sqlite":
-        path = tmp_path / "empty.db"
-        sqlite3.connect(path).close()
-        url = f"sqlite:///{path}"
-    else:
-        url = request.getfixturevalue("pg_server").new_database()
-    with pytest.raises(RepositoryError, match="pyltpda repo init"):
+    if backend == "sqlite":  # an SQLite file that is some other program's database
+        path = tmp_path / "other.db"
+        db = sqlite3.connect(path)
+        db.execute("CREATE TABLE accounts (x)")
+        db.commit()
+        db.close()
+        url, match = f"sqlite:///{path}", "holds other tables \\(accounts\\)"
+    else:  # PostgreSQL databases are never created by opening them
+        url, match = request.getfixturevalue("pg_server").new_database(), "pyltpda repo init"
+    with pytest.raises(RepositoryError, match=match):
         Repository(url)
-    with pytest.raises(RepositoryError, match="pyltpda repo init"):
+    with pytest.raises(RepositoryError, match="pyltpda repo init|not a pyltpda repository"):
         upgrade_repository(url)
 
 
-def test_missing_sqlite_file_not_created(tmp_path):
-    path = tmp_path / "nothing.db"
-    with pytest.raises(RepositoryError, match="pyltpda repo init"):
-        Repository(f"sqlite:///{path}")
-    assert not path.exists()
+def test_new_sqlite_file_created_on_first_use(tmp_path, capsys):
+    path = tmp_path / "sub" / "new.db"
+    with Repository(f"sqlite:///{path}") as repo:  # a new file, in a new directory
+        assert repo.count() == 0
+    assert path.exists()
+    empty = tmp_path / "empty.db"
+    empty.touch()  # a 0-byte file (mktemp) is a new database too
+    with Repository(empty) as repo:
+        assert repo.count() == 0
+    # the command line's read commands do not create a file for a mistyped path
+    typo = tmp_path / "tpyo.db"
+    for argv in (["repo", "query", str(typo)], ["repo", "fsck", "--repo", str(typo)]):
+        assert main(argv) == 2
+        assert "no repository at" in capsys.readouterr().err
+    assert not typo.exists()
 
 
 def test_newer_schema_refused(repo_url):
@@ -101,10 +114,9 @@ def test_urls_and_default(tmp_path, monkeypatch):
     monkeypatch.delenv("PYLTPDA_REPOSITORY", raising=False)
     monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "xdg"))
     assert default_url() == f"sqlite:///{tmp_path / 'xdg' / 'pyltpda' / 'repository.db'}"
-    with pytest.raises(RepositoryError, match="pyltpda repo init"):
-        Repository()
-    Repository.init().close()
+    Repository().close()  # the embedded default is created on first use
     assert (tmp_path / "xdg" / "pyltpda" / "repository.db").exists()
+    Repository.init().close()
     monkeypatch.setenv("PYLTPDA_REPOSITORY", str(tmp_path / "env.db"))
     with Repository.init() as repo:
         assert repo.url.endswith("env.db") and repo.backend == "sqlite"

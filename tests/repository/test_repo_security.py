@@ -73,8 +73,10 @@ def test_hostile_queries_exact_and_schema_unchanged(stocked):
         got = [r.id for r in repo.query(name=q)]
         assert got == sorted(i for i, n in names.items() if n == q), q
         assert [r.id for r in repo.query(text=q)] == _expected_text(names, q), repr(q)
-        for field in ("type", "submitter", "keywords"):
+        for field in ("submitter", "keywords"):
             assert repo.query(**{field: q}) == [] or q in ("a_c", "100%"), (field, q)
+        with pytest.raises(ParameterError, match="no such object type"):
+            repo.query(type=q)
     assert [r.id for r in repo.query(keywords="A_C")] == sorted(names)
     assert repo.query(keywords="a%c") == repo.query(keywords="a_") == []
     assert _schema(url) == before
@@ -189,7 +191,9 @@ def test_flipped_byte_detected_sqlite(tmp_path):
             repo.retrieve(ts.uuid)
         assert repo.retrieve(other.uuid).equals(other)
         rep = repo.fsck()
-        assert len(rep.corrupt) == 1 and "checksum mismatch" in rep.corrupt[0]
+        # the array, and the one object it breaks (which fsck tried to retrieve)
+        assert len(rep.corrupt) == 2 and "checksum mismatch" in rep.corrupt[0]
+        assert f"object {ts.uuid}: cannot be retrieved" in rep.corrupt[1]
         assert not rep.missing and not rep.orphaned
 
 

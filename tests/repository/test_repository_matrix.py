@@ -148,7 +148,7 @@ REFUSED = [
     ("additional_authors", 7), ("additional_authors", "M.\0H."),
     ("additional_comments", {"a": 1}), ("additional_comments", "\0"),
     ("keywords", [True]), ("keywords", [1.5]), ("keywords", [None]), ("keywords", ["ok", "bad\0"]),
-    ("keywords", [b"bytes"]),
+    ("keywords", [b"bytes"]), ("keywords", ["k" * 201]),  # longer keywords were cut, then not found
     ("reference_ids", [False]), ("reference_ids", [2.0]), ("reference_ids", [None]),
     ("reference_ids", "12,3\0"),
 ]
@@ -176,7 +176,7 @@ ACCEPTED = [
     ("keywords", "LPF, Noise ,lpf", ("lpf", "noise")), ("keywords", ["B", "a", "b"], ("a", "b")),
     ("keywords", [], ()), ("keywords", "", ()), ("keywords", ["Straße"], ("strasse",)),
     ("keywords", [" x ", ""], ("x",)), ("keywords", [12], ("12",)),
-    ("keywords", ["k" * 250], ("k" * 200,)),
+    ("keywords", ["k" * 200], ("k" * 200,)),
     ("reference_ids", [12, "abc"], ("12", "abc")), ("reference_ids", "1, 2,3", ("1", "2", "3")),
     ("reference_ids", (), ()),
 ]
@@ -263,7 +263,6 @@ QUERIES = [
     ({"type": lt.XYData}, ["eps"]),
     ({"type": "CData"}, ["zeta"]),
     ({"type": "SSM"}, []),
-    ({"type": "TimeSeries'; --"}, []),
     ({"name": "alpha"}, ["alpha", "alpha3"]),
     ({"name": "beta"}, ["beta"]),
     ({"name": "alph"}, []),
@@ -319,6 +318,23 @@ def test_query_exact(stock, kw, want):
     repo, ids, _ = stock
     got = [r.id for r in repo.query(**kw)]
     assert got == sorted(ids[n] for n in want), kw
+
+
+@pytest.mark.parametrize(("tname", "hint"), [("TimeSerie", "did you mean 'TimeSeries'"),
+                                             ("TimeSeries'; --", "did you mean 'TimeSeries'"),
+                                             ("DataObject", "types: CData"), ("\0", "types: ")])
+def test_query_unknown_type_is_an_error(stock, tname, hint):
+    repo, _ids, _ = stock
+    with pytest.raises(ParameterError, match=f"no such object type; .*{hint}"):
+        repo.query(type=tname)
+
+
+@pytest.mark.parametrize("limit", [10**30, 2**63])
+def test_query_huge_limit_is_an_error(stock, limit):
+    repo, _ids, _ = stock
+    with pytest.raises(ParameterError, match="limit"):
+        repo.query(limit=limit)
+    assert len(repo.query(limit=2**63 - 1)) == len(repo.query(limit=None))
 
 
 @pytest.mark.parametrize("limit", [1, 2, 3, 6, 7, 8, 1000, None])
@@ -388,7 +404,11 @@ def test_query_bad_arguments_name_the_field(stock, kw, field):
 @pytest.mark.parametrize("q", ["\0", "alpha\0", "' OR '1'='1", "alpha' --", "%%", "_" * 5, "\\"])
 def test_hostile_strings_match_nothing_or_literally(stock, field, q):
     repo, ids, _ = stock
-    assert repo.query(**{field: q}) == []
+    if field == "type":  # no type has such a name: that is said, not an empty answer
+        with pytest.raises(ParameterError, match="no such object type"):
+            repo.query(type=q)
+    else:
+        assert repo.query(**{field: q}) == []
     assert repo.count() == len(ids)
 
 

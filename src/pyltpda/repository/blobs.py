@@ -50,18 +50,27 @@ _SEL_CHUNK = select(blob_chunks.c.data).where(blob_chunks.c.sha256 == bindparam(
                                               blob_chunks.c.seq == bindparam("seq"))
 
 
-def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_ignore: Any) -> int:
+def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_ignore: Any,
+                 verified: set[str] | None = None) -> int:
     """Insert the arrays not yet stored; return how many were new.
 
     ``insert_ignore(table)`` is the dialect's ``INSERT ... ON CONFLICT DO NOTHING``.
+    An array found already stored (before, or by a concurrent transaction) is
+    compared with the one being submitted before the submit can succeed: a
+    row stored under this hash with other content (damaged, or planted by
+    another writer) raises :class:`IntegrityError` instead of an
+    acknowledgement whose data could never be retrieved.  ``verified`` holds
+    the hashes already compared in this session (and receives the new ones).
     """
     if not arrays:
         return 0
+    verified = set() if verified is None else verified
     present: set[str] = set()
     shas = list(arrays)
     for i in range(0, len(shas), 500):
         present.update(conn.execute(_SEL_PRESENT, {"shas": shas[i:i + 500]}).scalars())
     new = 0
+    existing = [s for s in present if s not in verified]
     for sha in sorted(arrays):  # a fixed order: concurrent writers of shared arrays cannot deadlock
         if sha in present:
             continue
@@ -76,12 +85,81 @@ def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_igno
             "sha256": sha, "dtype": a.dtype.str, "shape": json.dumps(list(a.shape)),
             "nbytes": int(a.nbytes), "nchunks": nchunks})
         if res.rowcount == 0:  # a concurrent transaction stored it meanwhile
+            existing.append(sha)
             continue
         new += 1
         for seq in range(nchunks):
             conn.execute(_INS_CHUNK, {"sha256": sha, "seq": seq,
                                       "data": flat[seq * CHUNK_BYTES:(seq + 1) * CHUNK_BYTES]})
+    verify_existing(conn, {s: arrays[s] for s in existing})
+    verified.update(arrays)
     return new
+
+
+_SEL_CHUNK_HASHES = select(blob_chunks.c.sha256, blob_chunks.c.seq,
+                           func.encode(func.sha256(blob_chunks.c.data), "hex"),
+                           func.length(blob_chunks.c.data)).where(
+    blob_chunks.c.sha256.in_(bindparam("shas", expanding=True)))
+
+
+def verify_existing(conn: Connection, arrays: Mapping[str, np.ndarray]) -> None:
+    """Raise IntegrityError unless each stored array equals the given one (same hash, same bytes).
+
+    On PostgreSQL the server hashes each stored chunk (nothing is sent back);
+    on SQLite the chunks are read and compared.
+    """
+    if not arrays:
+        return
+    wanted = sorted(arrays)
+    rows = {}
+    for i in range(0, len(wanted), 500):
+        for row in conn.execute(_SEL_BLOBS, {"shas": wanted[i:i + 500]}):
+            rows[row.sha256] = row
+    postgres = conn.dialect.name == "postgresql"
+    for i in range(0, len(wanted), 200 if postgres else 1):
+        part = wanted[i:i + (200 if postgres else 1)]
+        stored: dict[str, dict[int, Any]] = {s: {} for s in part}
+        if postgres:
+            for sha, seq, digest, n in conn.execute(_SEL_CHUNK_HASHES, {"shas": part}):
+                stored[sha][seq] = (digest, n)
+        for sha in part:
+            a = _le_contiguous(arrays[sha])
+            flat = _flat(a)
+            nchunks = max(1, -(-len(flat) // CHUNK_BYTES))
+            row = rows.get(sha)
+            expected = (a.dtype.str, list(a.shape), int(a.nbytes), nchunks)
+            if row is None or (row.dtype, _shape_or_none(row.shape), row.nbytes, row.nchunks) != expected:
+                raise _poisoned(sha, "its description (dtype, shape, size) differs")
+            if postgres:
+                for seq in range(nchunks):
+                    piece = flat[seq * CHUNK_BYTES:(seq + 1) * CHUNK_BYTES]
+                    if stored[sha].get(seq) != (hashlib.sha256(piece).hexdigest(), len(piece)):
+                        raise _poisoned(sha, f"chunk {seq} differs")
+                if len(stored[sha]) != nchunks:
+                    raise _poisoned(sha, "it has extra chunks")
+            else:
+                seqs = 0
+                for seq, data in conn.execute(select(blob_chunks.c.seq, blob_chunks.c.data).where(
+                        blob_chunks.c.sha256 == sha)):
+                    seqs += 1
+                    if not 0 <= seq < nchunks or flat[seq * CHUNK_BYTES:(seq + 1) * CHUNK_BYTES] != data:
+                        raise _poisoned(sha, f"chunk {seq} differs")
+                if seqs != nchunks:
+                    raise _poisoned(sha, f"{seqs} of {nchunks} chunks are stored")
+
+
+def _shape_or_none(text: str) -> Any:
+    try:
+        return json.loads(text)
+    except ValueError:
+        return None
+
+
+def _poisoned(sha: str, why: str) -> IntegrityError:
+    return IntegrityError(f"array {sha[:12]} is already stored under its hash with other content "
+                          f"({why}): the row is damaged or was planted by another writer, so this "
+                          "submit is refused rather than acknowledged; an administrator can find it "
+                          "with `pyltpda repo fsck` and remove it")
 
 
 def _spec(row: Any) -> tuple[np.dtype, tuple[int, ...]]:

@@ -10,13 +10,16 @@ __all__ = ["add_command"]
 
 
 def _url(args: argparse.Namespace) -> str | None:
-    return getattr(args, "url", None) or getattr(args, "repo", None)
+    url, repo = getattr(args, "url", None), getattr(args, "repo", None)
+    if url is not None and repo is not None and url != repo:
+        raise SystemExit(f"pyltpda repo: two repositories given ({url!r} and --repo {repo!r})")
+    return url if url is not None else repo
 
 
 def _init(args: argparse.Namespace) -> int:
     from pyltpda.repository.engine import init_repository, resolve_url
 
-    rev = init_repository(args.url)
+    rev = init_repository(args.url, adopt=args.adopt)
     print(f"repository {resolve_url(args.url).render_as_string(hide_password=True)}: schema {rev}")
     return 0
 
@@ -29,17 +32,18 @@ def _upgrade(args: argparse.Namespace) -> int:
     return 0
 
 
-def _open(args: argparse.Namespace) -> Any:
+def _open(args: argparse.Namespace, *, create: bool = False) -> Any:
     from pyltpda.repository.store import Repository
 
-    return Repository(args.repo)
+    url = _url(args)
+    return Repository(url) if create else Repository._open_existing(url)
 
 
 def _submit(args: argparse.Namespace) -> int:
     import pyltpda as lt
 
     objs = [o for f in args.files for o in lt.load_all(f)]
-    with _open(args) as repo:
+    with _open(args, create=True) as repo:
         res = repo.submit(objs, experiment_title=args.title, experiment_description=args.experiment,
                           analysis_description=args.analysis, quantity=args.quantity,
                           keywords=args.keyword or (), reference_ids=args.reference or (),
@@ -120,11 +124,15 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     rsub = p.add_subparsers(dest="repo_command", required=True)
     url_help = "database URL or SQLite file (default: $PYLTPDA_REPOSITORY or the embedded file)"
 
-    def with_repo(q: argparse.ArgumentParser) -> None:
+    def with_repo(q: argparse.ArgumentParser, *, positional: bool = False) -> None:
+        if positional:  # commands without other positional arguments take the URL either way
+            q.add_argument("url", nargs="?", default=None, help=url_help)
         q.add_argument("--repo", "-r", default=None, help=url_help)
 
     q = rsub.add_parser("init", help="create a repository (and the PostgreSQL roles)")
     q.add_argument("url", nargs="?", default=None, help=url_help)
+    q.add_argument("--adopt", action="store_true",
+                   help="add pyltpda's tables to a database that already holds other tables")
     q.set_defaults(func=_init)
     q = rsub.add_parser("upgrade", help="migrate a repository to this pyltpda's schema")
     q.add_argument("url", nargs="?", default=None, help=url_help)
@@ -148,7 +156,7 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     with_repo(q)
     q.set_defaults(func=_get)
     q = rsub.add_parser("query", help="list stored objects matching all criteria")
-    with_repo(q)
+    with_repo(q, positional=True)
     q.add_argument("--type")
     q.add_argument("--name")
     q.add_argument("--keyword", "-k", action="append")
@@ -165,7 +173,7 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     with_repo(q)
     q.set_defaults(func=_lineage)
     q = rsub.add_parser("fsck", help="re-hash every payload; report corrupt, orphaned, missing rows")
-    with_repo(q)
+    with_repo(q, positional=True)
     q.set_defaults(func=_fsck)
     q = rsub.add_parser("grant", help="grant a role (reader, writer, admin) to a PostgreSQL user")
     q.add_argument("user")

@@ -11,26 +11,33 @@ Migrations run only through :func:`init_repository` / :func:`upgrade_repository`
 
 from __future__ import annotations
 
+import errno
 import os
+import sqlite3
+import stat
 import sys
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 from sqlalchemy import create_engine, event, inspect, text
 from sqlalchemy.engine import URL, Connection, Engine, make_url
 from sqlalchemy.exc import ArgumentError, SQLAlchemyError
 
 from pyltpda.errors import ParameterError, RepositoryError, SchemaVersionError
-from pyltpda.repository.schema import CONTENT_TABLES, SCHEMA_REVISION
+from pyltpda.repository.schema import CONTENT_TABLES, REVISIONS, SCHEMA_REVISION, metadata
 
 __all__ = ["ROLES", "default_url", "grant_role", "init_repository", "make_engine", "resolve_url",
            "schema_revision", "upgrade_repository"]
 
 #: PostgreSQL roles created by ``pyltpda repo init``.
 ROLES = ("pyltpda_reader", "pyltpda_writer", "pyltpda_admin")
+#: The triggers by which a PostgreSQL repository's server vouches for columns and checks inserts.
+PG_TRIGGERS = ("collections_server_columns", "objects_server_columns", "collection_members_own",
+               "collection_keywords_own", "node_params_check", "blob_chunks_check")
 
-_KNOWN_REVISIONS = ("0001",)
 _BUSY_TIMEOUT_MS = 60_000
+_MAX_PATH = 4096
 
 
 def _data_dir() -> Path:
@@ -54,12 +61,24 @@ def default_url() -> str:
 def resolve_url(url: str | os.PathLike[str] | None) -> URL:
     """The SQLAlchemy URL for ``url`` (``None`` → :func:`default_url`; a bare path → SQLite)."""
     raw = default_url() if url is None else url
-    if isinstance(raw, os.PathLike) or "://" not in str(raw):
-        raw = "sqlite:///" + str(Path(raw).expanduser().resolve())
+    if not isinstance(raw, str | os.PathLike):
+        raise ParameterError(f"url={raw!r} must be a database URL or a file path (a string)")
+    text = os.fspath(raw)
+    if isinstance(text, bytes):
+        text = os.fsdecode(text)
+    if not text.strip():
+        raise ParameterError("url='' is empty: give a database URL or an SQLite file path "
+                             "(or None for the embedded default)")
+    if "\0" in text:
+        raise ParameterError(f"url={text!r} contains a NUL character")
+    if len(text) > _MAX_PATH:
+        raise ParameterError(f"url of {len(text)} characters is longer than {_MAX_PATH}")
+    if isinstance(raw, os.PathLike) or "://" not in text:
+        text = "sqlite:///" + str(Path(text).expanduser().resolve())
     try:
-        u = make_url(str(raw))
+        u = make_url(text)
     except ArgumentError as exc:
-        raise ParameterError(f"url={_safe(str(raw))!r} is not a database URL: {exc}") from None
+        raise ParameterError(f"url={_safe(text)!r} is not a database URL: {exc}") from None
     backend = u.get_backend_name()
     if backend == "postgresql":
         if u.drivername in ("postgresql", "postgres", "postgresql+psycopg"):
@@ -73,7 +92,7 @@ def resolve_url(url: str | os.PathLike[str] | None) -> URL:
         if not u.database or u.database == ":memory:":
             raise ParameterError("url: an in-memory SQLite database cannot be shared; give a file")
     else:
-        raise ParameterError(f"url={_safe(str(raw))!r}: only sqlite:/// and postgresql:// "
+        raise ParameterError(f"url={_safe(text)!r}: only sqlite:/// and postgresql:// "
                              "repositories are supported")
     return u
 
@@ -86,7 +105,7 @@ def _safe(url: str) -> str:
         return url
 
 
-def _sqlite_events(engine: Engine, busy_timeout_ms: int) -> None:
+def _sqlite_events(engine: Engine, busy_timeout_ms: int, *, read_only: bool) -> None:
     @event.listens_for(engine, "connect")
     def _connect(dbapi_conn: Any, _record: Any) -> None:
         # pysqlite's own transaction handling is switched off; we emit BEGIN ourselves.
@@ -94,10 +113,11 @@ def _sqlite_events(engine: Engine, busy_timeout_ms: int) -> None:
         cur = dbapi_conn.cursor()
         cur.execute(f"PRAGMA busy_timeout = {int(busy_timeout_ms)}")
         cur.execute("PRAGMA foreign_keys = ON")
-        mode = cur.execute("PRAGMA journal_mode").fetchone()[0]
-        if str(mode).lower() != "wal":
-            cur.execute("PRAGMA journal_mode = WAL")
-        cur.execute("PRAGMA synchronous = FULL")
+        if not read_only:
+            mode = cur.execute("PRAGMA journal_mode").fetchone()[0]
+            if str(mode).lower() != "wal":
+                cur.execute("PRAGMA journal_mode = WAL")
+            cur.execute("PRAGMA synchronous = FULL")
         cur.close()
 
     @event.listens_for(engine, "begin")
@@ -106,28 +126,100 @@ def _sqlite_events(engine: Engine, busy_timeout_ms: int) -> None:
         conn.exec_driver_sql("BEGIN IMMEDIATE" if mode else "BEGIN")
 
 
+def _read_only_mount(path: Path) -> bool:
+    try:
+        return bool(os.statvfs(path).f_flag & os.ST_RDONLY)
+    except (OSError, AttributeError):  # pragma: no cover - no statvfs (Windows)
+        return False
+
+
+def sqlite_state(url: URL) -> str:
+    """``"missing"``, ``"empty"`` (a 0-byte file), ``"file"``; RepositoryError if not a regular file."""
+    path = Path(url.database or "")
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        return "missing"
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            raise ParameterError(f"url: the path {str(path)[:60]!r}... is too long "
+                                 f"({exc.strerror})") from None
+        raise RepositoryError(f"cannot open the repository {str(path)!r}: {exc.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise RepositoryError(f"{str(path)!r} is not a regular file: an SQLite repository is a file "
+                              "(or give a postgresql:// URL)")
+    return "empty" if st.st_size == 0 else "file"
+
+
 def make_engine(url: URL, *, must_exist: bool = True) -> Engine:
-    """An engine for ``url``; for SQLite, refuse a missing file unless ``must_exist=False``."""
+    """An engine for ``url``; for SQLite, refuse a missing file unless ``must_exist=False``.
+
+    An SQLite file that cannot be written (a read-only mount, a directory or file
+    without write permission) is opened read-only, and *immutable* when no lock
+    or WAL index can be created next to it: reading works, writing is refused.
+    """
     if url.get_backend_name() == "sqlite":
         path = Path(url.database or "")
-        if must_exist and not path.exists():
+        state = sqlite_state(url)
+        if must_exist and state == "missing":
             raise RepositoryError(f"no repository at {str(path)!r}: create it with "
-                                  f"`pyltpda repo init {url.render_as_string()}`")
-        if not must_exist:
-            path.parent.mkdir(parents=True, exist_ok=True)
-        engine = create_engine(url, connect_args={"timeout": _BUSY_TIMEOUT_MS / 1000,
-                                                  "check_same_thread": False})
-        _sqlite_events(engine, _BUSY_TIMEOUT_MS)
+                                  f"`pyltpda repo init {url.render_as_string()}` "
+                                  "(or open it with lt.Repository(url), which creates it)")
+        if state == "missing":
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise RepositoryError(f"cannot create the repository {str(path)!r}: {exc.strerror}") from None
+        read_only = state != "missing" and (
+            _read_only_mount(path) or not os.access(path, os.W_OK) or not os.access(path.parent, os.W_OK))
+        connect_args: dict[str, Any] = {"timeout": _BUSY_TIMEOUT_MS / 1000, "check_same_thread": False}
+        if read_only:
+            immutable = _read_only_mount(path) or not os.access(path.parent, os.W_OK)
+            target = f"file:{quote(str(path))}?mode=ro" + ("&immutable=1" if immutable else "")
+            engine = create_engine("sqlite://", creator=lambda: sqlite3.connect(
+                target, uri=True, **connect_args))
+        else:
+            engine = create_engine(url, connect_args=connect_args)
+        _sqlite_events(engine, _BUSY_TIMEOUT_MS, read_only=read_only)
         return engine
+    try:
+        import psycopg  # noqa: F401
+    except ImportError:
+        raise RepositoryError("PostgreSQL repositories need psycopg 3, which is not installed: "
+                              "pip install 'pyltpda[postgres]'") from None
     return create_engine(url, pool_pre_ping=True)
 
 
 def schema_revision(conn: Connection) -> str | None:
-    """The Alembic revision stored in the database (None when un-initialised)."""
+    """The Alembic revision stored in the database (None when un-initialised).
+
+    Raises :class:`SchemaVersionError` when ``alembic_version`` holds several rows.
+    """
+    from alembic.migration import MigrationContext
+
     if not inspect(conn).has_table("alembic_version"):
         return None
-    rows = conn.execute(text("SELECT version_num FROM alembic_version")).scalars().all()
-    return rows[0] if len(rows) == 1 else None
+    heads = MigrationContext.configure(conn).get_current_heads()
+    if len(heads) > 1:
+        raise SchemaVersionError(f"the repository records several schema revisions {list(heads)}: "
+                                 "its alembic_version table is damaged")
+    return heads[0] if heads else None
+
+
+def _unknown_revision(rev: str, shown: str) -> SchemaVersionError:
+    newest = SCHEMA_REVISION
+    if rev.isdigit() and len(rev) == len(newest) and rev > newest:
+        return SchemaVersionError(f"the repository {shown} has schema {rev!r}, newer than {newest!r} "
+                                  "understood by this pyltpda: upgrade pyltpda to use it")
+    return SchemaVersionError(f"the repository {shown} records schema revision {rev[:40]!r}, which is "
+                              f"none of pyltpda's ({', '.join(REVISIONS)}): its alembic_version "
+                              "table is damaged")
+
+
+def missing_tables(conn: Connection) -> list[str]:
+    """The pyltpda tables absent from the database."""
+    have = set(inspect(conn).get_table_names())
+    return sorted(set(metadata.tables) - have)
 
 
 def check_schema(engine: Engine, url: URL) -> None:
@@ -136,19 +228,27 @@ def check_schema(engine: Engine, url: URL) -> None:
     try:
         with engine.connect() as conn:
             rev = schema_revision(conn)
+            missing = missing_tables(conn) if rev == SCHEMA_REVISION else []
+            others = sorted(set(inspect(conn).get_table_names()) - {"alembic_version"}) if rev is None else []
     except SQLAlchemyError as exc:
         raise RepositoryError(f"cannot open the repository {shown}: {exc.__class__.__name__}: "
                               f"{getattr(exc, 'orig', exc)}") from None
+    if rev is None and others:
+        raise RepositoryError(f"the database {shown} is not a pyltpda repository: it holds other tables "
+                              f"({', '.join(others[:8])}{' ...' if len(others) > 8 else ''}) and no "
+                              "pyltpda schema")
     if rev is None:
         raise RepositoryError(f"the database {shown} is not a pyltpda repository (no schema "
                               f"version): initialise it with `pyltpda repo init {shown}`")
     if rev == SCHEMA_REVISION:
+        if missing:
+            raise RepositoryError(f"the repository {shown} lacks the tables {', '.join(missing)}: it is "
+                                  "damaged (see `pyltpda repo fsck`)")
         return
-    if rev in _KNOWN_REVISIONS:
+    if rev in REVISIONS:
         raise SchemaVersionError(f"the repository {shown} has the older schema {rev!r}; this "
                                  f"pyltpda needs {SCHEMA_REVISION!r}: run `pyltpda repo upgrade {shown}`")
-    raise SchemaVersionError(f"the repository {shown} has schema {rev!r}, newer than {SCHEMA_REVISION!r} "
-                             "understood by this pyltpda: upgrade pyltpda to use it")
+    raise _unknown_revision(rev, shown)
 
 
 def _alembic_config(conn: Connection) -> Any:
@@ -161,11 +261,14 @@ def _alembic_config(conn: Connection) -> Any:
     return cfg
 
 
-def upgrade_repository(url: str | os.PathLike[str] | None, *, create: bool = False) -> str:
+def upgrade_repository(url: str | os.PathLike[str] | None, *, create: bool = False,
+                       adopt: bool = False) -> str:
     """Run the migrations up to this pyltpda's schema; return the resulting revision.
 
     ``create=True`` (``pyltpda repo init``) also creates a missing SQLite file
-    and, on PostgreSQL, the roles :data:`ROLES`.
+    and, on PostgreSQL, the roles :data:`ROLES`.  A database that already holds
+    other tables (and no pyltpda schema) is refused unless ``adopt=True``
+    (``pyltpda repo init --adopt``).
     """
     from alembic import command
 
@@ -175,13 +278,19 @@ def upgrade_repository(url: str | os.PathLike[str] | None, *, create: bool = Fal
     try:
         with engine.connect() as conn:
             rev = schema_revision(conn)
+            foreign = sorted(set(inspect(conn).get_table_names()) - {"alembic_version"}) if rev is None else []
             conn.commit()
         if rev is None and not create:
             raise RepositoryError(f"the database {shown} is not a pyltpda repository: initialise it "
                                   f"with `pyltpda repo init {shown}`")
-        if rev is not None and rev not in _KNOWN_REVISIONS:
-            raise SchemaVersionError(f"the repository {shown} has schema {rev!r}, newer than "
-                                     f"{SCHEMA_REVISION!r} understood by this pyltpda")
+        if foreign and not adopt:
+            raise RepositoryError(
+                f"the database {shown} already holds tables that are not a pyltpda repository's "
+                f"({', '.join(foreign[:8])}{' ...' if len(foreign) > 8 else ''}); refusing to add "
+                "pyltpda's tables to it (use another database, or `pyltpda repo init --adopt` if you "
+                "mean to)")
+        if rev is not None and rev not in REVISIONS:
+            raise _unknown_revision(rev, shown)
         if rev != SCHEMA_REVISION:
             with engine.connect().execution_options(pyltpda_write=True) as conn, conn.begin():
                 command.upgrade(_alembic_config(conn), "head")
@@ -202,9 +311,9 @@ def upgrade_repository(url: str | os.PathLike[str] | None, *, create: bool = Fal
         engine.dispose()
 
 
-def init_repository(url: str | os.PathLike[str] | None) -> str:
+def init_repository(url: str | os.PathLike[str] | None, *, adopt: bool = False) -> str:
     """Create (or bring up to date) the repository at ``url``; idempotent."""
-    return upgrade_repository(url, create=True)
+    return upgrade_repository(url, create=True, adopt=adopt)
 
 
 # -- PostgreSQL roles -----------------------------------------------------------------------

@@ -10,13 +10,14 @@ from typing import Any
 import numpy as np
 from sqlalchemy import Connection, select
 
-from pyltpda.errors import HistoryError
+from pyltpda.errors import HistoryError, RepositoryError
 from pyltpda.history.encoding import from_jsonable
 from pyltpda.history.node import ArrayRef, node_id
 from pyltpda.repository.blobs import verify_blob
 from pyltpda.repository.schema import (
     blob_chunks,
     blobs,
+    collection_keywords,
     collection_members,
     collections,
     node_arrays,
@@ -26,6 +27,7 @@ from pyltpda.repository.schema import (
     object_arrays,
     objects,
 )
+from pyltpda.repository.seals import collection_seal, node_seal, timestamp
 
 __all__ = ["FsckReport", "fsck"]
 
@@ -37,20 +39,25 @@ class FsckReport:
     corrupt: list[str] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)
     orphaned: list[str] = field(default_factory=list)
+    #: searchable or provenance columns that disagree with the verified payload or their seal
+    mismatched: list[str] = field(default_factory=list)
+    #: tables, columns, indexes or triggers that differ from the schema this pyltpda creates
+    schema: list[str] = field(default_factory=list)
     counts: dict[str, int] = field(default_factory=dict)
+
+    _KINDS = ("schema", "corrupt", "missing", "orphaned", "mismatched")
 
     @property
     def clean(self) -> bool:
-        return not (self.corrupt or self.missing or self.orphaned)
+        return not any(getattr(self, kind) for kind in self._KINDS)
 
     def __str__(self) -> str:
         lines = [", ".join(f"{v} {k}" for k, v in self.counts.items())]
-        for kind in ("corrupt", "missing", "orphaned"):
+        for kind in self._KINDS:
             for item in getattr(self, kind):
                 lines.append(f"{kind}: {item}")
         lines.append("clean" if self.clean else
-                     f"{len(self.corrupt)} corrupt, {len(self.missing)} missing, "
-                     f"{len(self.orphaned)} orphaned")
+                     ", ".join(f"{len(getattr(self, kind))} {kind}" for kind in self._KINDS))
         return "\n".join(lines)
 
 
@@ -87,6 +94,9 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
     from pyltpda.repository.store import _content_sha
 
     rep = FsckReport()
+    rep.schema = check_schema_objects(conn)
+    if any("missing table" in p for p in rep.schema):
+        return rep  # the remaining checks read every table
     # blobs: re-hash every stored array, chunk by chunk
     blob_rows = conn.execute(select(blobs)).all()
     blob_ids = {r.sha256 for r in blob_rows}
@@ -142,6 +152,9 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
             ok, tags = False, set()
         if not ok:
             rep.corrupt.append(f"node {nid[:12]} ({row.op}): content does not match its id")
+        if row.seal != node_seal(nid, row.package_version, row.time):
+            rep.mismatched.append(f"node {nid[:12]} ({row.op}): time or package version does not "
+                                  "match its seal")
         if tags != refs.get(nid, set()):
             rep.corrupt.append(f"node {nid[:12]}: array references do not match its parameters")
         for sha in tags:
@@ -207,7 +220,116 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
         used_blobs |= refs.get(nid, set())
     for sha in sorted(blob_ids - used_blobs):
         rep.orphaned.append(f"blob {sha[:12]} is used by no object or history node")
+    _check_collections(conn, rep, obj_rows)
+    _check_object_columns(conn, rep, obj_rows, progress)
     rep.counts = {"objects": len(obj_rows), "collections": len(coll_ids), "nodes": len(node_rows),
                   "parameter sets": len(params_rows),
                   "arrays": len(blob_rows)}
     return rep
+
+
+# -- columns recomputed from the verified payload; seals of the rows that are not content-addressed
+
+_COMPARED = ("type", "name", "description", "yunits", "xunits", "nsamples", "fs", "t0", "nsecs",
+             "t_start", "t_end", "fmin", "fmax", "model_type")
+
+
+def _check_collections(conn: Connection, rep: FsckReport, obj_rows: list[Any]) -> None:
+    """Each collection's seal against its fields, keywords and members (uuid, payload checksum)."""
+    by_id = {o.id: o for o in obj_rows}
+    keywords: dict[int, list[str]] = {}
+    for cid, kw in conn.execute(select(collection_keywords.c.collection_id, collection_keywords.c.keyword)):
+        keywords.setdefault(cid, []).append(kw)
+    members: dict[int, list[tuple[int, int]]] = {}
+    for r in conn.execute(select(collection_members)):
+        members.setdefault(r.collection_id, []).append((r.position, r.object_id))
+    for row in conn.execute(select(collections)).mappings():
+        cid = row["id"]
+        mem = [by_id.get(oid) for _pos, oid in sorted(members.get(cid, []))]
+        pairs = [(o.uuid, o.content_sha256) if o is not None else ("?", "?") for o in mem]
+        if row["content_sha256"] != collection_seal(row, keywords.get(cid, []), pairs):
+            rep.mismatched.append(f"collection {cid}: its fields, keywords or members do not match "
+                                  "its seal")
+
+
+def _check_object_columns(conn: Connection, rep: FsckReport, obj_rows: list[Any], progress: bool) -> None:
+    """Every searchable column of each object recomputed from its payload (decoded and verified).
+
+    The submission time, submitter and database user must be those of a
+    collection the object is a member of (the one whose transaction stored it).
+    """
+    from pyltpda._progress import progress as bar
+    from pyltpda.errors import IntegrityError
+    from pyltpda.repository.metadata import searchable
+    from pyltpda.repository.store import decode_rows, object_search
+
+    provenance: dict[int, set[tuple[Any, ...]]] = {}
+    for oid, submitted, submitter, db_user in conn.execute(
+            select(collection_members.c.object_id, collections.c.submitted, collections.c.submitter,
+                   collections.c.db_user).join(collections,
+                                               collections.c.id == collection_members.c.collection_id)):
+        provenance.setdefault(oid, set()).add((timestamp(submitted), submitter, db_user))
+    with bar(total=len(obj_rows), desc="fsck objects", enabled=None if progress else False) as pbar:
+        for o in obj_rows:
+            pbar.update(1)
+            claims = provenance.get(o.id)
+            if claims and (timestamp(o.submitted), o.submitter, o.db_user) not in claims:
+                rep.mismatched.append(f"object {o.uuid}: submitted/submitter/db_user differ from every "
+                                      "collection it belongs to")
+            try:
+                obj = decode_rows(conn, [o])[0]
+            except (IntegrityError, RepositoryError) as exc:
+                rep.corrupt.append(f"object {o.uuid}: cannot be retrieved: {exc}")
+                continue
+            meta, arrays = obj._state()
+            cols = searchable(obj, meta, dict(arrays))
+            wrong = [k for k in _COMPARED if getattr(o, k) != cols[k]]
+            if o.search != object_search(cols):
+                wrong.append("search")
+            if wrong:
+                shown = ", ".join(f"{k}={getattr(o, k)!r} (payload: {cols.get(k, '...')!r})"
+                                  for k in wrong[:4])
+                rep.mismatched.append(f"object {o.uuid}: columns differ from its payload: {shown}")
+
+
+def check_schema_objects(conn: Connection) -> list[str]:
+    """Differences between the database and the schema this pyltpda creates (empty: none).
+
+    Tables, columns, indexes and foreign keys (as Alembic compares them) and the
+    triggers that guard the content (immutability on SQLite; server-set
+    columns and insert checks on PostgreSQL).
+    """
+    from alembic.autogenerate import compare_metadata
+    from alembic.migration import MigrationContext
+    from sqlalchemy import inspect, text
+
+    from pyltpda.repository.schema import CONTENT_TABLES, metadata
+
+    problems: list[str] = []
+    have = set(inspect(conn).get_table_names())
+    for table in sorted(set(metadata.tables) - have):
+        problems.append(f"missing table {table}")
+    if problems:
+        return problems
+    for diff in compare_metadata(MigrationContext.configure(conn), metadata):
+        problems.append(f"differs from pyltpda's schema: {_describe_diff(diff)}")
+    if conn.dialect.name == "sqlite":
+        triggers = set(conn.execute(text("SELECT name FROM sqlite_master WHERE type = 'trigger'")).scalars())
+        expected = {f"{t}_no_{a}" for t in CONTENT_TABLES for a in ("update", "delete")}
+    else:
+        triggers = set(conn.execute(text(
+            "SELECT tgname FROM pg_trigger WHERE NOT tgisinternal AND tgenabled <> 'D'")).scalars())
+        from pyltpda.repository.engine import PG_TRIGGERS
+
+        expected = set(PG_TRIGGERS)
+    for name in sorted(expected - triggers):
+        problems.append(f"missing (or disabled) trigger {name}")
+    return problems
+
+
+def _describe_diff(diff: Any) -> str:
+    if isinstance(diff, tuple) and diff:
+        kind = diff[0]
+        names = [getattr(x, "name", None) or str(x) for x in diff[1:] if x is not None][:3]
+        return f"{kind} {' '.join(map(str, names))}"[:200]
+    return str(diff)[:200]

@@ -21,6 +21,7 @@ from pyltpda.repository.schema import (
     nodes,
     objects,
 )
+from pyltpda.repository.seals import node_seal
 
 __all__ = ["CollectionRecord", "Lineage", "ObjectRecord", "run_query"]
 
@@ -43,9 +44,10 @@ class ObjectRecord:
     fmin: float | None
     fmax: float | None
     model_type: str | None
-    submitted: datetime
-    submitter: str
+    submitted: datetime  #: set by the server on PostgreSQL, by the client on SQLite
+    submitter: str  #: the login name the submitting machine claimed (a client claim)
     history: str
+    db_user: str | None = None  #: the user the PostgreSQL server authenticated (None on SQLite)
 
     def __str__(self) -> str:
         extra = []
@@ -59,8 +61,9 @@ class ObjectRecord:
             extra.append(f"f=[{self.fmin:g}, {self.fmax:g}] Hz")
         if self.model_type:
             extra.append(f"model={self.model_type}")
+        by = "" if self.db_user is None or self.db_user == self.submitter else f" (db user {self.db_user})"
         return (f"{self.id:>6}  {self.uuid}  {self.type:<16} {self.name!r}  "
-                f"{self.submitted.isoformat()}Z {self.submitter}  " + " ".join(extra)).rstrip()
+                f"{self.submitted.isoformat()}Z {self.submitter}{by}  " + " ".join(extra)).rstrip()
 
 
 @dataclass(frozen=True)
@@ -98,7 +101,7 @@ class Lineage:
 _RECORD_COLS = [objects.c.id, objects.c.uuid, objects.c.type, objects.c.name, objects.c.description,
                 objects.c.yunits, objects.c.xunits, objects.c.nsamples, objects.c.fs, objects.c.t0,
                 objects.c.nsecs, objects.c.fmin, objects.c.fmax, objects.c.model_type,
-                objects.c.submitted, objects.c.submitter, objects.c.history]
+                objects.c.submitted, objects.c.submitter, objects.c.history, objects.c.db_user]
 
 
 def _record(row: Any) -> ObjectRecord:
@@ -146,6 +149,26 @@ def _check_str(name: str, value: Any) -> str:
     return value
 
 
+_MAX_LIMIT = 2**63 - 1  # SQL's largest integer
+
+
+def _check_type(tname: str) -> None:
+    """ParameterError unless ``tname`` names a stored object type (with the closest as a hint)."""
+    import difflib
+
+    from pyltpda.io.native import _ABSTRACT_FROM_STATE
+    from pyltpda.objects.base import object_types
+
+    concrete = sorted(n for n, c in object_types().items()
+                      if getattr(c._from_state, "__func__", None) is not _ABSTRACT_FROM_STATE)
+    if tname in concrete:
+        return
+    close = difflib.get_close_matches(tname, concrete, n=1, cutoff=0.6)
+    hint = f"did you mean {close[0]!r}? " if close else ""
+    shown = tname if len(tname) <= 60 else tname[:57] + "..."
+    raise ParameterError(f"type={shown!r}: no such object type; {hint}(types: {', '.join(concrete)})")
+
+
 def run_query(conn: Connection, *, type: Any = None, name: Any = None,
               keywords: Any = None, text: Any = None, submitted_after: Any = None,
               submitted_before: Any = None, overlaps: Any = None, submitter: Any = None,
@@ -154,8 +177,8 @@ def run_query(conn: Connection, *, type: Any = None, name: Any = None,
     impossible = False  # a criterion that no stored row can meet (text with NUL)
     if type is not None:
         tname = type.type_name if hasattr(type, "type_name") else _check_str("type", type)
+        _check_type(tname)
         conds.append(objects.c.type == tname)
-        impossible |= "\0" in tname
     if name is not None:
         _check_str("name", name)
         conds.append(objects.c.name == name)
@@ -196,6 +219,8 @@ def run_query(conn: Connection, *, type: Any = None, name: Any = None,
         conds.append(and_(objects.c.t_start.is_not(None), objects.c.t_start <= b, objects.c.t_end >= a))
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
         raise ParameterError(f"limit={limit!r} must be a positive integer or None")
+    if limit is not None and limit > _MAX_LIMIT:
+        raise ParameterError(f"limit={limit} is larger than {_MAX_LIMIT} (use limit=None for no limit)")
     if impossible:
         return []  # nothing stored contains NUL (submit refuses it)
     stmt = select(*_RECORD_COLS).where(and_(True, *conds)).order_by(objects.c.id)
@@ -300,6 +325,10 @@ def history_nodes(conn: Connection, roots: list[str]) -> list[dict[str, Any]]:
                     done.add(nid)
                     r = rows[nid]
                     plist = [p for _pos, p in sorted(parents.get(nid, []))]
+                    if r.seal != node_seal(nid, r.package_version, r.time):
+                        raise IntegrityError(f"history node {nid[:12]}: its time or package version "
+                                             "does not match its seal (the repository content was "
+                                             "altered)")
                     try:
                         params = decoded.get(r.params_sha256)
                         if params is None:  # parse each stored parameter set once

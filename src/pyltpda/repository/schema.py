@@ -12,10 +12,18 @@ deleted by pyltpda (PostgreSQL enforces it with roles, SQLite with triggers).
 * ``objects`` / ``object_arrays`` — one row per submitted object (unique uuid)
   with searchable metadata and the arrays it is made of.
 * ``collections`` / ``collection_members`` / ``collection_keywords`` — one row
-  per submission, with its provenance and LTPDA's descriptive fields.
+  per submission, with its provenance and LTPDA's descriptive fields, sealed
+  by a checksum of its content (:mod:`pyltpda.repository.seals`).
+
+On PostgreSQL, triggers (revision 0002) set the server-vouched columns
+(``db_user``, ``submitted``), let members and keywords be added only by the
+transaction that created their collection, and verify content-addressed
+parameters and single-chunk arrays against their hash on insert.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 from sqlalchemy import (
     BigInteger,
@@ -32,10 +40,21 @@ from sqlalchemy import (
     Text,
 )
 
-__all__ = ["CONTENT_TABLES", "SCHEMA_REVISION", "metadata"]
+__all__ = ["CONTENT_TABLES", "REVISIONS", "SCHEMA_REVISION", "metadata"]
 
-#: The Alembic revision this version of pyltpda reads and writes.
-SCHEMA_REVISION = "0001"
+
+def _revisions() -> tuple[str, ...]:
+    """The migrations' revision ids, oldest first (read by Alembic from ``migrations/versions``)."""
+    from alembic.script import ScriptDirectory
+
+    script = ScriptDirectory(str(Path(__file__).resolve().parent / "migrations"))
+    return tuple(reversed([rev.revision for rev in script.walk_revisions()]))
+
+
+#: Every schema revision this pyltpda knows, oldest first.  Adding a migration file is all it takes.
+REVISIONS = _revisions()
+#: The Alembic revision this version of pyltpda reads and writes (the newest migration).
+SCHEMA_REVISION = REVISIONS[-1]
 
 metadata = MetaData()
 
@@ -71,6 +90,7 @@ nodes = Table(
     Column("output", Text, nullable=False),         # JSON: null, int or str
     Column("package_version", String(64), nullable=False),
     Column("time", String(64), nullable=False),
+    Column("seal", String(64), nullable=True),      # SHA-256 of (id, package_version, time)
 )
 
 node_parents = Table(
@@ -104,6 +124,8 @@ collections = Table(
     Column("additional_authors", Text, nullable=True),
     Column("additional_comments", Text, nullable=True),
     Column("search", Text, nullable=False),         # case-folded text of the fields above
+    # SHA-256 of every field above, the keywords and the members (uuid, content checksum)
+    Column("content_sha256", String(64), nullable=True),
 )
 
 objects = Table(
@@ -131,6 +153,7 @@ objects = Table(
     Column("submitted", DateTime, nullable=False, index=True),
     Column("submitter", String(200), nullable=False, index=True),
     Column("search", Text, nullable=False),
+    Column("db_user", String(200), nullable=True),  # the server-authenticated user (PostgreSQL)
 )
 
 object_arrays = Table(

@@ -28,7 +28,13 @@ from pyltpda.history.node import canonical_json
 from pyltpda.objects.base import LTPDAObject
 from pyltpda.repository import query as _query
 from pyltpda.repository.blobs import insert_blobs, read_blobs
-from pyltpda.repository.engine import check_schema, init_repository, make_engine, resolve_url
+from pyltpda.repository.engine import (
+    check_schema,
+    init_repository,
+    make_engine,
+    resolve_url,
+    sqlite_state,
+)
 from pyltpda.repository.metadata import fold, searchable
 from pyltpda.repository.schema import (
     collection_keywords,
@@ -41,6 +47,7 @@ from pyltpda.repository.schema import (
     object_arrays,
     objects,
 )
+from pyltpda.repository.seals import collection_seal, node_seal
 
 __all__ = ["Repository", "SubmitResult"]
 
@@ -122,8 +129,11 @@ class Repository:
         password comes from the server's authentication, a pg service file or
         ``PGPASSWORD`` — pyltpda stores none).
 
-    The database must have been created with ``pyltpda repo init URL``
-    (or :meth:`Repository.init`); migrations never run on connect.
+    An SQLite repository that does not exist yet (the embedded default, or a
+    new ``sqlite:///`` file) is created on first use.  A PostgreSQL database
+    must have been initialised with ``pyltpda repo init URL`` (which also
+    creates the roles); an older schema is upgraded only by ``pyltpda repo
+    upgrade URL``, never on connect.
 
     Examples
     --------
@@ -139,7 +149,20 @@ class Repository:
     """
 
     def __init__(self, url: str | os.PathLike[str] | None = None) -> None:
+        self._connect(url, create=True)
+
+    @classmethod
+    def _open_existing(cls, url: str | os.PathLike[str] | None) -> Repository:
+        """Open without creating (the command line's read commands: a typo must not make a file)."""
+        repo = cls.__new__(cls)
+        repo._connect(url, create=False)
+        return repo
+
+    def _connect(self, url: str | os.PathLike[str] | None, *, create: bool) -> None:
         self._url = resolve_url(url)
+        if create and self._url.get_backend_name() == "sqlite" and \
+                sqlite_state(self._url) in ("missing", "empty"):
+            init_repository(self._url.render_as_string(hide_password=False))
         self._engine = make_engine(self._url)
         try:
             check_schema(self._engine, self._url)
@@ -147,6 +170,9 @@ class Repository:
             self._engine.dispose()
             raise
         self._ignores: dict[str, Any] = {}
+        # Hashes of arrays and nodes this session found stored with the right content (rows are
+        # immutable for writers, so they need no second look).
+        self._verified: set[str] = set()
         self._insert = (pg_dialect.insert if self._url.get_backend_name() == "postgresql"
                         else sqlite_dialect.insert)
 
@@ -234,7 +260,11 @@ class Repository:
             "additional_authors": _text("additional_authors", additional_authors, optional=True),
             "additional_comments": _text("additional_comments", additional_comments, optional=True),
         }
-        kws = sorted({fold(k)[:200] for k in _strings("keywords", keywords)})
+        kws = sorted({fold(k) for k in _strings("keywords", keywords)})
+        for k in kws:
+            if len(k) > _MAX_KEYWORD:
+                raise ParameterError(f"keywords: {k[:40]!r}... has {len(k)} characters, more than "
+                                     f"{_MAX_KEYWORD} (a keyword is a word or a short phrase)")
         refs = _strings("reference_ids", reference_ids)
         for o in items:
             _check_arrays(o)
@@ -255,22 +285,21 @@ class Repository:
             if seen.setdefault(entry["uuid"], sha) != sha:
                 raise RepositoryError(f"uuid {entry['uuid']} appears twice with different content")
             rows.append((entry, cols, sha))
-        now = datetime.now(UTC).replace(tzinfo=None)
         submitter = _submitter()
-        coll = {**info, "submitted": now, "submitter": submitter, "host": socket.gethostname()[:255],
+        coll = {**info, "submitter": submitter, "host": socket.gethostname()[:255],
                 "os": f"{platform.system()} {platform.release()} {platform.machine()}"[:255],
                 "package_version": __version__, "reference_ids": json.dumps(refs),
                 "search": "\x1f".join(fold(v) for v in (*[v for v in info.values() if v], *kws, *refs))}
         node_rows = _full_params(header["nodes"])
 
         def work(conn: Connection) -> SubmitResult:
-            return self._submit_tx(conn, rows, node_rows, arrays, coll, kws, now, submitter)
+            return self._submit_tx(conn, rows, node_rows, arrays, coll, kws, submitter)
 
         return self._write(work)
 
     def _submit_tx(self, conn: Connection, rows: list[Any], node_rows: list[dict[str, Any]],
                    arrays: dict[str, np.ndarray], coll: dict[str, Any], kws: list[str],
-                   now: datetime, submitter: str) -> SubmitResult:
+                   submitter: str) -> SubmitResult:
         uuids = [e["uuid"] for e, _c, _s in rows]
         unique_uuids = list(dict.fromkeys(uuids))
         existing = {r.uuid: r for i in range(0, len(unique_uuids), 500)
@@ -285,11 +314,18 @@ class Repository:
             found = _find_collection(conn, ids)
             if found is not None:
                 return SubmitResult(tuple(ids), tuple(uuids), found, tuple(False for _ in ids))
-        insert_blobs(conn, arrays, self._ignore)
+        insert_blobs(conn, arrays, self._ignore, self._verified)
         self._insert_nodes(conn, node_rows)
         if conn.dialect.name == "postgresql":
-            coll = {**coll, "db_user": str(conn.exec_driver_sql("SELECT current_user").scalar())[:200]}
-        coll_id = conn.execute(_INS_COLLECTION, {"db_user": None, **coll}).scalar_one()
+            # The server sets these (triggers overwrite whatever a client sends); reading them
+            # first lets the collection's seal cover them.  now() is the transaction's start.
+            db_user, now = conn.exec_driver_sql("SELECT current_user, now() AT TIME ZONE 'UTC'").one()
+            db_user = str(db_user)
+        else:
+            db_user, now = None, datetime.now(UTC).replace(tzinfo=None)
+        coll = {**coll, "submitted": now, "db_user": db_user}
+        coll["content_sha256"] = collection_seal(coll, kws, [(e["uuid"], sha) for e, _c, sha in rows])
+        coll_id = conn.execute(_INS_COLLECTION, coll).scalar_one()
         ids: dict[str, int] = {u: r.id for u, r in existing.items()}
         new_flags = []
         for entry, cols, sha in rows:
@@ -300,8 +336,8 @@ class Repository:
             oid = conn.execute(_INS_OBJECT, {
                 "uuid": uid, "content_sha256": sha, "meta": json.dumps(entry["meta"], allow_nan=False),
                 "procinfo": json.dumps(entry["procinfo"], allow_nan=False), "history": entry["history"],
-                "submitted": now, "submitter": submitter,
-                "search": fold(cols["name"]) + "\x1f" + fold(cols["description"]), **cols,
+                "submitted": now, "submitter": submitter, "db_user": db_user,
+                "search": object_search(cols), **cols,
             }).scalar_one()
             ids[uid] = oid
             new_flags.append(True)
@@ -319,24 +355,31 @@ class Repository:
         present: set[str] = set()
         for i in range(0, len(all_ids), 500):
             present.update(conn.execute(_SEL_NODES, {"ids": all_ids[i:i + 500]}).scalars())
-        todo = sorted((n for n in node_rows if n["id"] not in present), key=lambda n: n["id"])
-        if not todo:
-            return
         # The outputs of one call share one parameters object: serialise and store it once.
         texts: dict[int, tuple[str, str, list[str]]] = {}
-        for n in todo:
+        for n in node_rows:
             if id(n["params"]) not in texts:
                 text = json.dumps(n["params"], allow_nan=False)
                 texts[id(n["params"])] = (hashlib.sha256(text.encode()).hexdigest(), text,
                                           sorted(set(_array_tags(n["params"]))))
-        params_rows = sorted({sha: text for sha, text, _tags in texts.values()}.items())
+        # Rows already stored under these hashes must hold this content (see verify_nodes).
+        verify_nodes(conn, [n for n in node_rows if n["id"] in present and n["id"] not in self._verified])
+        todo = sorted((n for n in node_rows if n["id"] not in present), key=lambda n: n["id"])
+        if not todo:
+            self._verified.update(all_ids)
+            return
+        wanted = {texts[id(n["params"])][0]: texts[id(n["params"])][1] for n in todo}
+        verify_params(conn, wanted)
+        params_rows = sorted(wanted.items())
         for i in range(0, len(params_rows), 200):
             conn.execute(self._ignore(node_params), [{"sha256": k, "params": v} for k, v in params_rows[i:i + 200]])
-        conn.execute(self._ignore(nodes), [
-            {"id": n["id"], "op": n["op"], "version": n["version"], "params_sha256": texts[id(n["params"])][0],
-             "output": json.dumps(n["output"]), "package_version": str(n.get("package_version", ""))[:64],
-             "time": str(n.get("time", ""))[:64]}
-            for n in todo])
+        new_rows = []
+        for n in todo:
+            pv, when = str(n.get("package_version", ""))[:64], str(n.get("time", ""))[:64]
+            new_rows.append({"id": n["id"], "op": n["op"], "version": n["version"],
+                             "params_sha256": texts[id(n["params"])][0], "output": json.dumps(n["output"]),
+                             "package_version": pv, "time": when, "seal": node_seal(n["id"], pv, when)})
+        inserted = set(conn.execute(self._ignore(nodes).returning(nodes.c.id), new_rows).scalars())
         edges = [{"node_id": n["id"], "position": i, "parent_id": p}
                  for n in todo for i, p in enumerate(n["parents"])]
         if edges:
@@ -344,6 +387,9 @@ class Repository:
         refs = [{"node_id": n["id"], "sha256": s} for n in todo for s in texts[id(n["params"])][2]]
         if refs:
             conn.execute(self._ignore(node_arrays), refs)
+        if len(inserted) != len(new_rows):  # a concurrent transaction stored some: check those too
+            verify_nodes(conn, [n for n in todo if n["id"] not in inserted])
+        self._verified.update(all_ids)
 
     # -- retrieve ------------------------------------------------------------------------
     def retrieve(self, key: int | str | None = None, *, id: int | None = None,
@@ -400,8 +446,6 @@ class Repository:
 
     def _load(self, conn: Connection, where: Any, params: dict[str, Any] | None = None, *,
               ids: list[int] | None = None, uuid: str | None = None, allow_partial: bool = False) -> Any:
-        from pyltpda.io.native import decode_objects
-
         if params is None:
             orows = conn.execute(select(objects).where(where)).all()
         else:  # a prebuilt statement
@@ -416,41 +460,7 @@ class Repository:
             orows = sorted(orows, key=lambda r: order.get(r.id, 0))
             byid = {r.id: r for r in orows}
             orows = [byid[i] for i in ids if i in byid]
-        oarr: dict[int, dict[str, str]] = {}
-        oids = [o.id for o in orows]
-        for i in range(0, len(oids), 500):
-            for r in conn.execute(_SEL_OBJECT_ARRAYS, {"ids": oids[i:i + 500]}):
-                oarr.setdefault(r.object_id, {})[r.name] = r.sha256
-        entries = []
-        for o in orows:
-            try:
-                entry = {"type": o.type, "uuid": o.uuid, "meta": json.loads(o.meta),
-                         "arrays": oarr.get(o.id, {}), "procinfo": json.loads(o.procinfo),
-                         "history": o.history}
-            except ValueError as exc:
-                raise IntegrityError(f"object {o.uuid}: stored metadata is not JSON ({exc})") from None
-            if _content_sha(entry) != o.content_sha256:
-                raise IntegrityError(f"object {o.uuid}: stored metadata or array list does not match "
-                                     "its checksum (the repository content was altered)")
-            entries.append(entry)
-        node_rows = _query.history_nodes(conn, [o.history for o in orows])
-        shas = {s for e in entries for s in e["arrays"].values()}
-        for e in entries:  # arrays among the side outputs (procinfo)
-            shas.update(_array_tags(e["procinfo"]))
-        seen_params: set[int] = set()
-        for n in node_rows:
-            if "params" in n and id(n["params"]) not in seen_params:  # shared by a call's outputs
-                seen_params.add(id(n["params"]))
-                shas.update(_array_tags(n["params"]))
-        names = ", ".join(o.uuid for o in orows[:3]) + (" ..." if len(orows) > 3 else "")
-        try:
-            arrays = read_blobs(conn, shas)
-            header = {"format": "pyltpda", "format_version": 1, "objects": entries, "nodes": node_rows}
-            out = decode_objects(header, arrays)
-        except IntegrityError as exc:
-            raise IntegrityError(f"object {names}: {exc}") from None
-        except InvalidObjectError as exc:
-            raise IntegrityError(f"object {names}: {exc}") from None
+        out = decode_rows(conn, orows)
         if allow_partial:
             return list(zip(out, [o.id for o in orows], strict=True))
         return out
@@ -527,7 +537,109 @@ class Repository:
             return int(conn.execute(select(func.count()).select_from(objects)).scalar_one())
 
 
+def decode_rows(conn: Connection, orows: list[Any]) -> list[Any]:
+    """The objects of these ``objects`` rows, every payload checked (IntegrityError if altered)."""
+    from pyltpda.io.native import decode_objects
+
+    oarr: dict[int, dict[str, str]] = {}
+    oids = [o.id for o in orows]
+    for i in range(0, len(oids), 500):
+        for r in conn.execute(_SEL_OBJECT_ARRAYS, {"ids": oids[i:i + 500]}):
+            oarr.setdefault(r.object_id, {})[r.name] = r.sha256
+    entries = []
+    for o in orows:
+        try:
+            entry = {"type": o.type, "uuid": o.uuid, "meta": json.loads(o.meta),
+                     "arrays": oarr.get(o.id, {}), "procinfo": json.loads(o.procinfo),
+                     "history": o.history}
+        except ValueError as exc:
+            raise IntegrityError(f"object {o.uuid}: stored metadata is not JSON ({exc})") from None
+        if _content_sha(entry) != o.content_sha256:
+            raise IntegrityError(f"object {o.uuid}: stored metadata or array list does not match "
+                                 "its checksum (the repository content was altered)")
+        entries.append(entry)
+    node_rows = _query.history_nodes(conn, [o.history for o in orows])
+    shas = {s for e in entries for s in e["arrays"].values()}
+    for e in entries:  # arrays among the side outputs (procinfo)
+        shas.update(_array_tags(e["procinfo"]))
+    seen_params: set[int] = set()
+    for n in node_rows:
+        if "params" in n and id(n["params"]) not in seen_params:  # shared by a call's outputs
+            seen_params.add(id(n["params"]))
+            shas.update(_array_tags(n["params"]))
+    names = ", ".join(o.uuid for o in orows[:3]) + (" ..." if len(orows) > 3 else "")
+    try:
+        arrays = read_blobs(conn, shas)
+        header = {"format": "pyltpda", "format_version": 1, "objects": entries, "nodes": node_rows}
+        out = decode_objects(header, arrays)
+    except IntegrityError as exc:
+        raise IntegrityError(f"object {names}: {exc}") from None
+    except InvalidObjectError as exc:
+        raise IntegrityError(f"object {names}: {exc}") from None
+    return out
+
+
 _PLAIN_KINDS = frozenset("biufc")
+_MAX_KEYWORD = 200
+
+
+def object_search(cols: dict[str, Any]) -> str:
+    """The ``objects.search`` text of an object's searchable columns."""
+    return fold(cols["name"]) + "\x1f" + fold(cols["description"])
+
+
+def verify_params(conn: Connection, wanted: dict[str, str]) -> None:
+    """Raise IntegrityError if a parameters row already stored under one of these hashes differs."""
+    shas = sorted(wanted)
+    for i in range(0, len(shas), 200):
+        for sha, text in conn.execute(select(node_params.c.sha256, node_params.c.params).where(
+                node_params.c.sha256.in_(shas[i:i + 200]))):
+            if text != wanted[sha]:
+                raise IntegrityError(f"parameters {sha[:12]} are already stored under their hash with "
+                                     "other text (a damaged or planted row): this submit is refused; "
+                                     "see `pyltpda repo fsck`")
+
+
+def _json_or(text: str) -> Any:
+    try:
+        return json.loads(text)
+    except ValueError:
+        return _NOT_JSON
+
+
+_NOT_JSON = object()
+
+
+def verify_nodes(conn: Connection, node_rows: list[dict[str, Any]]) -> None:
+    """Raise IntegrityError unless the stored rows of these nodes hold exactly their content.
+
+    A node row is stored once under its id; a row planted under the id of a
+    node someone will submit later (other parameters, other parents) would
+    make that submit's history unrecoverable, so it is refused, not acknowledged.
+    """
+    by_id = {n["id"]: n for n in node_rows}
+    ids = sorted(by_id)
+    for i in range(0, len(ids), 500):
+        part = ids[i:i + 500]
+        stored = {r.id: r for r in conn.execute(
+            select(nodes, node_params.c.params).join(
+                node_params, node_params.c.sha256 == nodes.c.params_sha256, isouter=True).where(
+                nodes.c.id.in_(part)))}
+        parents: dict[str, list[tuple[int, str]]] = {}
+        for r in conn.execute(select(node_parents).where(node_parents.c.node_id.in_(part))):
+            parents.setdefault(r.node_id, []).append((r.position, r.parent_id))
+        for nid in part:
+            n, row = by_id[nid], stored.get(nid)
+            plist = [p for _pos, p in sorted(parents.get(nid, []))]
+            # compared as values: an honest earlier submit of the same node may have written its
+            # parameters' JSON with the keys in another order (the id hashes the canonical form)
+            if row is None or row.params is None or row.seal != node_seal(
+                    nid, row.package_version, row.time) or (
+                    row.op, row.version, _json_or(row.params), _json_or(row.output), plist) != (
+                    n["op"], n["version"], n["params"], n["output"], list(n["parents"])):
+                raise IntegrityError(f"history node {nid[:12]} ({n['op']}) is already stored under its "
+                                     "id with other content (a damaged or planted row): this submit is "
+                                     "refused rather than acknowledged; see `pyltpda repo fsck`")
 
 
 def _check_arrays(obj: LTPDAObject) -> None:
