@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 STAMP_TEST := $(VENV)/.installed-test
 STAMP_BENCH := $(VENV)/.installed-bench
 
-.PHONY: demo test lint bench docs catalogue clean
+.PHONY: demo test lint bench docs catalogue stubs clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV) || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
@@ -30,7 +30,9 @@ demo: $(STAMP)
 	MPLBACKEND=Agg $(VENV)/bin/pyltpda demo --output demo-output
 
 lint: $(STAMP_TEST)
-	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff check src tests benchmarks scripts
+	$(VENV)/bin/mypy
+	$(PY) scripts/generate_methods.py --check
 
 test: lint
 	scripts/ensure-postgres.sh
@@ -38,6 +40,9 @@ test: lint
 
 bench: $(STAMP_BENCH)
 	MPLBACKEND=Agg $(PY) benchmarks/run_all.py
+
+stubs: $(STAMP)
+	$(PY) scripts/generate_methods.py
 
 catalogue: $(STAMP)
 	$(VENV)/bin/pyltpda catalogue --output docs/catalogue.md

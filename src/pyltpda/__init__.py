@@ -16,6 +16,7 @@ from pyltpda._version import __version__
 from pyltpda.history import History, describe, operation, operations, rebuild
 from pyltpda.io import export_hdf5, export_text, import_hdf5, import_text, load, load_all, save
 from pyltpda.objects import CData, FrequencySeries, LTPDAObject, TimeSeries, XYData
+from pyltpda.objects.constructors import as_type
 from pyltpda.plot import iplot
 from pyltpda.units import format_unit, parse_unit
 
@@ -27,6 +28,7 @@ __all__ = [
     "TimeSeries",
     "XYData",
     "__version__",
+    "as_type",
     "describe",
     "errors",
     "export_hdf5",
@@ -48,7 +50,7 @@ __all__ = [
 #   from pyltpda.<area> import A, B
 #   __all__ += ["A", "B"]
 
-# --- preprocessing (issue 3) ---
+# --- preprocessing ---
 from pyltpda import preprocessing
 from pyltpda.preprocessing import (
     Timespan,
@@ -90,7 +92,7 @@ __all__ += ["Timespan", "bin_data", "common_interval", "consolidate", "delay", "
             "resample", "scale", "select", "smoother", "sort", "spikecleaning", "split",
             "timeaverage", "timeshift", "upsample", "zeropad"]
 
-# --- spectral (issue 4) ---
+# --- spectral ---
 from pyltpda.spectral import (
     Window,
     asd,
@@ -112,20 +114,20 @@ from pyltpda.spectral import (
 __all__ += ["Window", "asd", "cohere", "cpsd", "getdof", "lcohere", "lcpsd", "linedetect", "lpsd", "ltfe",
             "psd", "psdconf", "spectrogram", "tfe", "windows"]
 
-# --- models and filters (issue 5) ---
+# --- models and filters ---
 from pyltpda.filters import MFIR, MIIR, FilterBank
 from pyltpda.fitting import sdomain_fit, zdomain_fit
 from pyltpda.models import ParFrac, PZModel, Rational
 
 __all__ += ["FilterBank", "MFIR", "MIIR", "PZModel", "ParFrac", "Rational", "sdomain_fit", "zdomain_fit"]
 
-# --- state-space models (issue 6) ---
+# --- state-space models ---
 from pyltpda import ssm
 from pyltpda.ssm import SSM, Block, Port, assemble, ssm_model, ssm_models
 
 __all__ += ["SSM", "Block", "Port", "assemble", "ssm", "ssm_model", "ssm_models"]
 
-# --- repository (issue 7) ---
+# --- repository ---
 from pyltpda.repository import Repository
 
 __all__ += ["Repository"]

@@ -1,4 +1,4 @@
-"""The reference cases of issue 3, each against an analytic value with its tolerance."""
+"""The preprocessing reference cases, each against an analytic value with its tolerance."""
 
 import numpy as np
 import pytest

@@ -7,10 +7,11 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._methods import FilterBankMethods
 from pyltpda.errors import InvalidObjectError, ParameterError, UnitsError
 from pyltpda.filters.miir import DigitalFilter
 from pyltpda.history.registry import operation
-from pyltpda.objects.base import object_types
+from pyltpda.objects.base import as_subclass, object_types
 from pyltpda.units import format_unit
 
 __all__ = ["FilterBank"]
@@ -18,7 +19,7 @@ __all__ = ["FilterBank"]
 MODES = ("parallel", "series")
 
 
-class FilterBank(DigitalFilter):
+class FilterBank(DigitalFilter, FilterBankMethods):
     """Digital filters applied in ``"series"`` (one after another) or ``"parallel"`` (outputs summed).
 
     All filters must share ``fs``.  In series the ounits of each filter must be
@@ -37,10 +38,12 @@ class FilterBank(DigitalFilter):
     """
 
     __slots__ = ("_filters", "_mode")
+    _filters: tuple[Any, ...]
+    _mode: str
 
     def __new__(cls, filters: Any, mode: str = "parallel", *, name: str = "",
                 description: str = "") -> FilterBank:
-        return _filterbank_op(list(filters), mode=mode, name=name, description=description)
+        return as_subclass(_filterbank_op(list(filters), mode=mode, name=name, description=description), cls)
 
     @classmethod
     def _build(cls, *, filters: Any, mode: str, name: str = "", description: str = "") -> FilterBank:
@@ -93,7 +96,8 @@ class FilterBank(DigitalFilter):
     def _split(self, state: np.ndarray | None) -> list[np.ndarray | None]:
         if state is None:
             return [None] * len(self._filters)
-        out, i = [], 0
+        out: list[np.ndarray | None] = []
+        i = 0
         for f in self._filters:
             out.append(state[i:i + f.state_size])
             i += f.state_size
@@ -119,10 +123,10 @@ class FilterBank(DigitalFilter):
                 y, zf = flt._apply(y, st)
                 finals.append(zf)
             return y, np.concatenate(finals) if finals else np.zeros(0)
-        acc = None
-        for flt, st in zip(self._filters, states, strict=True):
+        acc = np.zeros(0)
+        for k, (flt, st) in enumerate(zip(self._filters, states, strict=True)):
             yi, zf = flt._apply(x, st)
-            acc = yi if acc is None else acc + yi
+            acc = yi if k == 0 else acc + yi
             finals.append(zf)
         return acc, np.concatenate(finals)
 
@@ -179,22 +183,3 @@ def _filterbank_op(filters: Any, *, mode: str = "parallel", name: str = "",
                    description: str = "") -> FilterBank:
     """Make a filter bank (see :class:`pyltpda.FilterBank`)."""
     return FilterBank._build(filters=filters, mode=mode, name=name, description=description)
-
-
-def _combine(a: Any, b: Any, mode: str) -> Any:
-    if not isinstance(b, DigitalFilter):
-        return NotImplemented
-    return _filterbank_op([a, b], mode=mode)
-
-
-def _install_operators() -> None:
-    """``f1 * f2``: a series bank (f1 then f2); ``f1 + f2``: a parallel bank."""
-    from pyltpda.filters.mfir import MFIR
-    from pyltpda.filters.miir import MIIR
-
-    for cls in (MIIR, MFIR, FilterBank):
-        cls.__mul__ = lambda self, other: _combine(self, other, "series")  # type: ignore[method-assign]
-        cls.__add__ = lambda self, other: _combine(self, other, "parallel")  # type: ignore[method-assign]
-
-
-_install_operators()

@@ -8,17 +8,19 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
+from pyltpda._methods import MFIRMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.filters import _design
 from pyltpda.filters.miir import DigitalFilter, _arr
 from pyltpda.history.registry import operation
-from pyltpda.objects.base import readonly
+from pyltpda.models.rational import ParFrac
+from pyltpda.objects.base import as_subclass, readonly
 from pyltpda.units import parse_unit
 
 __all__ = ["MFIR"]
 
 
-class MFIR(DigitalFilter):
+class MFIR(DigitalFilter, MFIRMethods):
     """A digital FIR filter: ``y[n] = Σ_k h[k] x[n − k]``.
 
     Parameters
@@ -41,10 +43,11 @@ class MFIR(DigitalFilter):
     """
 
     __slots__ = ("_h",)
+    _h: np.ndarray
 
     def __new__(cls, h: Any, *, fs: float, iunits: Any = "", ounits: Any = "", name: str = "",
                 description: str = "") -> MFIR:
-        return _mfir_op(_arr(h), fs=fs, iunits=iunits, ounits=ounits, name=name, description=description)
+        return as_subclass(_mfir_op(_arr(h), fs=fs, iunits=iunits, ounits=ounits, name=name, description=description), cls)
 
     @classmethod
     def _build(cls, *, h: Any, fs: float, iunits: Any = "", ounits: Any = "", name: str = "",
@@ -174,17 +177,18 @@ def _fir_design(kind: str, pass_zero: Any, ncorners: int):
     return design
 
 
-mfir_lowpass = operation("mfir_lowpass", category="filters", script="function:lt.MFIR.lowpass")(
+mfir_lowpass = operation("mfir_lowpass", category="filters", constructor_of=MFIR, method_name="lowpass")(
     _fir_design("lowpass", True, 1))
-mfir_highpass = operation("mfir_highpass", category="filters", script="function:lt.MFIR.highpass")(
+mfir_highpass = operation("mfir_highpass", category="filters", constructor_of=MFIR, method_name="highpass")(
     _fir_design("highpass", False, 1))
-mfir_bandpass = operation("mfir_bandpass", category="filters", script="function:lt.MFIR.bandpass")(
+mfir_bandpass = operation("mfir_bandpass", category="filters", constructor_of=MFIR, method_name="bandpass")(
     _fir_design("bandpass", False, 2))
-mfir_bandreject = operation("mfir_bandreject", category="filters", script="function:lt.MFIR.bandreject")(
+mfir_bandreject = operation("mfir_bandreject", category="filters", constructor_of=MFIR, method_name="bandreject")(
     _fir_design("bandreject", "bandstop", 2))
 
 
-@operation("mfir_from_response", category="filters", script="function:lt.MFIR.from_response")
+@operation("mfir_from_response", category="filters", constructor_of=MFIR,
+           method_name="from_response")
 def from_response(response: Any, *, ntaps: int, fs: float | None = None, window: Any = "hamming",
                   linear_phase: bool | None = None, name: str = "") -> MFIR:
     """An FIR from a desired frequency response (frequency sampling).
@@ -240,7 +244,7 @@ def from_response(response: Any, *, ntaps: int, fs: float | None = None, window:
     return MFIR._build(h=h, fs=fs_v, iunits="", ounits="", name=name or f"from_response({response.name})")
 
 
-@operation("mfir_from_model", category="filters", script="function:lt.MFIR.from_model")
+@operation("mfir_from_model", category="filters", constructor_of=MFIR, method_name="from_model")
 def from_model(model: Any, *, fs: float, ntaps: int, window: Any = None, name: str = "") -> MFIR:
     """An FIR whose taps are a model's impulse response sampled at ``fs`` (impulse invariance).
 
@@ -270,7 +274,7 @@ def from_model(model: Any, *, fs: float, ntaps: int, window: Any = None, name: s
         # the taps start at t = 0: an advance would silently drop the response before −delay
         raise ParameterError(f"the model's delay={model.delay!r} s is negative (non-causal); an FIR "
                              "cannot advance the signal")
-    if hasattr(model, "residues"):
+    if isinstance(model, ParFrac):
         r, p, d = model.residues, model.poles, model.direct
     else:
         r, p, d = _tf.zpk_to_parfrac(*model.zpk())
@@ -279,9 +283,3 @@ def from_model(model: Any, *, fs: float, ntaps: int, window: Any = None, name: s
         h = h * signal.get_window(win, 2 * n, fftbins=False)[n:]
     return MFIR._build(h=h, fs=fs_v, iunits=model.iunits, ounits=model.ounits,
                        name=name or model.name or "from_model", description=model.description)
-
-
-for _n, _f in [("lowpass", mfir_lowpass), ("highpass", mfir_highpass), ("bandpass", mfir_bandpass),
-               ("bandreject", mfir_bandreject), ("from_response", from_response),
-               ("from_model", from_model)]:
-    setattr(MFIR, _n, staticmethod(_f))

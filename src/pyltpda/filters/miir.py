@@ -8,11 +8,12 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
+from pyltpda._methods import MIIRMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.filters import _design
 from pyltpda.history.registry import operation
 from pyltpda.models.base import TransferObject
-from pyltpda.objects.base import readonly
+from pyltpda.objects.base import as_subclass, readonly
 from pyltpda.units import parse_unit
 
 __all__ = ["MIIR"]
@@ -22,6 +23,22 @@ class DigitalFilter(TransferObject):
     """Base of digital filters: a sampling frequency and a state vector."""
 
     __slots__ = ("_fs",)
+    _fs: float
+
+    # ``f1 * f2`` is a series bank (f1 then f2), ``f1 + f2`` a parallel one: both are the
+    # recorded FilterBank constructor.
+    def __mul__(self, other: Any) -> Any:
+        return self._bank(other, "series")
+
+    def __add__(self, other: Any) -> Any:
+        return self._bank(other, "parallel")
+
+    def _bank(self, other: Any, mode: str) -> Any:
+        from pyltpda.filters.bank import FilterBank
+
+        if not isinstance(other, DigitalFilter):
+            return NotImplemented
+        return FilterBank([self, other], mode=mode)
 
     @property
     def fs(self) -> float:
@@ -49,7 +66,7 @@ class DigitalFilter(TransferObject):
         return complex(self._response(np.array([0.0]))[0])
 
 
-class MIIR(DigitalFilter):
+class MIIR(DigitalFilter, MIIRMethods):
     """A digital IIR filter, stored and applied as second-order sections (``sos``).
 
     Each row of ``sos`` is ``[b0, b1, b2, a0, a1, a2]`` (scipy's layout): the
@@ -89,11 +106,12 @@ class MIIR(DigitalFilter):
     """
 
     __slots__ = ("_sos",)
+    _sos: np.ndarray
 
     def __new__(cls, sos: Any = None, *, b: Any = None, a: Any = None, fs: float, iunits: Any = "",
                 ounits: Any = "", name: str = "", description: str = "") -> MIIR:
-        return _miir_op(_arr(sos), b=_arr(b), a=_arr(a), fs=fs, iunits=iunits, ounits=ounits, name=name,
-                        description=description)
+        return as_subclass(_miir_op(_arr(sos), b=_arr(b), a=_arr(a), fs=fs, iunits=iunits, ounits=ounits, name=name,
+                        description=description), cls)
 
     @classmethod
     def _build(cls, *, sos: Any, fs: float, iunits: Any = "", ounits: Any = "", name: str = "",
@@ -262,13 +280,13 @@ def _designed(kind: str, btype: str, ncorners: int):
     return design
 
 
-miir_lowpass = operation("miir_lowpass", category="filters", script="function:lt.MIIR.lowpass")(
+miir_lowpass = operation("miir_lowpass", category="filters", constructor_of=MIIR, method_name="lowpass")(
     _designed("lowpass", "lowpass", 1))
-miir_highpass = operation("miir_highpass", category="filters", script="function:lt.MIIR.highpass")(
+miir_highpass = operation("miir_highpass", category="filters", constructor_of=MIIR, method_name="highpass")(
     _designed("highpass", "highpass", 1))
-miir_bandpass = operation("miir_bandpass", category="filters", script="function:lt.MIIR.bandpass")(
+miir_bandpass = operation("miir_bandpass", category="filters", constructor_of=MIIR, method_name="bandpass")(
     _designed("bandpass", "bandpass", 2))
-miir_bandreject = operation("miir_bandreject", category="filters", script="function:lt.MIIR.bandreject")(
+miir_bandreject = operation("miir_bandreject", category="filters", constructor_of=MIIR, method_name="bandreject")(
     _designed("bandreject", "bandstop", 2))
 
 
@@ -306,7 +324,8 @@ def discretise(model: Any, fs: float, prewarp: float | None = None, *, ignore_de
 
         sos, err = _design.fitted_sos(response, p, fs_v, top, low)
         if whole:
-            sos = np.vstack([sos, _design.bilinear_sos([], [], 1.0, fs_v, None, whole)])
+            none = np.zeros(0, dtype=complex)
+            sos = np.vstack([sos, _design.bilinear_sos(none, none, 1.0, fs_v, None, whole)])
         procinfo.update(fmax=top, max_relative_error=err)
     else:
         nd = 0
@@ -342,7 +361,7 @@ def _normalised(sos: np.ndarray) -> np.ndarray:
     return out
 
 
-@operation("miir_from_model", category="filters", script="function:lt.MIIR.from_model")
+@operation("miir_from_model", category="filters", constructor_of=MIIR, method_name="from_model")
 def from_model(model: Any, *, fs: float, prewarp: float | None = None, method: str = "bilinear",
                fmax: float | None = None, ignore_delay: bool = False, name: str = "") -> MIIR:
     """An IIR filter from a PZModel, Rational or ParFrac.
@@ -377,10 +396,3 @@ def from_model(model: Any, *, fs: float, prewarp: float | None = None, method: s
     """
     out = discretise(model, fs, prewarp, ignore_delay=ignore_delay, method=method, fmax=fmax)
     return out._replace(name=name or out.name or "from_model")
-
-
-MIIR.lowpass = staticmethod(miir_lowpass)  # type: ignore[attr-defined]
-MIIR.highpass = staticmethod(miir_highpass)  # type: ignore[attr-defined]
-MIIR.bandpass = staticmethod(miir_bandpass)  # type: ignore[attr-defined]
-MIIR.bandreject = staticmethod(miir_bandreject)  # type: ignore[attr-defined]
-MIIR.from_model = staticmethod(from_model)  # type: ignore[attr-defined]

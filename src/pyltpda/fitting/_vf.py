@@ -149,14 +149,15 @@ def initial_poles(n: int, fmin: float, fmax: float, domain: str, fs: float | Non
     npairs, nreal = n // 2, n % 2
     lo = max(fmin, fmax * 1e-6)
     beta = 2 * np.pi * np.logspace(np.log10(lo), np.log10(fmax), max(npairs, 1))[:npairs]
-    s = []
+    roots: list[complex] = []
     for b in beta:
         a = complex(-b / 100.0, b)
-        s.extend([a, a.conjugate()])
+        roots.extend([a, a.conjugate()])
     if nreal:
-        s.append(complex(-2 * np.pi * np.sqrt(lo * fmax), 0.0))
-    s = np.asarray(s, dtype=complex)
+        roots.append(complex(-2 * np.pi * np.sqrt(lo * fmax), 0.0))
+    s = np.asarray(roots, dtype=complex)
     if domain == "z":
+        assert fs is not None, "z-domain poles need fs"
         s = np.exp(s / fs)
         s = np.where(np.abs(s.imag) < 1e-14, s.real + 0j, s)
     return _sort_poles(s)
@@ -199,6 +200,7 @@ def fit_order(x: np.ndarray, h: np.ndarray, w: np.ndarray, f: np.ndarray, *, dom
     fmin = float(fpos.min()) if fpos.size else 1e-3
     fmax = float(f.max()) if f.max() > 0 else 1.0
     if domain == "z":
+        assert fs is not None, "a z-domain fit needs fs"
         fmax = min(fmax, 0.499 * fs)
     denom = float(np.sum(np.abs(w * h) ** 2)) or 1.0
     fits: list[dict[str, Any]] = []

@@ -156,7 +156,7 @@ def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weight
 def sections(residues: np.ndarray, poles: np.ndarray, d: float, fs: float, iunits: Any,
              ounits: Any) -> list[MIIR]:
     """MIIR sections of ``d + Σ r/(z − p)`` (first order per real pole, second order per pair)."""
-    out = []
+    out: list[MIIR] = []
     i = 0
     n = len(poles)
     while i < n:

@@ -73,7 +73,7 @@ def array_sha256(array: np.ndarray) -> str:
     arr = c_order(array)
     h = hashlib.sha256()
     h.update(f"{arr.dtype.str}|{arr.shape}|".encode())
-    h.update(memoryview(arr.reshape(-1)).cast("B"))
+    h.update(arr.reshape(-1).data.cast("B"))
     return h.hexdigest()
 
 

@@ -76,8 +76,10 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
             params.update(overrides.get(node.id, {}))
             key = node.call_id if node.id not in overrides else node.id
             if key not in calls:
-                kwargs = {name: decode(value, parent=lambda i, n=node: _parent(results, n, i),
-                                       array=lambda ref: ref.array)
+                def parent(i: int, n: Node = node) -> Any:
+                    return _parent(results, n, i)
+
+                kwargs = {name: decode(value, parent=parent, array=_array_of)
                           for name, value in params.items()}
                 calls[key] = _call(op, kwargs)
             results[node.id] = _select(calls[key], node)
@@ -87,6 +89,10 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
         if gc_was_enabled:
             gc.enable()
     return results[root.id]
+
+
+def _array_of(ref: Any) -> Any:
+    return ref.array
 
 
 def _parent(results: Mapping[str, Any], node: Node, index: int) -> Any:

@@ -38,9 +38,29 @@ def _package_version() -> str:
     return __version__
 
 
+#: Binary operators: the special methods installed on the operand classes (self, reflected).
+BINARY_OPERATORS: dict[str, tuple[str, str]] = {
+    "+": ("__add__", "__radd__"), "-": ("__sub__", "__rsub__"), "*": ("__mul__", "__rmul__"),
+    "/": ("__truediv__", "__rtruediv__"), "**": ("__pow__", "__rpow__"),
+}
+#: Unary operators and their special method.
+UNARY_OPERATORS: dict[str, str] = {"-": "__neg__"}
+
+#: Parameters that only change how an operation displays its work (progress bars), never its
+#: result: they are passed to the function but not recorded, so a rebuild uses their default.
+DISPLAY_PARAMETERS = frozenset({"progress"})
+
+
 @dataclass(frozen=True)
 class Operation:
-    """A registered operation."""
+    """A registered operation.
+
+    ``attachments`` lists where the operation appears on classes, as
+    ``(class name, attribute, kind)`` with kind ``"method"`` (``obj.attr(...)``),
+    ``"constructor"`` (``Class.attr(...)``, a static method), ``"operator"``
+    (a special method such as ``__add__``) or ``"reflected"`` (``__radd__``: the operands
+    swapped).
+    """
 
     name: str
     func: Callable[..., Any]
@@ -53,6 +73,8 @@ class Operation:
     random: bool = False
     methods: tuple[str, ...] = field(default=())
     method_name: str | None = None
+    attachments: tuple[tuple[str, str, str], ...] = field(default=())
+    display: frozenset[str] = field(default=frozenset())
 
     @property
     def parameters(self) -> list[str]:
@@ -72,8 +94,12 @@ class Operation:
                 arguments.update(arguments.pop(pname))
         if self.random and arguments.get("seed") is None:
             arguments["seed"] = secrets.randbits(63)
+        # Value objects (a Window, ...) are replaced by their recorded form before the call, so
+        # that the function sees exactly what a rebuild will give it.
+        arguments = {k: recorded_value(v) for k, v in arguments.items()}
+        display = {k: arguments.pop(k) for k in self.display if k in arguments}
         encoded, parents = encode(arguments)
-        result = self._run(arguments)
+        result = self._run({**arguments, **display})
         nodes_parents = tuple(p.history.node for p in parents)
         version = _package_version()
         shared: dict[str, Any] = {}  # sibling outputs share the serialised parameters
@@ -118,6 +144,29 @@ class Operation:
         return self.func(*positional, **keywords)
 
 
+def recorded_value(value: Any) -> Any:
+    """``value`` as an operation records it: value objects give their recorded form.
+
+    A value object (for example :class:`~pyltpda.spectral.windows.Window`) is a parameter, not
+    data: it defines ``_recorded_value()`` returning plain values (a name, a dict of numbers),
+    and the operation receives and records that instead of the object.  Lists, tuples and dicts
+    are searched; arrays and pyltpda objects are left alone.
+    """
+    hook = getattr(type(value), "_recorded_value", None)
+    if hook is not None and not is_pyltpda_object(value):
+        return hook(value)
+    if isinstance(value, list | tuple) and not hasattr(value, "_fields"):
+        converted = [recorded_value(v) for v in value]
+        if any(a is not b for a, b in zip(converted, value, strict=True)):
+            return type(value)(converted)
+        return value
+    if type(value) is dict:
+        converted_d = {k: recorded_value(v) for k, v in value.items()}
+        if any(converted_d[k] is not v for k, v in value.items()):
+            return converted_d
+    return value
+
+
 def operation(
     name: str | None = None,
     *,
@@ -126,9 +175,14 @@ def operation(
     script: str | None = None,
     methods: Iterable[type] = (),
     method_name: str | None = None,
+    aliases: Iterable[str] = (),
+    constructor_of: type | None = None,
     random: bool = False,
 ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Register ``func`` as a recorded operation.
+    """Register ``func`` as a recorded operation, and declare where it appears on classes.
+
+    This decorator is the only way pyltpda attaches operations to its classes; the typed
+    method surface (``pyltpda/_methods.pyi``) is generated from what it declares.
 
     Parameters
     ----------
@@ -143,15 +197,29 @@ def operation(
         How :meth:`History.to_script` writes a call: ``"method"`` (first
         argument is the object: ``a.name(...)``), ``"function:lt.qualname"``
         (``lt.qualname(...)``), ``"operator:+"`` (binary operator) or
-        ``"unary:-"``.  Default: ``"method"`` if ``methods`` is given, else
+        ``"unary:-"``.  Default: ``"method"`` if ``methods`` is given,
+        ``"function:lt.<Class>.<name>"`` for a constructor, else
         ``"function:lt.<name>"``.
     methods : classes
-        Classes that get a method calling this operation.
+        Classes that get the operation as a method ``obj.<method_name>(...)``.  For an operator
+        (``script="operator:+"`` or ``"unary:-"``) they get the operator's special methods
+        instead (``__add__`` and the reflected ``__radd__``, ``__neg__``).
     method_name : str, optional
-        Name of that method (default ``name``).
+        Name of the method or constructor (default ``name``).
+    aliases : str
+        Further attribute names for the same method (``phase`` for ``angle``, ``__abs__``).
+    constructor_of : class, optional
+        The class that gets the operation as a class-level constructor,
+        ``Class.<method_name>(...)`` (a static method: ``MIIR.lowpass``, ``TimeSeries.sine``).
     random : bool
         The operation draws random numbers from a ``seed`` parameter; when
         called with ``seed=None`` a seed is drawn and recorded.
+
+    Notes
+    -----
+    A parameter named ``progress`` is a display option: it is passed to the function but not
+    recorded (a rebuild uses its default), so that showing a progress bar never changes a
+    history.
     """
 
     def decorate(func: Callable[..., Any]) -> Callable[..., Any]:
@@ -162,13 +230,24 @@ def operation(
         if random and "seed" not in sig.parameters:
             raise ValueError(f"random operation {opname!r} must take a 'seed' parameter")
         methods_t = tuple(methods)
-        how = script or ("method" if methods_t else f"function:lt.{opname}")
+        if methods_t and constructor_of is not None:
+            raise ValueError(f"operation {opname!r}: give methods= or constructor_of=, not both")
+        attr = method_name or opname
+        if script is not None:
+            how = script
+        elif constructor_of is not None:
+            how = f"function:lt.{constructor_of.__name__}.{attr}"
+        else:
+            how = "method" if methods_t else f"function:lt.{opname}"
+        attachments = _attachments(opname, how, methods_t, attr, tuple(aliases), constructor_of)
         doc = inspect.getdoc(func) or ""
         op = Operation(
             name=opname, func=func, category=category, version=version, signature=sig,
             script=how, summary=doc.split("\n\n")[0].replace("\n", " "), doc=doc,
             random=random, methods=tuple(c.__name__ for c in methods_t),
-            method_name=(method_name or opname) if methods_t else None,
+            method_name=attr if methods_t and how == "method" else None,
+            attachments=tuple((cls.__name__, a, kind) for cls, a, kind in attachments),
+            display=DISPLAY_PARAMETERS & frozenset(sig.parameters),
         )
         _REGISTRY[opname] = op
 
@@ -177,11 +256,49 @@ def operation(
             return op.call(*args, **kwargs)
 
         wrapper.operation = op  # type: ignore[attr-defined]
-        for cls in methods_t:
-            setattr(cls, method_name or opname, wrapper)
+        for cls, attribute, kind in attachments:
+            _attach(cls, attribute, kind, wrapper, op)
         return wrapper
 
     return decorate
+
+
+def _attachments(opname: str, how: str, methods: tuple[type, ...], attr: str,
+                 aliases: tuple[str, ...], constructor_of: type | None
+                 ) -> list[tuple[type, str, str]]:
+    """Where an operation appears: (class, attribute, kind) triples."""
+    if constructor_of is not None:
+        return [(constructor_of, a, "constructor") for a in (attr, *aliases)]
+    kind_, _, symbol = how.partition(":")
+    if kind_ in ("operator", "unary") and methods:
+        table = BINARY_OPERATORS if kind_ == "operator" else UNARY_OPERATORS
+        if symbol not in table:
+            raise ValueError(f"operation {opname!r}: unknown operator {symbol!r}")
+        if kind_ == "operator":
+            forward, reflected = BINARY_OPERATORS[symbol]
+            named = [(forward, "operator"), (reflected, "reflected")]
+        else:
+            named = [(UNARY_OPERATORS[symbol], "operator")]
+        named += [(a, "operator") for a in aliases]
+        return [(cls, a, kind) for cls in methods for a, kind in named]
+    return [(cls, a, "method") for cls in methods for a in (attr, *aliases)]
+
+
+def _attach(cls: type, attribute: str, kind: str, wrapper: Callable[..., Any], op: Operation) -> None:
+    if attribute in cls.__dict__:
+        raise ValueError(f"operation {op.name!r}: {cls.__name__}.{attribute} is already defined")
+    if kind == "constructor":
+        setattr(cls, attribute, staticmethod(wrapper))
+    elif kind == "reflected":
+        # the reflected operator: ``other + obj`` calls ``obj.__radd__(other)`` = add(other, obj)
+        def reflected(self: Any, other: Any) -> Any:
+            return op.call(other, self)
+
+        reflected.__name__ = reflected.__qualname__ = attribute
+        reflected.__doc__ = f"``other {op.script.partition(':')[2]} self`` (see :func:`{op.name}`)."
+        setattr(cls, attribute, reflected)
+    else:
+        setattr(cls, attribute, wrapper)
 
 
 def get_operation(name: str) -> Operation:

@@ -306,8 +306,8 @@ def parfrac_to_rational(residues: np.ndarray, poles: np.ndarray, direct: np.ndar
     """
     den = np.poly(poles) if len(poles) else np.array([1.0 + 0j])
     size = max(len(poles), 1)
-    num = np.zeros(size, dtype=complex)
-    bound = np.zeros(size)
+    num: np.ndarray = np.zeros(size, dtype=complex)
+    bound: np.ndarray = np.zeros(size)
     groups = group_multiplicity(poles)
     for p, start, m in groups:
         for kpow in range(1, m + 1):
@@ -342,17 +342,16 @@ def zpk_from_parfrac(residues: np.ndarray, poles: np.ndarray, direct: np.ndarray
 
 def cancel(poles: np.ndarray, zeros: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray]:
     """Remove pole/zero pairs closer than ``rtol`` (relative to their modulus)."""
-    poles = list(poles)
-    zeros = list(zeros)
+    remaining = list(poles)
     keep_z: list[complex] = []
-    for zz in zeros:
+    for zz in list(zeros):
         best, bi = np.inf, -1
-        for i, pp in enumerate(poles):
+        for i, pp in enumerate(remaining):
             d = abs(pp - zz) / max(abs(pp), abs(zz), 1e-300) if (pp != 0 or zz != 0) else 0.0
             if d < best:
                 best, bi = d, i
         if bi >= 0 and best <= rtol:
-            poles.pop(bi)
+            remaining.pop(bi)
         else:
             keep_z.append(zz)
     return np.asarray(poles, dtype=complex), np.asarray(keep_z, dtype=complex)

@@ -25,6 +25,8 @@ class TransferObject(LTPDAObject):
     """Base of objects with a frequency response and input/output units."""
 
     __slots__ = ("_iunits", "_ounits")
+    _iunits: u.UnitBase
+    _ounits: u.UnitBase
 
     @property
     def iunits(self) -> u.UnitBase:
@@ -96,11 +98,23 @@ class TransferModel(TransferObject):
     """Base of continuous-time (s-domain) models with a pure delay."""
 
     __slots__ = ("_delay",)
+    _delay: float
 
     @property
     def delay(self) -> float:
         """Pure delay τ in seconds: the response is multiplied by exp(−2πi f τ)."""
         return self._delay
+
+    def __truediv__(self, other: Any) -> Any:
+        """``a / b``: ``a`` in series with ``1/b`` — a gain's reciprocal or the model's inverse.
+
+        ``a * b`` and ``a + b`` are the recorded operations ``series`` and ``parallel``.
+        """
+        from pyltpda.models.ops import inverse, series
+
+        if isinstance(other, int | float | np.integer | np.floating) and not isinstance(other, bool):
+            return series(self, 1.0 / other)  # numpy scalars are gains too, as in series()
+        return series(self, inverse(other))
 
     def zpk(self) -> tuple[np.ndarray, np.ndarray, float]:  # pragma: no cover - overridden
         """(zeros, poles, k) in the s-plane (rad/s), H(s) = k Π(s − z)/Π(s − p) (delay excluded)."""

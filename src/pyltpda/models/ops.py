@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from pyltpda.errors import ParameterError, UnitsError
-from pyltpda.history.registry import operation
+from pyltpda.history.registry import get_operation, operation
 from pyltpda.models import _tf
 from pyltpda.models.base import TransferModel
 from pyltpda.models.pzmodel import PZModel
@@ -85,6 +85,11 @@ def to_rational(model: Any) -> Rational:
     return Rational._build(num=num, den=den, **_meta(m))
 
 
+def _as_parfrac(model: Any) -> ParFrac:
+    """:func:`to_parfrac` without recording (for use inside other operations)."""
+    return get_operation("to_parfrac").func(model)
+
+
 @operation("to_parfrac", category="models", methods=_MODELS)
 def to_parfrac(model: Any) -> ParFrac:
     """Convert a model to partial fractions (residues at the poles plus a direct polynomial).
@@ -110,7 +115,8 @@ def _units_chain(a: TransferModel, b: TransferModel) -> None:
                          f"!= iunits of the second [{format_unit(b.iunits) or 'dimensionless'}]")
 
 
-@operation("model_series", category="models", methods=_MODELS, method_name="series")
+@operation("model_series", category="models", methods=_MODELS, method_name="series",
+           aliases=("__mul__", "__rmul__"))
 def series(a: Any, b: Any) -> Any:
     """``a`` followed by ``b`` (also ``a * b``): H = H_a · H_b, delays add.
 
@@ -151,7 +157,8 @@ def series(a: Any, b: Any) -> Any:
     return _as_type(type(a), np.concatenate([za, zb]), np.concatenate([pa, pb]), ka * kb, **meta)
 
 
-@operation("model_parallel", category="models", methods=_MODELS, method_name="parallel")
+@operation("model_parallel", category="models", methods=_MODELS, method_name="parallel",
+           aliases=("__add__",))
 def parallel(a: Any, b: Any) -> Any:
     """``a`` and ``b`` in parallel (also ``a + b``): H = H_a + H_b.
 
@@ -173,7 +180,7 @@ def parallel(a: Any, b: Any) -> Any:
                              "a sum of differently delayed models is not a rational model")
     meta = _meta(a, name=f"{a.name or 'a'}+{b.name or 'b'}", description="")
     if isinstance(a, ParFrac):
-        pb = b if isinstance(b, ParFrac) else to_parfrac.__wrapped__(b)
+        pb = b if isinstance(b, ParFrac) else _as_parfrac(b)
         return ParFrac._build(residues=np.concatenate([a.residues, pb.residues]),
                               poles=np.concatenate([a.poles, pb.poles]),
                               direct=np.polyadd(a.direct, pb.direct) if (a.direct.size or pb.direct.size)
@@ -242,17 +249,3 @@ def simplify(model: Any, *, tol: float = 1e-8) -> Any:
         return PZModel._build(gain=m.gain, poles_s=_tf.clean_conjugates(p2), zeros_s=_tf.clean_conjugates(z2),
                               **_meta(m))
     return _as_type(type(m), z2, p2, _tf.gain_to_k(_tf.k_to_gain(k, p, z), p2, z2), **_meta(m))
-
-
-def _install_operators() -> None:
-    for cls in _MODELS:
-        cls.__mul__ = lambda self, other: series(self, other)  # type: ignore[method-assign]
-        cls.__rmul__ = lambda self, other: series(self, other)  # type: ignore[method-assign]
-        cls.__add__ = lambda self, other: parallel(self, other)  # type: ignore[method-assign]
-        cls.__truediv__ = lambda self, other: (  # type: ignore[method-assign]
-            series(self, 1.0 / other)
-            if isinstance(other, int | float | np.integer | np.floating) and not isinstance(other, bool)
-            else series(self, inverse(other)))  # numpy scalars are gains too, as in series()
-
-
-_install_operators()

@@ -7,11 +7,12 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._methods import PZModelMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.models import _tf
 from pyltpda.models.base import TransferModel
-from pyltpda.objects.base import readonly
+from pyltpda.objects.base import as_subclass, readonly
 from pyltpda.units import parse_unit
 
 __all__ = ["PZModel"]
@@ -27,7 +28,7 @@ def _finite(value: Any, what: str) -> float:
     return v
 
 
-class PZModel(TransferModel):
+class PZModel(TransferModel, PZModelMethods):
     """A continuous-time pole-zero model with LTPDA's conventions.
 
     The response is ``gain · Π(zero factors) / Π(pole factors) · exp(−2πi f delay)``:
@@ -78,11 +79,14 @@ class PZModel(TransferModel):
     """
 
     __slots__ = ("_gain", "_poles_s", "_zeros_s")
+    _gain: float
+    _poles_s: np.ndarray
+    _zeros_s: np.ndarray
 
     def __new__(cls, gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: float = 0.0,
                 iunits: Any = "", ounits: Any = "", name: str = "", description: str = "") -> PZModel:
-        return _pzmodel_op(gain=gain, poles=_record(poles), zeros=_record(zeros), delay=delay,
-                           iunits=iunits, ounits=ounits, name=name, description=description)
+        return as_subclass(_pzmodel_op(gain=gain, poles=_record(poles), zeros=_record(zeros), delay=delay,
+                           iunits=iunits, ounits=ounits, name=name, description=description), cls)
 
     @classmethod
     def _build(cls, *, gain: float, poles_s: np.ndarray, zeros_s: np.ndarray, delay: float,
@@ -207,7 +211,7 @@ def _pzmodel_op(gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: floa
                           name=name, description=description)
 
 
-@operation("model_from_zpk", category="models", script="function:lt.PZModel.from_zpk")
+@operation("model_from_zpk", category="models", constructor_of=PZModel, method_name="from_zpk")
 def from_zpk(zeros: Any, poles: Any, k: float, *, delay: float = 0.0, iunits: Any = "", ounits: Any = "",
              name: str = "", description: str = "") -> PZModel:
     """A PZModel from s-plane zeros, poles (rad/s, all conjugates given) and the zpk gain k.
@@ -226,6 +230,3 @@ def from_zpk(zeros: Any, poles: Any, k: float, *, delay: float = 0.0, iunits: An
     gain = _tf.k_to_gain(_finite(k, "k"), p, z)
     return PZModel._build(gain=gain, poles_s=p, zeros_s=z, delay=delay, iunits=iunits, ounits=ounits,
                           name=name, description=description)
-
-
-PZModel.from_zpk = staticmethod(from_zpk)  # type: ignore[attr-defined]

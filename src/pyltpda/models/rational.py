@@ -7,18 +7,19 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._methods import ParFracMethods, RationalMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.models import _tf
 from pyltpda.models.base import TransferModel
 from pyltpda.models.pzmodel import _finite
-from pyltpda.objects.base import readonly
+from pyltpda.objects.base import as_subclass, readonly
 from pyltpda.units import parse_unit
 
 __all__ = ["ParFrac", "Rational"]
 
 
-class Rational(TransferModel):
+class Rational(TransferModel, RationalMethods):
     """A ratio of polynomials in s: ``H(s) = Σ num[i] s^(n−i) / Σ den[j] s^(m−j) · exp(−2πi f τ)``.
 
     Coefficients are real, in descending powers of s (s in rad/s), as
@@ -47,11 +48,13 @@ class Rational(TransferModel):
     """
 
     __slots__ = ("_den", "_num")
+    _den: np.ndarray
+    _num: np.ndarray
 
     def __new__(cls, num: Any, den: Any = (1.0,), delay: float = 0.0, iunits: Any = "",
                 ounits: Any = "", name: str = "", description: str = "") -> Rational:
-        return _rational_op(_arr(num), _arr(den), delay=delay, iunits=iunits, ounits=ounits, name=name,
-                            description=description)
+        return as_subclass(_rational_op(_arr(num), _arr(den), delay=delay, iunits=iunits, ounits=ounits, name=name,
+                            description=description), cls)
 
     @classmethod
     def _build(cls, *, num: Any, den: Any, delay: float, iunits: Any, ounits: Any, name: str = "",
@@ -110,7 +113,7 @@ class Rational(TransferModel):
                 f"den={np.array2string(self._den, precision=4)}{d}, {self._units_text()}>")
 
 
-class ParFrac(TransferModel):
+class ParFrac(TransferModel, ParFracMethods):
     """A partial-fraction model ``H(s) = Σ r_i / (s − p_i)^m_i + Σ direct[j] s^(n−j)``.
 
     Poles are s-plane roots in rad/s (give both members of each complex pair,
@@ -128,11 +131,14 @@ class ParFrac(TransferModel):
     """
 
     __slots__ = ("_direct", "_poles_s", "_residues")
+    _direct: np.ndarray
+    _poles_s: np.ndarray
+    _residues: np.ndarray
 
     def __new__(cls, residues: Any, poles: Any, direct: Any = (), delay: float = 0.0, iunits: Any = "",
                 ounits: Any = "", name: str = "", description: str = "") -> ParFrac:
-        return _parfrac_op(_arr(residues), _arr(poles), _arr(direct), delay=delay, iunits=iunits,
-                           ounits=ounits, name=name, description=description)
+        return as_subclass(_parfrac_op(_arr(residues), _arr(poles), _arr(direct), delay=delay, iunits=iunits,
+                           ounits=ounits, name=name, description=description), cls)
 
     @classmethod
     def _build(cls, *, residues: Any, poles: Any, direct: Any, delay: float, iunits: Any, ounits: Any,

@@ -60,7 +60,7 @@ def _container(a: _Operand, b: _Operand, op: str) -> DataObject:
     if a.obj is not None and b.obj is not None:
         x, y = a.obj, b.obj
         if (isinstance(x, Series) and isinstance(y, Series)) or (isinstance(x, CData) and isinstance(y, CData)):
-            x._check_same_axis(y, op)
+            x._check_same_axis(y, op)  # type: ignore[arg-type]  # same kinds, checked just above
         else:
             series, const = (x, y) if isinstance(x, Series) else (y, x)
             if const.y.size != 1 and const.y.shape != series.y.shape:
@@ -126,7 +126,7 @@ def _unit(op: _Operand) -> u.UnitBase:
     return op.unit if op.unit is not None else DIMENSIONLESS
 
 
-@operation("add", category="arithmetic", script="operator:+")
+@operation("add", category="arithmetic", script="operator:+", methods=(DataObject,))
 def add(a: Any, b: Any) -> Any:
     """``a + b``; units must be equal or convertible (``b`` is converted to ``a``'s units).
 
@@ -140,7 +140,7 @@ def add(a: Any, b: Any) -> Any:
     return _additive(a, b, 1.0, "add")
 
 
-@operation("sub", category="arithmetic", script="operator:-")
+@operation("sub", category="arithmetic", script="operator:-", methods=(DataObject,))
 def sub(a: Any, b: Any) -> Any:
     """``a - b``; units must be equal or convertible.
 
@@ -153,7 +153,7 @@ def sub(a: Any, b: Any) -> Any:
     return _additive(a, b, -1.0, "sub")
 
 
-@operation("mul", category="arithmetic", script="operator:*")
+@operation("mul", category="arithmetic", script="operator:*", methods=(DataObject,))
 def mul(a: Any, b: Any) -> Any:
     """``a * b`` with unit algebra (m · m → m²).
 
@@ -172,7 +172,7 @@ def mul(a: Any, b: Any) -> Any:
     return _result(container, x.y * y.y, dy, _unit(x) * _unit(y), x, y)
 
 
-@operation("div", category="arithmetic", script="operator:/")
+@operation("div", category="arithmetic", script="operator:/", methods=(DataObject,))
 def div(a: Any, b: Any) -> Any:
     """``a / b`` with unit algebra.
 
@@ -194,7 +194,7 @@ def div(a: Any, b: Any) -> Any:
     return _result(container, q, dy, _unit(x) / _unit(y), x, y)
 
 
-@operation("pow", category="arithmetic", script="operator:**")
+@operation("pow", category="arithmetic", script="operator:**", methods=(DataObject,))
 def power(a: Any, b: Any) -> Any:
     """``a ** b``; the exponent must be a dimensionless scalar when ``a`` has units.
 
@@ -233,7 +233,7 @@ def _log(x: np.ndarray) -> np.ndarray:
     return np.log(x) if x.dtype.kind == "c" or not np.any(x < 0) else np.log(x.astype(np.complex128))
 
 
-@operation("neg", category="arithmetic", script="unary:-")
+@operation("neg", category="arithmetic", script="unary:-", methods=(DataObject,))
 def neg(a: Any) -> Any:
     """``-a``.
 
@@ -323,12 +323,16 @@ def _make_elementwise(fname: str) -> Callable[..., Any]:
                            "uncertainties propagate to first order.\n\n"
                            "Examples\n--------\n>>> import pyltpda as lt\n"
                            f">>> lt.CData([0.5, 0.25]).{fname}().y.shape\n(2,)\n")
-    return operation(fname, category="maths", methods=(DataObject,))(elementwise)
+    return operation(fname, category="maths", methods=(DataObject,),
+                     aliases=_ELEMENTWISE_ALIASES.get(fname, ()))(elementwise)
+
+
+#: Further names of elementwise operations: ``abs(obj)`` calls ``obj.__abs__()``.
+_ELEMENTWISE_ALIASES = {"abs": ("__abs__",), "angle": ("phase",)}
 
 
 #: The elementwise operations by name (kept in a dict: names like ``abs`` must not shadow builtins).
 ELEMENTWISE = {_fname: _make_elementwise(_fname) for _fname in _ELEMENTWISE}
-DataObject.phase = DataObject.angle  # type: ignore[attr-defined]
 
 
 @operation("unwrap", category="maths", methods=(DataObject,))
@@ -425,22 +429,7 @@ total = _make_reduction("sum", np.sum, _keep, lambda dy, axis: np.sqrt(np.sum(dy
 
 # -- Python operators and numpy ufuncs ---------------------------------------------------------
 
-def _install_operators() -> None:
-    cls = DataObject
-    cls.__add__ = lambda self, other: add(self, other)  # type: ignore[method-assign]
-    cls.__radd__ = lambda self, other: add(other, self)  # type: ignore[method-assign]
-    cls.__sub__ = lambda self, other: sub(self, other)  # type: ignore[method-assign]
-    cls.__rsub__ = lambda self, other: sub(other, self)  # type: ignore[method-assign]
-    cls.__mul__ = lambda self, other: mul(self, other)  # type: ignore[method-assign]
-    cls.__rmul__ = lambda self, other: mul(other, self)  # type: ignore[method-assign]
-    cls.__truediv__ = lambda self, other: div(self, other)  # type: ignore[method-assign]
-    cls.__rtruediv__ = lambda self, other: div(other, self)  # type: ignore[method-assign]
-    cls.__pow__ = lambda self, other: power(self, other)  # type: ignore[method-assign]
-    cls.__rpow__ = lambda self, other: power(other, self)  # type: ignore[method-assign]
-    cls.__neg__ = lambda self: neg(self)  # type: ignore[method-assign]
-    cls.__pos__ = lambda self: self  # type: ignore[method-assign]
-    cls.__abs__ = lambda self: ELEMENTWISE["abs"](self)  # type: ignore[method-assign]
-
+def _ufunc_tables() -> tuple[dict[Any, Callable[..., Any]], dict[Any, Callable[..., Any]]]:
     binary = {np.add: add, np.subtract: sub, np.multiply: mul, np.true_divide: div, np.power: power}
     unary = {np.negative: neg, np.absolute: ELEMENTWISE["abs"], np.sqrt: ELEMENTWISE["sqrt"],
              np.exp: ELEMENTWISE["exp"], np.log: ELEMENTWISE["log"], np.log10: ELEMENTWISE["log10"],
@@ -448,38 +437,39 @@ def _install_operators() -> None:
              np.arcsin: ELEMENTWISE["asin"], np.arccos: ELEMENTWISE["acos"], np.arctan: ELEMENTWISE["atan"],
              np.sinh: ELEMENTWISE["sinh"], np.cosh: ELEMENTWISE["cosh"], np.tanh: ELEMENTWISE["tanh"],
              np.conjugate: ELEMENTWISE["conj"]}
-
-    def __array_ufunc__(self: Any, ufunc: Any, method: str, *inputs: Any, **kwargs: Any) -> Any:
-        if method == "__call__" and not kwargs:
-            if ufunc in binary and len(inputs) == 2:
-                return binary[ufunc](*inputs)
-            if ufunc in unary and len(inputs) == 1:
-                return unary[ufunc](inputs[0])
-        # any other ufunc (isfinite, maximum, ...), method (reduce, ...) or keyword (out=...):
-        # numpy's answer on the plain values, as for an array
-        arrays = [x.y if isinstance(x, DataObject) else x for x in inputs]
-        return getattr(ufunc, method)(*arrays, **kwargs)
-
-    # numpy functions that would otherwise call our methods with numpy's signature
-    # (np.real(obj) returned the bound method obj.real; np.mean(obj) passed dtype= and out=)
-    functions = {np.real: ELEMENTWISE["real"], np.imag: ELEMENTWISE["imag"]}
-    reductions = {np.mean: mean, np.median: median, np.std: std, np.var: var, np.sum: total,
-                  np.min: minimum, np.max: maximum, np.amin: minimum, np.amax: maximum}
-
-    def __array_function__(self: Any, func: Any, types: Any, args: Any, kwargs: Any) -> Any:
-        obj = args[0] if args else None
-        if isinstance(obj, DataObject):
-            if func in functions and len(args) == 1 and not kwargs:
-                return functions[func](obj)
-            if func in reductions:
-                if len(args) <= 2 and set(kwargs) <= {"axis"}:
-                    axis = args[1] if len(args) == 2 else kwargs.get("axis")
-                    return reductions[func](obj, axis=axis)
-                return func._implementation(obj.y, *args[1:], **kwargs)  # dtype=, ddof=, ...: numpy's
-        return func._implementation(*args, **kwargs)
-
-    cls.__array_ufunc__ = __array_ufunc__  # type: ignore[attr-defined]
-    cls.__array_function__ = __array_function__  # type: ignore[attr-defined]
+    return binary, unary
 
 
-_install_operators()
+_BINARY_UFUNCS, _UNARY_UFUNCS = _ufunc_tables()
+# numpy functions that would otherwise call our methods with numpy's signature
+# (np.real(obj) returned the bound method obj.real; np.mean(obj) passed dtype= and out=)
+_FUNCTIONS = {np.real: ELEMENTWISE["real"], np.imag: ELEMENTWISE["imag"]}
+_REDUCTIONS = {np.mean: mean, np.median: median, np.std: std, np.var: var, np.sum: total,
+               np.min: minimum, np.max: maximum, np.amin: minimum, np.amax: maximum}
+
+
+def array_ufunc(ufunc: Any, method: str, inputs: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    """``DataObject.__array_ufunc__``: arithmetic and elementwise ufuncs are recorded operations."""
+    if method == "__call__" and not kwargs:
+        if ufunc in _BINARY_UFUNCS and len(inputs) == 2:
+            return _BINARY_UFUNCS[ufunc](*inputs)
+        if ufunc in _UNARY_UFUNCS and len(inputs) == 1:
+            return _UNARY_UFUNCS[ufunc](inputs[0])
+    # any other ufunc (isfinite, maximum, ...), method (reduce, ...) or keyword (out=...):
+    # numpy's answer on the plain values, as for an array
+    arrays = [x.y if isinstance(x, DataObject) else x for x in inputs]
+    return getattr(ufunc, method)(*arrays, **kwargs)
+
+
+def array_function(func: Any, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    """``DataObject.__array_function__``: np.real/imag and reductions are recorded operations."""
+    obj = args[0] if args else None
+    if isinstance(obj, DataObject):
+        if func in _FUNCTIONS and len(args) == 1 and not kwargs:
+            return _FUNCTIONS[func](obj)
+        if func in _REDUCTIONS:
+            if len(args) <= 2 and set(kwargs) <= {"axis"}:
+                axis = args[1] if len(args) == 2 else kwargs.get("axis")
+                return _REDUCTIONS[func](obj, axis=axis)
+            return func._implementation(obj.y, *args[1:], **kwargs)  # dtype=, ddof=, ...: numpy's
+    return func._implementation(*args, **kwargs)

@@ -22,9 +22,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from pyltpda._methods import LTPDAObjectMethods
 from pyltpda.errors import HistoryError, InvalidObjectError
 
-__all__ = ["LTPDAObject", "object_types", "readonly"]
+__all__ = ["LTPDAObject", "as_subclass", "object_types", "readonly"]
 
 _TYPES: dict[str, type[LTPDAObject]] = {}
 
@@ -53,15 +54,34 @@ def freeze(value: Any) -> Any:
     return value
 
 
+def as_subclass(obj: Any, cls: type) -> Any:
+    """``obj`` (made by a base class's constructor) as an instance of ``cls``.
+
+    ``MyTS(...)`` for ``class MyTS(TimeSeries)`` runs TimeSeries's recorded constructor, then
+    the recorded :func:`~pyltpda.objects.constructors.as_type` step, so that the object and
+    its rebuild are both ``MyTS``.  Subclasses may add methods, not stored state.
+    """
+    if type(obj) is cls:
+        return obj
+    from pyltpda.objects.constructors import as_type
+
+    return as_type(obj, type_name=cls.type_name)  # type: ignore[attr-defined]
+
+
 def object_types() -> Mapping[str, type[LTPDAObject]]:
     """The registered object classes, by type name (used by the file reader)."""
     return MappingProxyType(_TYPES)
 
 
-class LTPDAObject:
+class LTPDAObject(LTPDAObjectMethods):
     """Base class of all pyltpda objects (immutable, with history)."""
 
     __slots__ = ("__weakref__", "_description", "_history", "_name", "_procinfo", "_uuid")
+    _description: str
+    _history: Any
+    _name: str
+    _procinfo: Mapping[str, Any]
+    _uuid: str
     _is_pyltpda_object: ClassVar[bool] = True
     _all_slots: ClassVar[tuple[str, ...]] = ()
     type_name: ClassVar[str] = "LTPDAObject"

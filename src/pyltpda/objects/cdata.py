@@ -7,14 +7,16 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._methods import CDataMethods
 from pyltpda.errors import XAxisError
+from pyltpda.objects.base import as_subclass
 from pyltpda.objects.data import DataObject, as_data_array, as_dy
 from pyltpda.units import format_unit, parse_unit
 
 __all__ = ["CData"]
 
 
-class CData(DataObject):
+class CData(DataObject, CDataMethods):
     """A constant, vector or N-d array with units and optional uncertainty.
 
     Examples
@@ -31,7 +33,7 @@ class CData(DataObject):
                 description: str = "") -> CData:
         from pyltpda.objects.constructors import cdata
 
-        return cdata(y, yunits=yunits, dy=dy, name=name, description=description)
+        return as_subclass(cdata(y, yunits=yunits, dy=dy, name=name, description=description), cls)
 
     @classmethod
     def _build(cls, y: Any, *, yunits: Any = "", dy: Any = None, name: str = "", description: str = "",

@@ -17,7 +17,7 @@ from scipy import signal as _signal
 
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
-from pyltpda.objects.base import LTPDAObject, readonly
+from pyltpda.objects.base import LTPDAObject, object_types, readonly
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import split_quantity
 from pyltpda.objects.expression import evaluate
@@ -137,7 +137,7 @@ def _grid(fs: float, nsecs: float) -> np.ndarray:
     return np.arange(_nsamples(fs, nsecs), dtype=np.float64) / float(fs)
 
 
-@operation("from_expression", category="constructors", script="function:lt.TimeSeries.from_expression")
+@operation("from_expression", category="constructors", constructor_of=TimeSeries)
 def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None, yunits: Any = "",
                     name: str = "", description: str = "") -> TimeSeries:
     """A time series from a safe expression of ``t`` (seconds from t0).
@@ -163,7 +163,7 @@ def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None,
                              description=description)
 
 
-@operation("zeros", category="constructors", script="function:lt.TimeSeries.zeros")
+@operation("zeros", category="constructors", constructor_of=TimeSeries)
 def zeros(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A time series of zeros.
 
@@ -176,7 +176,7 @@ def zeros(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: st
     return TimeSeries._build(np.zeros(_nsamples(fs, nsecs)), fs=fs, t0=t0, yunits=yunits, name=name)
 
 
-@operation("ones", category="constructors", script="function:lt.TimeSeries.ones")
+@operation("ones", category="constructors", constructor_of=TimeSeries)
 def ones(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A time series of ones.
 
@@ -189,7 +189,7 @@ def ones(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str
     return TimeSeries._build(np.ones(_nsamples(fs, nsecs)), fs=fs, t0=t0, yunits=yunits, name=name)
 
 
-@operation("sine", category="constructors", script="function:lt.TimeSeries.sine")
+@operation("sine", category="constructors", constructor_of=TimeSeries)
 def sine(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, phase: float = 0.0,
          t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """``amplitude * sin(2π f t + phase)`` (phase in radians).
@@ -208,7 +208,7 @@ def sine(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, phase: fl
                              yunits=yunits, name=name or f"sine({f:g} Hz)")
 
 
-@operation("randn", category="constructors", script="function:lt.TimeSeries.randn", random=True)
+@operation("randn", category="constructors", constructor_of=TimeSeries, random=True)
 def randn(*, fs: float, nsecs: float, sigma: float = 1.0, mean: float = 0.0, seed: int | None = None,
           t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """Gaussian white noise with standard deviation ``sigma``, from a seeded generator.
@@ -233,7 +233,7 @@ def randn(*, fs: float, nsecs: float, sigma: float = 1.0, mean: float = 0.0, see
     return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "randn")
 
 
-@operation("chirp", category="constructors", script="function:lt.TimeSeries.chirp")
+@operation("chirp", category="constructors", constructor_of=TimeSeries)
 def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = None,
           method: str = "linear", amplitude: float = 1.0, t0: Any = None, yunits: Any = "",
           name: str = "") -> TimeSeries:
@@ -256,7 +256,7 @@ def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = N
     return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "chirp")
 
 
-@operation("square", category="constructors", script="function:lt.TimeSeries.square")
+@operation("square", category="constructors", constructor_of=TimeSeries)
 def square(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, duty: float = 0.5,
            t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A square wave of frequency ``f`` between ±amplitude with duty cycle ``duty``.
@@ -279,7 +279,8 @@ def square(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, duty: f
 _MAX_TEXT_BYTES = 2**31
 
 
-@operation("from_text", category="constructors", script="function:lt.TimeSeries.from_text_content")
+@operation("from_text", category="constructors", constructor_of=TimeSeries,
+           method_name="from_text_content")
 def from_text_content(content: Any, *, columns: Any = (0, 1), fs: float | None = None,
                       delimiter: str | None = None, comments: str = "#", skiprows: int = 0,
                       t0: Any = None, yunits: Any = "", name: str = "") -> Any:
@@ -351,7 +352,49 @@ def set_description(obj: Any, description: str) -> Any:
     return obj._replace(description=str(description))
 
 
-for _name, _func in [("from_expression", from_expression), ("zeros", zeros), ("ones", ones),
-                     ("sine", sine), ("randn", randn), ("chirp", chirp), ("square", square),
-                     ("from_text", from_text), ("from_text_content", from_text_content)]:
-    setattr(TimeSeries, _name, staticmethod(_func))
+@operation("as_type", category="constructors")
+def as_type(obj: Any, *, type_name: str) -> Any:
+    """``obj`` as an instance of its subclass registered as ``type_name``.
+
+    Constructors of subclasses record this step after the base class's constructor
+    (``MyTS(...)`` for ``class MyTS(lt.TimeSeries)``), so that a rebuild gives a ``MyTS`` too.
+    A subclass is registered when its class statement runs: rebuilding or loading such an
+    object needs the class defined first.  Nothing is imported to find it.
+
+    Parameters
+    ----------
+    obj : pyltpda object
+        The object made by the base class's constructor.
+    type_name : str
+        The registered name of the subclass (its class name unless it sets ``type_name``).
+
+    Returns
+    -------
+    pyltpda object
+        The same data, of the subclass.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> class Displacement(lt.TimeSeries):
+    ...     def in_pm(self):
+    ...         return self.y * 1e12
+    >>> d = Displacement([1e-12, 2e-12], fs=1.0, yunits="m")
+    >>> type(d).__name__, type(lt.rebuild(d)).__name__
+    ('Displacement', 'Displacement')
+    """
+    target = object_types().get(type_name)
+    if target is None:
+        raise ParameterError(f"type_name={type_name!r} is not a pyltpda class defined in this "
+                             "process: define the subclass before rebuilding or loading it")
+    if not issubclass(target, type(obj)):
+        raise ParameterError(f"type_name={type_name!r} is not a subclass of {type(obj).__name__}")
+    return _retyped(obj, target)
+
+
+def _retyped(obj: Any, target: type) -> Any:
+    new: Any = object.__new__(target)
+    for slot in obj._all_slots:
+        object.__setattr__(new, slot, getattr(obj, slot, None))
+    object.__setattr__(new, "_history", None)
+    return new

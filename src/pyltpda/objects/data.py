@@ -14,6 +14,7 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
+from pyltpda._methods import DataObjectMethods
 from pyltpda.errors import InvalidObjectError, ParameterError, UnitsError, XAxisError
 from pyltpda.objects.base import LTPDAObject, readonly
 from pyltpda.units import format_unit, parse_unit
@@ -86,10 +87,13 @@ def as_dy(dy: Any, shape: tuple[int, ...]) -> np.ndarray | None:
     return arr
 
 
-class DataObject(LTPDAObject):
+class DataObject(LTPDAObject, DataObjectMethods):
     """Base of objects holding ``y`` values with units and optional uncertainties."""
 
     __slots__ = ("_dy", "_y", "_yunits")
+    _dy: np.ndarray | None
+    _y: np.ndarray
+    _yunits: u.UnitBase
 
     @property
     def y(self) -> np.ndarray:
@@ -119,6 +123,22 @@ class DataObject(LTPDAObject):
 
     def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
         return np.asarray(self._y, dtype=dtype)
+
+    # The arithmetic operators (``+``, ``*``, ``-x``, ``abs``, ...) are recorded operations,
+    # declared with the @operation decorator in arithmetic.py.  numpy's ufuncs and functions
+    # on objects dispatch to the same operations.
+    def __pos__(self) -> Any:
+        return self
+
+    def __array_ufunc__(self, ufunc: Any, method: str, *inputs: Any, **kwargs: Any) -> Any:
+        from pyltpda.objects.arithmetic import array_ufunc
+
+        return array_ufunc(ufunc, method, inputs, kwargs)
+
+    def __array_function__(self, func: Any, types: Any, args: Any, kwargs: Any) -> Any:
+        from pyltpda.objects.arithmetic import array_function
+
+        return array_function(func, args, kwargs)
 
     def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         meta = {"name": self.name, "description": self.description,

@@ -8,8 +8,9 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
+from pyltpda._methods import FrequencySeriesMethods
 from pyltpda.errors import InvalidObjectError, XAxisError
-from pyltpda.objects.base import freeze
+from pyltpda.objects.base import as_subclass, freeze
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
 from pyltpda.units import format_unit, parse_unit
 
@@ -32,7 +33,7 @@ def _scalar_or_array(value: Any, name: str, shape: tuple[int, ...]) -> float | n
     return out
 
 
-class FrequencySeries(Series):
+class FrequencySeries(Series, FrequencySeriesMethods):
     """A spectrum or frequency response.
 
     Parameters
@@ -60,6 +61,10 @@ class FrequencySeries(Series):
     """
 
     __slots__ = ("_enbw", "_f", "_fs", "_navs")
+    _enbw: Any
+    _f: np.ndarray
+    _fs: float | None
+    _navs: Any
     xunits = u.Hz
 
     def __new__(cls, y: Any, *, f: Any, yunits: Any = "", fs: float | None = None, dy: Any = None,
@@ -67,8 +72,8 @@ class FrequencySeries(Series):
                 navs: Any = None) -> FrequencySeries:
         from pyltpda.objects.constructors import frequencyseries
 
-        return frequencyseries(y, f=f, yunits=yunits, fs=fs, dy=dy, name=name,
-                               description=description, enbw=enbw, navs=navs)
+        return as_subclass(frequencyseries(y, f=f, yunits=yunits, fs=fs, dy=dy, name=name,
+                               description=description, enbw=enbw, navs=navs), cls)
 
     @classmethod
     def _build(cls, y: Any, *, f: Any, yunits: Any = "", fs: float | None = None, dy: Any = None,

@@ -9,7 +9,9 @@ import astropy.units as u
 import numpy as np
 from astropy.time import Time
 
+from pyltpda._methods import TimeSeriesMethods
 from pyltpda.errors import InvalidObjectError, ParameterError, XAxisError
+from pyltpda.objects.base import as_subclass
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
 from pyltpda.units import format_unit, parse_unit
 
@@ -39,7 +41,7 @@ def as_time(value: Any, name: str = "t0") -> Time:
     raise ParameterError(f"{name}={value!r} is not a time (Time, ISO string or GPS seconds)")
 
 
-class TimeSeries(Series):
+class TimeSeries(Series, TimeSeriesMethods):
     """A time series with units and optional uncertainties.
 
     Parameters
@@ -74,6 +76,11 @@ class TimeSeries(Series):
     """
 
     __slots__ = ("_fs", "_t0", "_toffset", "_xarr", "_xcache")
+    _fs: float | None
+    _t0: Time
+    _toffset: float
+    _xarr: np.ndarray | None
+    _xcache: np.ndarray | None
     xunits = u.s
 
     def __new__(cls, y: Any, *, fs: float | None = None, x: Any = None, t0: Any = None,
@@ -81,8 +88,27 @@ class TimeSeries(Series):
                 dy: Any = None) -> TimeSeries:
         from pyltpda.objects.constructors import timeseries
 
-        return timeseries(y, fs=fs, x=x, t0=t0, toffset=toffset, yunits=yunits, name=name,
-                          description=description, dy=dy)
+        return as_subclass(timeseries(y, fs=fs, x=x, t0=t0, toffset=toffset, yunits=yunits, name=name,
+                          description=description, dy=dy), cls)
+
+    @staticmethod
+    def from_text(path: Any, **kwargs: Any) -> Any:
+        """Read time series from columns of a text or CSV file at ``path``.
+
+        The file is read (at most a bounded number of bytes) and its content handed to the
+        recorded constructor :meth:`from_text_content`, which takes the same keywords
+        (``columns``, ``fs``, ``delimiter``, ...), so the history holds the text itself.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to read.
+        **kwargs
+            Passed to :meth:`from_text_content`.
+        """
+        from pyltpda.objects.constructors import from_text
+
+        return from_text(path, **kwargs)
 
     @classmethod
     def _build(cls, y: Any, *, fs: float | None = None, x: Any = None, t0: Any = None,
@@ -157,9 +183,11 @@ class TimeSeries(Series):
         if self._xarr is not None:
             return self._xarr
         if self._xcache is None:
+            assert self._fs is not None  # evenly sampled: x is computed from fs
             x = np.arange(self._y.size, dtype=np.float64) / self._fs + self._toffset
             x.flags.writeable = False
             object.__setattr__(self, "_xcache", x)
+            return x
         return self._xcache
 
     t = x
@@ -173,6 +201,7 @@ class TimeSeries(Series):
         """Duration in seconds: ``len / fs`` when evenly sampled, else ``x[-1] - x[0]``."""
         if self._fs is not None:
             return self._y.size / self._fs
+        assert self._xarr is not None  # unevenly sampled series store x
         return float(self._xarr[-1] - self._xarr[0]) if self._xarr.size else 0.0
 
     @property
@@ -191,7 +220,7 @@ class TimeSeries(Series):
         dt0 = abs((self._t0 - other._t0).to_value(u.s) + self._toffset - other._toffset)
         if dt0 > 1e-9:
             raise XAxisError(f"{op}: start times differ: {self.start.isot} != {other.start.isot}")
-        if self._xarr is not None and not np.array_equal(self._xarr, other._xarr):
+        if self._xarr is not None and not np.array_equal(self._xarr, other.x):
             raise XAxisError(f"{op}: sample times x differ")
 
     # -- state -----------------------------------------------------------------------------

@@ -5,16 +5,19 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 
+from pyltpda._methods import XYDataMethods
 from pyltpda.errors import InvalidObjectError, XAxisError
+from pyltpda.objects.base import as_subclass
 from pyltpda.objects.data import Series, as_data_array, as_dy
 from pyltpda.units import format_unit, parse_unit
 
 __all__ = ["XYData"]
 
 
-class XYData(Series):
+class XYData(Series, XYDataMethods):
     """y against x, each with units.
 
     Examples
@@ -26,12 +29,14 @@ class XYData(Series):
     """
 
     __slots__ = ("_x", "_xunits")
+    _x: np.ndarray
+    _xunits: u.UnitBase
 
     def __new__(cls, y: Any, *, x: Any, xunits: Any = "", yunits: Any = "", dy: Any = None,
                 name: str = "", description: str = "") -> XYData:
         from pyltpda.objects.constructors import xydata
 
-        return xydata(y, x=x, xunits=xunits, yunits=yunits, dy=dy, name=name, description=description)
+        return as_subclass(xydata(y, x=x, xunits=xunits, yunits=yunits, dy=dy, name=name, description=description), cls)
 
     @classmethod
     def _build(cls, y: Any, *, x: Any, xunits: Any = "", yunits: Any = "", dy: Any = None,
@@ -52,7 +57,7 @@ class XYData(Series):
         return self._x
 
     @property
-    def xunits(self):  # type: ignore[override]
+    def xunits(self) -> u.UnitBase:
         return self._xunits
 
     def _check_same_axis(self, other: Any, op: str) -> None:

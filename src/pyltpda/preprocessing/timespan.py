@@ -11,7 +11,7 @@ from astropy.time import Time
 
 from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeError, XAxisError
 from pyltpda.history.registry import operation
-from pyltpda.objects.base import LTPDAObject
+from pyltpda.objects.base import LTPDAObject, as_subclass
 from pyltpda.objects.timeseries import TimeSeries, as_time
 
 __all__ = ["Timespan", "common_interval", "series_span", "timespan_of"]
@@ -41,10 +41,12 @@ class Timespan(LTPDAObject):
     """
 
     __slots__ = ("_duration", "_start")
+    _duration: float
+    _start: Time
 
     def __new__(cls, start: Any, end: Any = None, *, duration: float | None = None, name: str = "",
                 description: str = "") -> Timespan:
-        return _timespan_op(start, end, duration=duration, name=name, description=description)
+        return as_subclass(_timespan_op(start, end, duration=duration, name=name, description=description), cls)
 
     @classmethod
     def _build(cls, start: Any, end: Any = None, *, duration: float | None = None, name: str = "",

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable
 from typing import Any
 
 import astropy.units as u
@@ -13,7 +11,7 @@ from pyltpda.errors import ParameterError, XAxisError
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral.windows import Window
 
-__all__ = ["SCALES", "accept_window_objects", "check_olap", "check_pair", "check_series",
+__all__ = ["SCALES", "check_olap", "check_pair", "check_series",
            "check_scale", "scaled_units"]
 
 #: Output scalings: power spectral density, amplitude spectral density, power spectrum, amplitude spectrum.
@@ -81,17 +79,3 @@ def to_amplitude(p: np.ndarray, dp: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     with np.errstate(divide="ignore", invalid="ignore"):
         da = np.where(a > 0, dp / (2.0 * np.where(a > 0, a, 1.0)), np.sqrt(dp))
     return a, da
-
-
-def accept_window_objects(func: Callable[..., Any]) -> Callable[..., Any]:
-    """Let a recorded operation take ``win=Window(...)``: it is recorded by name/parameters."""
-
-    @functools.wraps(func)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        win = kwargs.get("win")
-        if isinstance(win, Window):
-            kwargs["win"] = win.spec
-        return func(*args, **kwargs)
-
-    wrapper.operation = func.operation  # type: ignore[attr-defined]
-    return wrapper

@@ -25,7 +25,6 @@ from pyltpda.objects.cdata import CData
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral._common import (
-    accept_window_objects,
     check_positive_int,
     check_scale,
     check_series,
@@ -91,9 +90,6 @@ def spectrogram(ts: TimeSeries, *, nfft: int | None = None, win: Any = DEFAULT_W
     return CData._build(p, yunits=scaled_units(ts.yunits, scale), name=f"spectrogram({ts.name})",
                         procinfo=info)
 
-
-spectrogram = accept_window_objects(spectrogram)
-TimeSeries.spectrogram = spectrogram
 
 
 def _rho(values: np.ndarray, lags: np.ndarray) -> np.ndarray:

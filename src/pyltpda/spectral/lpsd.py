@@ -28,7 +28,6 @@ from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral._common import (
-    accept_window_objects,
     check_olap,
     check_pair,
     check_positive_int,
@@ -206,9 +205,6 @@ def lpsd(ts: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2, lm
                                   procinfo=info)
 
 
-lpsd = accept_window_objects(lpsd)
-TimeSeries.lpsd = lpsd
-
 
 @operation("lcpsd", category="spectral", methods=(TimeSeries,))
 def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2,
@@ -238,9 +234,6 @@ def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 100
     return FrequencySeries._build(c, f=p.f, yunits=unit, fs=ts.fs, dy=dc, enbw=_enbw(sums, ts.fs),
                                   navs=_frozen(p.K), name=f"lcpsd({ts.name},{other.name})", procinfo=info)
 
-
-lcpsd = accept_window_objects(lcpsd)
-TimeSeries.lcpsd = lcpsd
 
 
 def _coh2(sums: np.ndarray) -> np.ndarray:
@@ -282,9 +275,6 @@ def ltfe(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000
                                   procinfo=info)
 
 
-ltfe = accept_window_objects(ltfe)
-TimeSeries.ltfe = ltfe
-
 
 @operation("lcohere", category="spectral", methods=(TimeSeries,))
 def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2,
@@ -320,6 +310,3 @@ def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1
     return FrequencySeries._build(val, f=p.f, yunits="", fs=ts.fs, dy=dy, enbw=_enbw(sums, ts.fs),
                                   navs=_frozen(p.K), name=f"lcohere({ts.name},{other.name})", procinfo=info)
 
-
-lcohere = accept_window_objects(lcohere)
-TimeSeries.lcohere = lcohere

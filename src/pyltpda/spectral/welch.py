@@ -30,7 +30,6 @@ from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral._common import (
-    accept_window_objects,
     check_olap,
     check_pair,
     check_positive_int,
@@ -172,9 +171,6 @@ def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
                                   name=f"{scale.lower()}({ts.name})", procinfo=info)
 
 
-psd = accept_window_objects(psd)
-TimeSeries.psd = psd
-
 
 @operation("asd", category="spectral", methods=(TimeSeries,))
 def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win: Any = DEFAULT_WINDOW,
@@ -194,9 +190,6 @@ def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     return psd.operation.func(ts, nfft=nfft, navs=navs, win=win, olap=olap, order=order, scale="ASD",
                               progress=progress)._replace(name=f"asd({ts.name})")
 
-
-asd = accept_window_objects(asd)
-TimeSeries.asd = asd
 
 
 @operation("cpsd", category="spectral", methods=(TimeSeries,))
@@ -227,9 +220,6 @@ def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: in
     return FrequencySeries._build(p, f=f, yunits=unit, fs=ts.fs, dy=dp, enbw=window.enbw(ts.fs),
                                   navs=info["navs"], name=f"cpsd({ts.name},{other.name})", procinfo=info)
 
-
-cpsd = accept_window_objects(cpsd)
-TimeSeries.cpsd = cpsd
 
 
 def _three(ts: TimeSeries, other: TimeSeries, where: str, **kw: Any) -> tuple[Any, ...]:
@@ -276,9 +266,6 @@ def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int
                                   name=f"tfe({ts.name},{other.name})", procinfo=info)
 
 
-tfe = accept_window_objects(tfe)
-TimeSeries.tfe = tfe
-
 
 @operation("cohere", category="spectral", methods=(TimeSeries,))
 def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
@@ -317,6 +304,3 @@ def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: 
                                   navs=info["navs"], name=f"cohere({ts.name},{other.name})",
                                   procinfo=info)
 
-
-cohere = accept_window_objects(cohere)
-TimeSeries.cohere = cohere

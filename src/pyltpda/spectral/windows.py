@@ -173,6 +173,15 @@ class Window:
     """
 
     __slots__ = ("_alpha", "_cache", "_coeffs", "_kind", "_n", "_name", "_params", "_rov", "_values")
+    _alpha: float
+    _cache: dict[str, Any]
+    _coeffs: tuple[float, ...]
+    _kind: str
+    _n: int
+    _name: str
+    _params: Mapping[str, float]
+    _rov: float
+    _values: np.ndarray
 
     def __init__(self, name: str, n: int, **params: Any) -> None:
         canonical = _canonical(name)
@@ -238,6 +247,10 @@ class Window:
     def spec(self) -> str | dict[str, Any]:
         """How operations record this window: its name, or a dict with its parameters."""
         return self._name if not self._params else {"name": self._name, **self._params}
+
+    def _recorded_value(self) -> str | dict[str, Any]:
+        # A window is a parameter: operations given a Window receive and record its spec.
+        return self.spec
 
     @property
     def kind(self) -> str:

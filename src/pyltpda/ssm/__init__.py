@@ -1,4 +1,4 @@
-"""Block-structured state-space models (issue 6).
+"""Block-structured state-space models.
 
 :class:`SSM` models with named blocks of named ports, :func:`assemble` by
 block names, discretisation, simulation, frequency responses and output

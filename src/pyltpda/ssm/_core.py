@@ -114,7 +114,9 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 
 
 def _dense(m: sp.spmatrix | np.ndarray) -> np.ndarray:
-    return _readonly(m.toarray() if sp.issparse(m) else np.asarray(m))
+    if sp.issparse(m):
+        return _readonly(m.toarray())  # type: ignore[union-attr]
+    return _readonly(np.asarray(m))
 
 
 def _check_timesteps(cores: Sequence[Core], what: str) -> float:

@@ -307,7 +307,8 @@ def as_parameters(values: Any) -> dict[str, Parameter]:
         if isinstance(v, Parameter):
             p = v
         elif isinstance(v, Mapping):
-            p = Parameter(str(v.get("name", key)), v.get("value"), v.get("units", ""),
+            p = Parameter(str(v.get("name", key)), v.get("value"),  # type: ignore[arg-type]
+                          v.get("units", ""),
                           v.get("description", ""))
         elif isinstance(v, tuple | list):
             p = Parameter(str(key), *v)

@@ -1,4 +1,4 @@
-"""Conversions between state-space models and transfer-function models (issue 5's objects).
+"""Conversions between state-space models and transfer-function models.
 
 * :func:`from_model` — ``SSM.from_model(PZModel | Rational | ParFrac | MIIR)``: a
   one-input, one-output realisation (continuous for s-domain models, discrete
@@ -59,7 +59,7 @@ def _balance(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, n
     return (A * s[None, :]) / s[:, None], B / s[:, None], C * s[None, :]
 
 
-@operation("ssm_from_model", category="ssm", script="function:lt.SSM.from_model")
+@operation("ssm_from_model", category="ssm", constructor_of=SSM, method_name="from_model")
 def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.out",
                states: str | None = None, ignore_delay: bool = False, pade_order: int | None = None,
                name: str = "") -> SSM:
@@ -166,8 +166,8 @@ def _path_zpk(model: SSM, inputs: Any, outputs: Any, tol: float, *, discrete: bo
     return _conj_clean(zeros), _conj_clean(poles), float(k.real), iunit, ounit
 
 
-def _cancel(poles: np.ndarray, zeros: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    poles = list(poles)
+def _cancel(poles_in: np.ndarray, zeros: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    poles = list(poles_in)
     keep: list[complex] = []
     for zz in zeros:
         if poles:
@@ -264,7 +264,5 @@ def to_miir(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float =
         delays = [[0.0, 0.0, 1.0, 1.0, 0.0, 0.0]] * (d // 2) + [[0.0, 1.0, 0.0, 1.0, 0.0, 0.0]] * (d % 2)
         if delays:
             sos = np.vstack([sos, np.array(delays)])
+    assert model.fs is not None  # checked above: the model is discrete
     return MIIR._build(sos=sos, fs=model.fs, iunits=iu, ounits=ou, name=model.name)
-
-
-SSM.from_model = staticmethod(from_model)  # type: ignore[attr-defined]

@@ -24,9 +24,11 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._methods import SSMMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
-from pyltpda.objects.base import LTPDAObject
+from pyltpda.objects.base import LTPDAObject, as_subclass
 from pyltpda.ssm import _core
+from pyltpda.ssm._core import Core
 from pyltpda.ssm.blocks import (
     Block,
     Parameter,
@@ -72,7 +74,8 @@ def compose(op: str, models: Sequence[SSM], **kw: Any) -> tuple[dict[str, Any] |
     """The recipe and fixed cores of a model made by ``op`` from ``models`` (None if no builders)."""
     if not any(m._recipe is not None for m in models):
         return None, ()
-    children, fixed = [], []
+    children: list[Any] = []
+    fixed: list[Any] = []
     for m in models:
         if m._recipe is None:
             children.append({"op": "fixed", "index": len(fixed)})
@@ -144,7 +147,7 @@ def _core_from_json(meta: Mapping[str, Any], A: Any, B: Any, C: Any, D: Any) -> 
                            outputs=blocks_from_json(meta.get("outputs", [])), params=params)
 
 
-class SSM(LTPDAObject):
+class SSM(LTPDAObject, SSMMethods):
     """A block-structured state-space model (immutable, with history).
 
     Parameters
@@ -176,15 +179,26 @@ class SSM(LTPDAObject):
 
     __slots__ = ("_A", "_B", "_C", "_D", "_fixed", "_inputs", "_outputs", "_params", "_recipe",
                  "_states", "_timestep")
+    _A: np.ndarray
+    _B: np.ndarray
+    _C: np.ndarray
+    _D: np.ndarray
+    _fixed: tuple[Any, ...]
+    _inputs: Any
+    _outputs: Any
+    _params: Any
+    _recipe: Any
+    _states: Any
+    _timestep: float
 
     def __new__(cls, A: Any = None, B: Any = None, C: Any = None, D: Any = None, *,
                 timestep: float = 0.0, inputs: Any = None, states: Any = None, outputs: Any = None,
                 parameters: Any = None, name: str = "", description: str = "") -> SSM:
         from pyltpda.ssm.operations import ssm_from_matrices
 
-        return ssm_from_matrices(A, B, C, D, timestep=timestep, inputs=inputs, states=states,
+        return as_subclass(ssm_from_matrices(A, B, C, D, timestep=timestep, inputs=inputs, states=states,
                                  outputs=outputs, parameters=parameters, name=name,
-                                 description=description)
+                                 description=description), cls)
 
     @classmethod
     def _from_core(cls, core: _core.Core, *, name: str = "", description: str = "",
@@ -317,7 +331,7 @@ class SSM(LTPDAObject):
         core = self._reevaluate(values)
         return core.A, core.B, core.C, core.D
 
-    def _reevaluate(self, values: Mapping[str, Any]) -> _core.Core:
+    def _reevaluate(self, values: Mapping[str, Any]) -> Core:
         if not values:
             return self._core()
         known: dict[str, list[str]] = {}
