@@ -5,6 +5,11 @@ exception a caller would naturally catch (``ValueError``, ``TypeError``,
 ``KeyError`` ...), so ``except ValueError`` keeps working for users who do not
 know about pyltpda's classes.  Messages quote the offending parameter and its
 value, e.g. ``nfft=4096 must be <= len(data)=1000``.
+
+Warnings (input that is legal but probably not what was meant) are instances
+of :class:`PyltpdaWarning`, a ``UserWarning``; filter them by class, e.g.
+``warnings.simplefilter("error", pyltpda.errors.PyltpdaWarning)`` in a test
+suite.
 """
 
 from __future__ import annotations
@@ -18,10 +23,15 @@ __all__ = [
     "InvalidObjectError",
     "ParameterError",
     "ParameterTypeError",
+    "PyltpdaDeprecationWarning",
     "PyltpdaError",
+    "PyltpdaWarning",
     "RepositoryError",
     "SchemaVersionError",
+    "SizeLimitError",
+    "SuspiciousParameterWarning",
     "UnitsError",
+    "UnitsWarning",
     "XAxisError",
 ]
 
@@ -34,8 +44,21 @@ class ParameterError(PyltpdaError, ValueError):
     """A parameter has a value the operation cannot accept."""
 
 
-class ParameterTypeError(PyltpdaError, TypeError):
-    """A parameter has a type the operation cannot accept."""
+class ParameterTypeError(ParameterError, TypeError):
+    """A parameter has a type the operation cannot accept.
+
+    Also a :class:`ParameterError` (so a ``ValueError``) as well as a
+    ``TypeError``, as numpy's ``AxisError`` is both: callers that catch either
+    keep working when a check moves from value to type.
+    """
+
+
+class SizeLimitError(ParameterError, MemoryError):
+    """A request would allocate more samples than the configured limit.
+
+    Raised before anything is allocated; the limit is
+    :func:`pyltpda.validation.max_samples` (see :func:`pyltpda.validation.limits`).
+    """
 
 
 class InvalidObjectError(PyltpdaError, ValueError):
@@ -68,3 +91,21 @@ class SchemaVersionError(RepositoryError):
 
 class ConvergenceError(PyltpdaError, RuntimeError):
     """An iterative algorithm did not converge."""
+
+
+# -- warnings ------------------------------------------------------------------------------------
+
+class PyltpdaWarning(UserWarning):
+    """Base class of every warning issued by pyltpda: legal input that is probably a mistake."""
+
+
+class SuspiciousParameterWarning(PyltpdaWarning):
+    """A parameter value is accepted but looks like a different convention (``olap=0.5`` meaning 50 %)."""
+
+
+class UnitsWarning(PyltpdaWarning):
+    """Units do not match what an operation expects, and the result carries the mismatch."""
+
+
+class PyltpdaDeprecationWarning(PyltpdaWarning, FutureWarning):
+    """A parameter or call form is deprecated (shown to users by default, as ``FutureWarning``)."""

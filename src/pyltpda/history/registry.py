@@ -26,6 +26,7 @@ from typing import Any
 from pyltpda.errors import HistoryError, ParameterError
 from pyltpda.history.encoding import encode, is_pyltpda_object
 from pyltpda.history.node import Node
+from pyltpda.validation import renames_of, translate_renamed
 
 __all__ = ["Operation", "describe", "get_operation", "operation", "operations"]
 
@@ -60,6 +61,9 @@ class Operation:
 
     def call(self, *args: Any, **kwargs: Any) -> Any:
         """Run the operation and record its history on the result(s)."""
+        renamed = renames_of(self.func)
+        if renamed is not None:  # deprecated parameter names: warn, record the new name
+            kwargs = translate_renamed(kwargs, renamed[0], self.name, renamed[1])
         try:
             bound = self.signature.bind(*args, **kwargs)
         except TypeError as exc:
@@ -250,8 +254,10 @@ def check_node(node: Node) -> Operation:
     op = get_operation(node.op)
     declared = op.signature.parameters
     takes_kwargs = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in declared.values())
+    renamed = renames_of(op.func)
+    old_names = renamed[0] if renamed is not None else {}
     for pname in node.params:
-        if pname not in declared and not takes_kwargs:
+        if pname not in declared and pname not in old_names and not takes_kwargs:
             raise HistoryError(f"operation {node.op!r} has no parameter {pname!r} "
                                f"(declared: {', '.join(declared)})")
     if node.version > op.version:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import io
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 from scipy import signal as _signal
 
@@ -24,6 +25,7 @@ from pyltpda.objects.expression import evaluate
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
+from pyltpda.validation import as_float, check_size, one_of
 
 __all__ = ["cdata", "frequencyseries", "timeseries", "xydata"]
 
@@ -116,25 +118,22 @@ def cdata(y: Any, **kw: Any) -> CData:
 
 # -- generators ------------------------------------------------------------------------------
 
-def _nsamples(fs: Any, nsecs: Any) -> int:
-    try:
-        fs_f, nsecs_f = float(fs), float(nsecs)
-    except (TypeError, ValueError):
-        raise ParameterError(f"fs={fs!r} and nsecs={nsecs!r} must be numbers") from None
-    if not np.isfinite(fs_f) or fs_f <= 0:
-        raise ParameterError(f"fs={fs!r} must be a positive frequency in Hz")
-    if not np.isfinite(nsecs_f) or nsecs_f <= 0:
-        raise ParameterError(f"nsecs={nsecs!r} must be a positive duration in seconds")
+def _nsamples(fs: Any, nsecs: Any, opname: str | None = None) -> int:
+    fs_f = as_float(fs, "fs", minimum=0, low="exclusive", unit=u.Hz, opname=opname)
+    nsecs_f = as_float(nsecs, "nsecs", minimum=0, low="exclusive", unit=u.s, opname=opname)
     n = fs_f * nsecs_f
     if abs(n - round(n)) > 1e-9 * max(n, 1.0):
         raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} = {n!r} is not a whole number of samples")
-    if round(n) > 2**34:
-        raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} gives {round(n)} samples, too many")
-    return round(n)
+    return check_size(round(n), f"nsecs={nsecs!r} × fs={fs!r}", opname=opname)
 
 
-def _grid(fs: float, nsecs: float) -> np.ndarray:
-    return np.arange(_nsamples(fs, nsecs), dtype=np.float64) / float(fs)
+def _fs(fs: Any, opname: str) -> float:
+    return as_float(fs, "fs", minimum=0, low="exclusive", unit=u.Hz, opname=opname)
+
+
+def _grid(fs: Any, nsecs: Any, opname: str | None = None) -> np.ndarray:
+    n = _nsamples(fs, nsecs, opname)
+    return np.arange(n, dtype=np.float64) / as_float(fs, "fs", unit=u.Hz)
 
 
 @operation("from_expression", category="constructors", script="function:lt.TimeSeries.from_expression")
@@ -153,14 +152,14 @@ def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None,
     >>> len(ts), ts.yunits
     (10000, Unit("m"))
     """
-    t = _grid(fs, nsecs)
+    t = _grid(fs, nsecs, "from_expression")
     value = evaluate(expression, {"t": t})
     try:
         y = np.broadcast_to(np.asarray(value), t.shape)
     except ValueError:
         raise ParameterError(f"expression={expression!r} does not give one value per sample") from None
-    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or expression,
-                             description=description)
+    return TimeSeries._build(y, fs=_fs(fs, "from_expression"), t0=t0, yunits=yunits,
+                             name=name or expression, description=description)
 
 
 @operation("zeros", category="constructors", script="function:lt.TimeSeries.zeros")
@@ -173,7 +172,8 @@ def zeros(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: st
     >>> lt.TimeSeries.zeros(fs=1, nsecs=3).y
     array([0., 0., 0.])
     """
-    return TimeSeries._build(np.zeros(_nsamples(fs, nsecs)), fs=fs, t0=t0, yunits=yunits, name=name)
+    n = _nsamples(fs, nsecs, "zeros")
+    return TimeSeries._build(np.zeros(n), fs=_fs(fs, "zeros"), t0=t0, yunits=yunits, name=name)
 
 
 @operation("ones", category="constructors", script="function:lt.TimeSeries.ones")
@@ -186,7 +186,8 @@ def ones(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str
     >>> lt.TimeSeries.ones(fs=2, nsecs=1).y
     array([1., 1.])
     """
-    return TimeSeries._build(np.ones(_nsamples(fs, nsecs)), fs=fs, t0=t0, yunits=yunits, name=name)
+    n = _nsamples(fs, nsecs, "ones")
+    return TimeSeries._build(np.ones(n), fs=_fs(fs, "ones"), t0=t0, yunits=yunits, name=name)
 
 
 @operation("sine", category="constructors", script="function:lt.TimeSeries.sine")
@@ -201,10 +202,11 @@ def sine(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, phase: fl
     >>> ts.y.round(12) + 0.0
     array([ 0.,  1.,  0., -1.])
     """
-    if not np.isfinite(f) or f < 0:
-        raise ParameterError(f"f={f!r} must be a non-negative frequency")
-    t = _grid(fs, nsecs)
-    return TimeSeries._build(amplitude * np.sin(2 * np.pi * f * t + phase), fs=fs, t0=t0,
+    f = as_float(f, "f", minimum=0, unit=u.Hz, opname="sine")
+    amplitude = as_float(amplitude, "amplitude", opname="sine")
+    phase = as_float(phase, "phase", unit=u.rad, opname="sine")
+    t = _grid(fs, nsecs, "sine")
+    return TimeSeries._build(amplitude * np.sin(2 * np.pi * f * t + phase), fs=_fs(fs, "sine"), t0=t0,
                              yunits=yunits, name=name or f"sine({f:g} Hz)")
 
 
@@ -223,14 +225,15 @@ def randn(*, fs: float, nsecs: float, sigma: float = 1.0, mean: float = 0.0, see
     >>> bool((a.y == b.y).all())
     True
     """
-    if not np.isfinite(sigma) or sigma < 0:
-        raise ParameterError(f"sigma={sigma!r} must be non-negative")
+    sigma = as_float(sigma, "sigma", minimum=0, opname="randn")
+    mean = as_float(mean, "mean", opname="randn")
+    n = _nsamples(fs, nsecs, "randn")
     rng = np.random.default_rng(seed)
-    y = rng.standard_normal(_nsamples(fs, nsecs))
+    y = rng.standard_normal(n)
     y *= sigma
     if mean:
         y += mean
-    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "randn")
+    return TimeSeries._build(y, fs=_fs(fs, "randn"), t0=t0, yunits=yunits, name=name or "randn")
 
 
 @operation("chirp", category="constructors", script="function:lt.TimeSeries.chirp")
@@ -248,12 +251,18 @@ def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = N
     >>> float(lt.TimeSeries.chirp(fs=100, nsecs=1, f0=1, f1=10).y[0])
     1.0
     """
-    if method not in ("linear", "quadratic", "logarithmic", "hyperbolic"):
-        raise ParameterError(f"method={method!r} must be linear, quadratic, logarithmic or hyperbolic")
-    t = _grid(fs, nsecs)
-    end = float(t1) if t1 is not None else float(nsecs)
+    method = one_of(method, "method", ("linear", "quadratic", "logarithmic", "hyperbolic"),
+                    opname="chirp")
+    f0 = as_float(f0, "f0", unit=u.Hz, opname="chirp")
+    f1 = as_float(f1, "f1", unit=u.Hz, opname="chirp")
+    amplitude = as_float(amplitude, "amplitude", opname="chirp")
+    t = _grid(fs, nsecs, "chirp")
+    end = (as_float(t1, "t1", minimum=0, low="exclusive", unit=u.s, opname="chirp") if t1 is not None
+           else as_float(nsecs, "nsecs", unit=u.s))
+    if method in ("logarithmic", "hyperbolic") and (f0 <= 0 or f1 <= 0):
+        raise ParameterError(f"chirp: method={method!r} needs f0 > 0 and f1 > 0 (got f0={f0!r}, f1={f1!r})")
     y = amplitude * _signal.chirp(t, f0=f0, t1=end, f1=f1, method=method)
-    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "chirp")
+    return TimeSeries._build(y, fs=_fs(fs, "chirp"), t0=t0, yunits=yunits, name=name or "chirp")
 
 
 @operation("square", category="constructors", script="function:lt.TimeSeries.square")
@@ -267,11 +276,12 @@ def square(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, duty: f
     >>> lt.TimeSeries.square(fs=4, nsecs=1, f=1).y
     array([ 1.,  1., -1., -1.])
     """
-    if not 0 <= duty <= 1:
-        raise ParameterError(f"duty={duty!r} must be within [0, 1]")
-    t = _grid(fs, nsecs)
+    duty = as_float(duty, "duty", minimum=0, maximum=1, opname="square")
+    f = as_float(f, "f", minimum=0, unit=u.Hz, opname="square")
+    amplitude = as_float(amplitude, "amplitude", opname="square")
+    t = _grid(fs, nsecs, "square")
     y = amplitude * _signal.square(2 * np.pi * f * t, duty=duty)
-    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "square")
+    return TimeSeries._build(y, fs=_fs(fs, "square"), t0=t0, yunits=yunits, name=name or "square")
 
 
 # -- text files ------------------------------------------------------------------------------
