@@ -48,6 +48,9 @@ def _declared(op_name: str) -> tuple[set[str] | None, bool]:
     params = op.signature.parameters
     takes_kwargs = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
     names = {n for n, p in params.items() if p.kind is not inspect.Parameter.VAR_KEYWORD}
+    renamed = getattr(op.func, "__renamed_parameters__", None)  # old names stored histories may use
+    if renamed is not None:
+        names |= set(renamed[0])
     return names, takes_kwargs
 
 
