@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -234,7 +235,7 @@ _COMPARED = ("type", "name", "description", "yunits", "xunits", "nsamples", "fs"
              "t_start", "t_end", "fmin", "fmax", "model_type")
 
 
-def _check_collections(conn: Connection, rep: FsckReport, obj_rows: list[Any]) -> None:
+def _check_collections(conn: Connection, rep: FsckReport, obj_rows: Sequence[Any]) -> None:
     """Each collection's seal against its fields, keywords and members (uuid, payload checksum)."""
     by_id = {o.id: o for o in obj_rows}
     keywords: dict[int, list[str]] = {}
@@ -252,7 +253,7 @@ def _check_collections(conn: Connection, rep: FsckReport, obj_rows: list[Any]) -
                                   "its seal")
 
 
-def _check_object_columns(conn: Connection, rep: FsckReport, obj_rows: list[Any], progress: bool) -> None:
+def _check_object_columns(conn: Connection, rep: FsckReport, obj_rows: Sequence[Any], progress: bool) -> None:
     """Every searchable column of each object recomputed from its payload (decoded and verified).
 
     The submission time, submitter and database user must be those of a

@@ -42,7 +42,7 @@ def timestamp(value: Any) -> str:
     return str(value)
 
 
-def collection_seal(fields: Mapping[str, Any], keywords: Iterable[str],
+def collection_seal(fields: Mapping[str, Any] | Any, keywords: Iterable[str],
                     members: Iterable[tuple[str, str]]) -> str:
     """The seal of a collection: ``fields`` (by :data:`COLLECTION_FIELDS`), keywords, members.
 
