@@ -16,6 +16,8 @@ import os
 from collections.abc import Iterable
 from typing import Any
 
+import numpy as np
+
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.node import c_order as _c_order
 from pyltpda.io.native import decode_objects, encode_objects
@@ -80,26 +82,103 @@ def export_hdf5(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLi
         raise
 
 
+#: An HDF5 import reads at most this many times the file's size (plus 1 MiB) of array and header
+#: bytes: :func:`export_hdf5` writes uncompressed datasets; a sparse or highly compressed one that
+#: would expand beyond this is refused before it is read.
+MAX_EXPANSION = 16
+
+
 def import_hdf5(path: str | os.PathLike[str]) -> list[LTPDAObject]:
-    """Read the objects of a file written by :func:`export_hdf5` (checksums verified)."""
+    """Read the objects of a file written by :func:`export_hdf5` (checksums verified).
+
+    Only the header and the arrays it refers to are read, each after its
+    declared size was checked: together they may not exceed
+    :data:`MAX_EXPANSION` times the file's size, so a sparse dataset or a
+    compression bomb is refused before any of it is allocated.  External
+    links, external storage and virtual datasets are refused.
+    """
+    import stat
+
+    from pyltpda.io.native import _check_path, parse_header
+
     h5py = _h5py()
+    text = _check_path(path)
     try:
-        with h5py.File(path, "r") as f:
+        st = os.stat(text)
+    except OSError as exc:
+        raise InvalidObjectError(f"cannot read HDF5 file {text!r}: {exc.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise InvalidObjectError(f"{text!r} is not a regular file")
+    budget = [MAX_EXPANSION * st.st_size + 2**20]
+
+    def take(ds: Any, what: str) -> Any:
+        if not isinstance(ds, h5py.Dataset):
+            raise InvalidObjectError(f"{what} is not a dataset")
+        if ds.is_virtual or ds.external:
+            raise InvalidObjectError(f"{what}: virtual or external datasets are not read")
+        nbytes = int(np.prod(ds.shape, dtype=object)) * ds.dtype.itemsize if ds.shape is not None else 0
+        if nbytes > budget[0]:
+            raise InvalidObjectError(
+                f"{what} declares {nbytes} bytes, more than {MAX_EXPANSION} times the file's "
+                f"{st.st_size} bytes allow (sparse or compressed beyond what pyltpda writes)")
+        budget[0] -= nbytes
+        return ds[()]
+
+    try:
+        with h5py.File(text, "r") as f:
             if f.attrs.get("format") != "pyltpda" or "pyltpda_header" not in f:
-                raise InvalidObjectError(f"{os.fspath(path)!r} is not a pyltpda HDF5 file")
-            raw = f["pyltpda_header"][()]
+                raise InvalidObjectError(f"{text!r} is not a pyltpda HDF5 file")
+            hds = _hard(f, "pyltpda_header", h5py)
+            if hds.shape != () or hds.dtype.kind not in "SOU":
+                raise InvalidObjectError("HDF5 header is not a scalar string")
+            raw = take(hds, "the HDF5 header")
+            raw = raw.encode() if isinstance(raw, str) else bytes(raw)
             if len(raw) > _MAX_HEADER:
                 raise InvalidObjectError("HDF5 header is too large")
-            header = json.loads(raw)
+            header = parse_header(raw)
+            group = _hard(f, "arrays", h5py)
             arrays = {}
-            for sha, ds in f["arrays"].items():
+            for sha in sorted(_referenced(header)):
+                ds = _hard(group, sha, h5py)
                 if ds.dtype.kind not in "biufc":
                     raise InvalidObjectError(f"array {sha[:12]}: dtype {ds.dtype} is not plain numeric")
-                arrays[sha] = ds[()]
+                arrays[sha] = take(ds, f"array {sha[:12]}")
     except InvalidObjectError:
         raise
     except RecursionError:
         raise InvalidObjectError("HDF5 header is nested too deeply") from None
-    except (OSError, KeyError, ValueError, TypeError) as exc:
-        raise InvalidObjectError(f"cannot read HDF5 file {os.fspath(path)!r}: {exc}") from None
+    except (OSError, KeyError, ValueError, TypeError, RuntimeError) as exc:
+        raise InvalidObjectError(f"cannot read HDF5 file {text!r}: {exc}") from None
     return decode_objects(header, arrays)
+
+
+def _hard(group: Any, name: str, h5py: Any) -> Any:
+    """``group[name]`` if it is a hard link (no soft or external link is followed)."""
+    link = group.get(name, getlink=True)
+    if link is None:
+        raise InvalidObjectError(f"HDF5 file lacks {name[:20]!r}")
+    if not isinstance(link, h5py.HardLink):
+        raise InvalidObjectError(f"HDF5 {name[:20]!r} is a {type(link).__name__}, not stored in the file")
+    return group[name]
+
+
+def _referenced(header: Any) -> set[str]:
+    """The array hashes a header refers to (objects' arrays, ``__array__`` tags anywhere)."""
+    out: set[str] = set()
+    stack = [header.get("objects"), header.get("nodes")]
+    for entry in header.get("objects") or []:
+        if isinstance(entry, dict) and isinstance(entry.get("arrays"), dict):
+            out.update(v for v in entry["arrays"].values() if isinstance(v, str))
+    while stack:
+        v = stack.pop()
+        if isinstance(v, dict):
+            if len(v) == 1 and isinstance(v.get("__array__"), str):
+                out.add(v["__array__"])
+            else:
+                stack.extend(v.values())
+        elif isinstance(v, list):
+            stack.extend(v)
+    bad = [s for s in out if len(s) != 64 or any(c not in "0123456789abcdef" for c in s)]
+    if bad:
+        raise InvalidObjectError(f"HDF5 header refers to array {bad[0][:70]!r}, which is not a SHA-256")
+    return out

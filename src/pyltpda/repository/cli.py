@@ -102,7 +102,9 @@ def _lineage(args: argparse.Namespace) -> int:
 
 
 def _fsck(args: argparse.Namespace) -> int:
-    with _open(args) as repo:
+    from pyltpda.repository.store import Repository
+
+    with Repository._open_existing(_url(args), damaged=True) as repo:
         rep = repo.fsck(progress=True)
     print(rep)
     return 0 if rep.clean else 1

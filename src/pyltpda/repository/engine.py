@@ -222,13 +222,16 @@ def missing_tables(conn: Connection) -> list[str]:
     return sorted(set(metadata.tables) - have)
 
 
-def check_schema(engine: Engine, url: URL) -> None:
-    """Raise unless the database holds exactly the schema this pyltpda understands."""
+def check_schema(engine: Engine, url: URL, *, tables: bool = True) -> None:
+    """Raise unless the database holds the schema revision this pyltpda understands.
+
+    With ``tables`` (the default) every pyltpda table must also be present.
+    """
     shown = url.render_as_string(hide_password=True)
     try:
         with engine.connect() as conn:
             rev = schema_revision(conn)
-            missing = missing_tables(conn) if rev == SCHEMA_REVISION else []
+            missing = missing_tables(conn) if rev == SCHEMA_REVISION and tables else []
             others = sorted(set(inspect(conn).get_table_names()) - {"alembic_version"}) if rev is None else []
     except SQLAlchemyError as exc:
         raise RepositoryError(f"cannot open the repository {shown}: {exc.__class__.__name__}: "

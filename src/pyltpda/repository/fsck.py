@@ -274,7 +274,9 @@ def _check_object_columns(conn: Connection, rep: FsckReport, obj_rows: Sequence[
         for o in obj_rows:
             pbar.update(1)
             claims = provenance.get(o.id)
-            if claims and (timestamp(o.submitted), o.submitter, o.db_user) not in claims:
+            mine = (timestamp(o.submitted), o.submitter)
+            # objects stored before the server recorded db_user on them have none of their own
+            if claims and not any(c[:2] == mine and o.db_user in (None, c[2]) for c in claims):
                 rep.mismatched.append(f"object {o.uuid}: submitted/submitter/db_user differ from every "
                                       "collection it belongs to")
             try:
@@ -312,7 +314,12 @@ def check_schema_objects(conn: Connection) -> list[str]:
         problems.append(f"missing table {table}")
     if problems:
         return problems
-    for diff in compare_metadata(MigrationContext.configure(conn), metadata):
+    def ours(obj: Any, name: Any, type_: str, reflected: bool, compare_to: Any) -> bool:
+        # other tables in the same database (an adopted one) are not pyltpda's concern
+        return not (type_ == "table" and reflected and compare_to is None)
+
+    context = MigrationContext.configure(conn, opts={"include_object": ours})
+    for diff in compare_metadata(context, metadata):
         problems.append(f"differs from pyltpda's schema: {_describe_diff(diff)}")
     if conn.dialect.name == "sqlite":
         triggers = set(conn.execute(text("SELECT name FROM sqlite_master WHERE type = 'trigger'")).scalars())

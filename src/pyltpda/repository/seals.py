@@ -37,6 +37,11 @@ COLLECTION_FIELDS = ("submitted", "submitter", "db_user", "host", "os", "package
 
 def timestamp(value: Any) -> str:
     """A stored submission time as text, to the microsecond (naive UTC)."""
+    if isinstance(value, str):  # as SQLite stores it, when read without the column's type
+        try:
+            value = datetime.fromisoformat(value)
+        except ValueError:
+            return value
     if isinstance(value, datetime):
         return value.replace(tzinfo=None).isoformat(sep="T", timespec="microseconds")
     return str(value)

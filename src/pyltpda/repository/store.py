@@ -152,20 +152,23 @@ class Repository:
         self._connect(url, create=True)
 
     @classmethod
-    def _open_existing(cls, url: str | os.PathLike[str] | None) -> Repository:
-        """Open without creating (the command line's read commands: a typo must not make a file)."""
+    def _open_existing(cls, url: str | os.PathLike[str] | None, *, damaged: bool = False) -> Repository:
+        """Open without creating (the command line's read commands: a typo must not make a file).
+
+        ``damaged=True`` (``pyltpda repo fsck``) opens a repository that lacks tables, to report it.
+        """
         repo = cls.__new__(cls)
-        repo._connect(url, create=False)
+        repo._connect(url, create=False, damaged=damaged)
         return repo
 
-    def _connect(self, url: str | os.PathLike[str] | None, *, create: bool) -> None:
+    def _connect(self, url: str | os.PathLike[str] | None, *, create: bool, damaged: bool = False) -> None:
         self._url = resolve_url(url)
         if create and self._url.get_backend_name() == "sqlite" and \
                 sqlite_state(self._url) in ("missing", "empty"):
             init_repository(self._url.render_as_string(hide_password=False))
         self._engine = make_engine(self._url)
         try:
-            check_schema(self._engine, self._url)
+            check_schema(self._engine, self._url, tables=not damaged)
         except BaseException:
             self._engine.dispose()
             raise
