@@ -97,8 +97,10 @@ def test_other_bad_parameters(ts):
         ts.detrend(order=11)
     with pytest.raises(ParameterError, match="order=1.5"):
         ts.detrend(order=1.5)
-    with pytest.raises(ParameterError, match="method='fps'"):
-        ts.diff(order=1, method="fps")
+    with pytest.raises(ParameterError, match="method='2point'"):
+        ts.diff(order=2, method="2point")  # (first-order FPS exists, as in LTPDA)
+    with pytest.raises(ParameterError, match="m=0.1"):
+        ts.diff(order=1, method="3point", m=0.1)  # m is FPS's coefficient only
     with pytest.raises(ParameterError, match="whole samples"):
         ts.delay(0.05, method="zero")
     with pytest.raises(ParameterError, match="f0="):

@@ -228,7 +228,8 @@ def test_diff_refuses_five_point_stencils_on_uneven_x(method):
         series("uneven", np.arange(10.0), uneven_x(10)).diff(order=2, method=method)
 
 
-@pytest.mark.parametrize(("order", "method"), [(1, "fps"), (2, "2point"), (3, "3point"), (0, "3point"),
+# (order 1 and 0 with "fps" are LTPDA's first-order and smoothing FPS stencils: valid)
+@pytest.mark.parametrize(("order", "method"), [(0, "5point"), (2, "2point"), (3, "3point"), (0, "3point"),
                                                (1, "7point"), (1, "")])
 def test_diff_refuses_bad_order_method_pairs(order, method):
     with pytest.raises(ParameterError):

@@ -1,5 +1,7 @@
 """Welch family: psd, asd, cpsd, tfe, cohere — reference cases 2–6 and bad input."""
 
+import math
+
 import numpy as np
 import pytest
 import scipy.signal as ss
@@ -137,9 +139,9 @@ def test_navs_gives_at_least_navs(noise):
     for navs in (1, 2, 3, 7, 16, 100):
         s = noise.psd(navs=navs)
         assert s.navs >= navs
-        # LTPDA's segment length N / (navs (1 - ξ) + ξ), shortened only as rounding needs
+        # LTPDA's segment length round(N / (navs (1 - ξ) + ξ)), shortened only as rounding needs
         xi = s.procinfo["olap"] / 100
-        longest = int(len(noise) / (navs * (1 - xi) + xi))
+        longest = math.floor(len(noise) / (navs * (1 - xi) + xi) + 0.5)
         assert longest - 3 <= s.procinfo["nfft"] <= longest
         assert s.navs <= navs + 1
 

@@ -75,7 +75,7 @@ def test_psd_every_window_scale_order(pair, name, scale, order):
 def test_psd_overlaps(pair, name, olap, nfft):
     x, _ = pair
     s = x.psd(nfft=nfft, win=spec_of(name), olap=olap)
-    noverlap = min(round(olap / 100 * nfft), nfft - 1)
+    noverlap = min(math.floor(olap * nfft / 100 + 0.5), nfft - 1)  # LTPDA: MATLAB round, half up
     assert s.procinfo["noverlap"] == noverlap
     assert s.navs == (len(x) - nfft) // (nfft - noverlap) + 1
     p = scipy_psd(x.y, window_of(name, nfft).values, noverlap, 0, "PSD")
@@ -145,8 +145,9 @@ def test_sine_amplitude_flat_tops(name, offset):
     assert int(np.argmax(ps.y)) in (1000, 1001)
     assert err_db == pytest.approx(dtft_gain_db(w.values, offset), abs=1e-3)
     assert abs(err_db) < 0.02  # every flat top of the table is flat to 0.02 dB
-    if offset == 0.5:  # exactly half a bin: the loss is the window's flatness
-        assert err_db == pytest.approx(w.flatness, abs=1e-3)
+    if offset == 0.5:  # half a bin: the loss is bounded by the window's flatness (Heinzel's
+        # largest passband deviation; for some flat tops the overshoot near 0.32 bin)
+        assert abs(err_db) <= abs(w.flatness) + 1e-4
     a = x.psd(win=name, order=-1, scale="AS")
     np.testing.assert_allclose(a.y, np.sqrt(ps.y), rtol=1e-14)
     assert 20 * np.log10(a.y.max() / (amp / math.sqrt(2))) == pytest.approx(err_db, abs=1e-9)
@@ -262,7 +263,7 @@ def test_navs_plan(navs, name):
     s = x.psd(navs=navs, win=name)
     nfft, nov = s.procinfo["nfft"], s.procinfo["noverlap"]
     xi = lt.Window(name, 8).rov / 100
-    assert nfft <= math.floor(len(x) / (navs * (1 - xi) + xi))
+    assert nfft <= math.floor(len(x) / (navs * (1 - xi) + xi) + 0.5)  # LTPDA's round(...)
     assert s.navs == (len(x) - nfft) // (nfft - nov) + 1 >= navs
     assert s.navs <= navs + 1
     assert len(s) == nfft // 2 + 1

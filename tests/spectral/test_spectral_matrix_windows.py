@@ -111,7 +111,13 @@ def test_flatness_from_dtft_against_table(name):
     w = ref_values(name, N)
     flat = 20 * math.log10(dtft(w, 0.5) / dtft(w, 0.0))
     assert flat == pytest.approx(float(ROWS[name]["flatness_db"]), abs=0.02)
-    assert lt.Window(name, N).flatness == pytest.approx(flat, abs=1e-6)
+    # Heinzel's flatness is the largest signed deviation over 0..0.5 bin: at least the
+    # half-bin loss in magnitude, and equal to it for windows without passband overshoot
+    heinzel = lt.Window(name, N).flatness
+    assert abs(heinzel) >= abs(flat) - 1e-9
+    b = np.linspace(0, 0.5, 201)
+    if max(dtft(w, v) for v in b) <= dtft(w, 0.0) * (1 + 1e-12):
+        assert heinzel == pytest.approx(flat, abs=1e-6)
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -25,8 +25,9 @@ def _info(args: argparse.Namespace) -> int:
         print(repr(obj))
         for key, value in obj._summary().items():
             print(f"  {key}: {value}")
-        print(f"  history ({len(obj.history)} steps):")
-        for step in obj.history.steps():
+        steps = obj.history.steps()
+        print(f"  history ({len(steps)} steps):")
+        for step in steps:
             print(f"    {step}")
     return 0
 

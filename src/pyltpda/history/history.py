@@ -2,12 +2,23 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from pyltpda.history.node import Node, topological
 
-__all__ = ["History", "Step"]
+__all__ = ["History", "Step", "register_step_expander"]
+
+# op name -> function(params) returning (foreign steps, root id): steps made outside pyltpda and
+# recorded as inert metadata by that operation (an LTPDA import), listed before it by steps().
+_EXPANDERS: dict[str, Callable[[Mapping[str, Any]], tuple[list[dict[str, Any]], str]]] = {}
+
+
+def register_step_expander(op: str, expand: Callable[[Mapping[str, Any]], tuple[list[dict[str, Any]], str]]
+                           ) -> None:
+    """Let ``steps()`` list the foreign history an operation records (never run, only shown)."""
+    _EXPANDERS[op] = expand
 
 
 @dataclass(frozen=True)
@@ -72,9 +83,30 @@ class History:
         ['sine', 'mul']
         """
         nodes = self.nodes()
-        index = {n.id: i for i, n in enumerate(nodes)}
-        return [Step(i, n.op, n.version, n.params_jsonable(), tuple(index[p.id] for p in n.parents),
-                     n.output, n.time, n.id) for i, n in enumerate(nodes)]
+        if not any(n.op in _EXPANDERS for n in nodes):
+            index = {n.id: i for i, n in enumerate(nodes)}
+            return [Step(i, n.op, n.version, n.params_jsonable(), tuple(index[p.id] for p in n.parents),
+                         n.output, n.time, n.id) for i, n in enumerate(nodes)]
+        steps: list[Step] = []
+        where: dict[str, int] = {}
+        for n in nodes:
+            params = n.params_jsonable()
+            extra: tuple[int, ...] = ()
+            if n.op in _EXPANDERS:
+                foreign, root = _EXPANDERS[n.op](params)
+                local: dict[str, int] = {}
+                for f in foreign:
+                    i = len(steps)
+                    local[f["uuid"]] = i
+                    steps.append(Step(i, f["op"], 0, f["params"],
+                                      tuple(local[p] for p in f["inputs"] if p in local), None,
+                                      f["time"], f["uuid"]))
+                extra = (local[root],) if root in local else ()
+            i = len(steps)
+            where[n.id] = i
+            steps.append(Step(i, n.op, n.version, params, tuple(where[p.id] for p in n.parents) + extra,
+                              n.output, n.time, n.id))
+        return steps
 
     def to_script(self, *, embed_limit: int | None = None) -> str:
         """A standalone Python script that rebuilds the object.

@@ -150,8 +150,15 @@ def stencil_derivative(y: np.ndarray, dt: float, order: int, method: str, m: flo
     """Central-difference derivatives of evenly sampled data (edges dropped).
 
     ``2point`` (order 1: n−1 values at mid-points), ``3point`` (n−2 values),
-    ``5point`` (n−4 values), ``fps`` (second derivative only, n−4 values).
+    ``5point`` (n−4 values), ``fps`` (orders 0, 1, 2; n−4 values): the
+    five-point stencils of Ferraioli, Hueller & Vitale (2009), zero order
+    ``[m, −4m, 1+6m, −4m, m]``, first ``[m, −(½+2m), 0, ½+2m, −m]/T``, second
+    ``[m, 1−4m, 6m−2, 1−4m, m]/T²`` on ``y[k−2..k+2]``.
     """
+    if order == 0 and method == "fps":
+        return m * (y[:-4] + y[4:]) - 4 * m * (y[1:-3] + y[3:-1]) + (1 + 6 * m) * y[2:-2]
+    if order == 1 and method == "fps":
+        return (m * (y[:-4] - y[4:]) + (0.5 + 2 * m) * (y[3:-1] - y[1:-3])) / dt
     if order == 1:
         if method == "2point":
             return (y[1:] - y[:-1]) / dt

@@ -72,18 +72,38 @@ _DIFF = ("2point", "3point", "5point", "fps")
 
 
 @operation("diff", category="preprocessing", methods=(TimeSeries, XYData))
-def diff(ts: Any, *, order: int = 1, method: str = "3point", m: float = 2.0 / 7.0) -> Any:
-    """Numerical first or second derivative with respect to x.
+def diff(ts: Any, *, order: int = 1, method: str = "3point", m: float | None = None) -> Any:
+    """Numerical derivative with respect to x (first or second; zero-order FPS smoothing).
 
     ``order=1``: ``"2point"`` (forward difference, placed at mid-points),
-    ``"3point"`` (central), ``"5point"`` (five-point central).
+    ``"3point"`` (central), ``"5point"`` (five-point central), ``"fps"``.
     ``order=2``: ``"3point"`` (y[k−1] − 2y[k] + y[k+1]), ``"5point"`` (Taylor,
-    m = −1/12), ``"fps"`` (five-point parabolic fit of Ferraioli, Hueller &
-    Vitale 2009 with coefficient ``m``, default 2/7; m = 1/4 puts a zero at
-    Nyquist).  Samples where the stencil does not fit are dropped (a k-point
-    stencil loses (k−1)/2 samples at each end), so every value is exact to the
-    stencil's order.  Units are divided by s (or the x units) per order.
-    Unevenly spaced x supports ``"2point"`` and ``"3point"``.
+    m = −1/12), ``"fps"``.  ``order=0``: ``"fps"`` only (smoothing).
+    ``"fps"`` is the five-point parabolic-fit family of Ferraioli, Hueller &
+    Vitale (2009) with one free coefficient ``m``: zero order
+    ``[m, −4m, 1+6m, −4m, m]``, first ``[m, −(½+2m), 0, ½+2m, −m]/T``, second
+    ``[m, 1−4m, 6m−2, 1−4m, m]/T²``.  Samples where the stencil does not fit
+    are dropped (a k-point stencil loses (k−1)/2 samples at each end), so
+    every value is exact to the stencil's order.  Units are divided by s (or
+    the x units) per order.  Unevenly spaced x supports ``"2point"`` and
+    ``"3point"`` (the second-order-accurate three-point formula).
+
+    Parameters
+    ----------
+    ts : TimeSeries or XYData
+        The data, x strictly increasing.
+    order : {0, 1, 2}
+        Derivative order (0: FPS smoothing).
+    method : {"2point", "3point", "5point", "fps"}
+        Stencil.
+    m : float, optional
+        The FPS coefficient.  Default: the parabolic fit of each order,
+        −3/35 (zero), −1/5 (first), 2/7 (second); m = 1/4 puts a zero of
+        the second derivative at Nyquist.
+
+    Returns
+    -------
+    TimeSeries or XYData
 
     Examples
     --------
@@ -94,11 +114,17 @@ def diff(ts: Any, *, order: int = 1, method: str = "3point", m: float = 2.0 / 7.
     (True, Unit("m / s2"))
     """
     check_series(ts, "diff", (TimeSeries, XYData))
-    if order not in (1, 2):
-        raise ParameterError(f"diff: order={order!r} must be 1 or 2")
-    if method not in _DIFF or (order == 1 and method == "fps") or (order == 2 and method == "2point"):
-        allowed = ("2point", "3point", "5point") if order == 1 else ("3point", "5point", "fps")
+    if isinstance(order, bool) or order not in (0, 1, 2):
+        raise ParameterError(f"diff: order={order!r} must be 0, 1 or 2")
+    allowed = {0: ("fps",), 1: ("2point", "3point", "5point", "fps"), 2: ("3point", "5point", "fps")}[order]
+    if method not in allowed:
         raise ParameterError(f"diff: method={method!r} must be one of {allowed} for order={order}")
+    if m is None:
+        m = {0: -3.0 / 35.0, 1: -1.0 / 5.0, 2: 2.0 / 7.0}[order]
+    elif method != "fps":
+        raise ParameterError(f"diff: m={m!r} is the coefficient of method='fps', not {method!r}")
+    elif isinstance(m, bool) or not isinstance(m, int | float | np.number) or not np.isfinite(m):
+        raise ParameterError(f"diff: m={m!r} must be a finite number")
     check_finite(ts, "diff")
     need = {"2point": 2, "3point": 3, "5point": 5, "fps": 5}[method]
     if len(ts) < need:
@@ -200,8 +226,9 @@ def spikecleaning(ts: TimeSeries, *, kspike: float = 3.3, fc: float | None = Non
     """Replace spikes: samples where a high-passed copy exceeds ``kspike`` × its standard deviation.
 
     The high-pass is a zero-phase Butterworth of ``order`` at ``fc`` Hz
-    (default 0.025 × fs, LTPDA's).  Because the filter spreads a spike onto its
-    neighbours, each run of samples above the threshold gives up only its
+    (default 0.025 × fs, the same fraction of the sampling rate at any rate;
+    LTPDA's default is 0.025 Hz whatever the rate: pass ``fc=0.025`` for it).
+    Because the filter spreads a spike onto its neighbours, each run of samples above the threshold gives up only its
     largest one; that sample is filled in and the filtering repeated (up to 50
     times) until no sample exceeds the threshold (fixed by the first pass).  Spike samples are replaced by linear
     interpolation between their good neighbours (``"linear"``, default), the
@@ -331,16 +358,43 @@ def gapfilling(ts: TimeSeries, *, gaps: Any = None, method: str = "linear",
 @operation("timeaverage", category="preprocessing", methods=(TimeSeries,))
 def timeaverage(ts: TimeSeries, *, times: Any = None, start: Any = None, duration: float | None = None,
                 repetitions: int = 1, period: float | None = None, skip: float = 0.0,
-                method: str = "mean") -> TimeSeries:
+                method: str = "mean", placement: str = "centre") -> TimeSeries:
     """Average the samples within time windows; one output sample per window.
 
     Windows are ``times=[(t1, t2), ...]`` (as for :func:`split`), or the
     ``start, duration, repetitions, period`` form: ``repetitions`` windows of
     ``duration`` s, every ``period`` s (default ``duration``) from ``start``,
-    each ignoring its first ``skip`` s (a settling time; LTPDA's ``decay``).
-    The result is an unevenly sampled series at the window centres, ``dy`` the
-    standard error (std/√n; for the median, 1.2533 × that).  ``procinfo["counts"]``
-    has the number of samples per window.
+    each ignoring its first ``skip`` s.  In LTPDA's terms (a cycle is
+    settling, then the averaged duration, then decay): ``skip`` is LTPDA's
+    ``settling``, pyltpda's ``duration`` is LTPDA's ``settling + duration``,
+    and LTPDA's ``decay`` is ``period − duration``.
+    The result is an unevenly sampled series, ``dy`` the standard error
+    (std/√n; for the median, 1.2533 × that).  ``procinfo["counts"]`` has the
+    number of samples per window.
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        The data.
+    times : list, optional
+        Windows ``[t1, t2, ...]`` or ``[(t1, t2), ...]`` (seconds from t0, Time or ISO).
+    start : float, Time or str, optional
+        Start of the first cycle (with ``duration``, ``repetitions``, ``period``).
+    duration : float, optional
+        Length of each cycle's window in seconds, ``skip`` included.
+    repetitions : int
+        Number of cycles.
+    period : float, optional
+        Seconds from one cycle's start to the next (default ``duration``).
+    skip : float
+        Seconds ignored at the start of each window (LTPDA's ``settling``).
+    method : {"mean", "median"}
+        The average.
+    placement : {"centre", "mean"}
+        Where each average is placed: the centre of its window (default) or
+        the mean of the times of its samples (LTPDA's placement, which moves
+        towards the samples present when a window is cut by a gap or the end
+        of the data).
 
     Examples
     --------
@@ -355,6 +409,8 @@ def timeaverage(ts: TimeSeries, *, times: Any = None, start: Any = None, duratio
         raise ParameterError(f"timeaverage: the data {ts.name!r} is empty")
     if method not in ("mean", "median"):
         raise ParameterError(f"timeaverage: method={method!r} must be 'mean' or 'median'")
+    if placement not in ("centre", "mean"):
+        raise ParameterError(f"timeaverage: placement={placement!r} must be 'centre' or 'mean'")
     if (times is None) == (start is None):
         raise ParameterError("timeaverage: give either times or start/duration/repetitions")
     if times is not None:
@@ -382,7 +438,7 @@ def timeaverage(ts: TimeSeries, *, times: Any = None, start: Any = None, duratio
         values.append(seg.mean() if method == "mean" else np.median(seg))
         sem = seg.std(ddof=1) / np.sqrt(nn) if nn > 1 else 0.0
         errors.append(sem if method == "mean" else 1.2533 * sem)
-        centres.append(0.5 * (lo + hi))
+        centres.append(0.5 * (lo + hi) if placement == "centre" else float(np.mean(x[i0:i1])))
         counts.append(nn)
     order = np.argsort(centres, kind="stable")
     xc = np.asarray(centres)[order]

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
 import astropy.units as u
 import numpy as np
+from astropy.time import Time
 
 from pyltpda.errors import ParameterError, ParameterTypeError, UnitsError, XAxisError
 from pyltpda.history.registry import operation
@@ -51,11 +53,16 @@ def _interval_slice(obj: Series, lo: float, hi: float, closed: bool, strict: boo
     if hi < lo or (hi == lo and not closed):
         raise ParameterError(f"split: interval {what} has its end before its start")
     n = len(obj)
+    if hi == math.inf:  # to the end of the data
+        closed = True
     if isinstance(obj, TimeSeries) and obj.fs is not None:
         a, b = series_span(obj)
         p0, p1 = (lo - obj.toffset) * obj.fs, (hi - obj.toffset) * obj.fs
         i0 = min(max(int(np.ceil(p0 - 1e-6)), 0), n)
-        i1 = min(max(int(np.floor(p1 + 1e-6)) + 1 if closed else int(np.ceil(p1 - 1e-6)), 0), n)
+        if hi == math.inf:
+            i1, p1 = n, float(n)
+        else:
+            i1 = min(max(int(np.floor(p1 + 1e-6)) + 1 if closed else int(np.ceil(p1 - 1e-6)), 0), n)
         outside = p0 < -1e-6 or p1 > n + 1e-6
     else:
         x = obj.x
@@ -67,11 +74,16 @@ def _interval_slice(obj: Series, lo: float, hi: float, closed: bool, strict: boo
         i0 = int(np.searchsorted(x, lo - eps, side="left"))
         i1 = int(np.searchsorted(x, hi + eps, side="right")) if closed else \
             int(np.searchsorted(x, hi - eps, side="left"))
-        outside = lo < a - eps or hi > b + eps
+        outside = lo < a - eps or (hi > b + eps and hi != math.inf)
     if i1 <= i0 or (strict and outside):
         state = "outside" if i1 <= i0 else "not inside"
         raise ParameterError(f"split: the interval {what} is {state} the data: {_span_text(obj)}")
     return slice(i0, i1)
+
+
+def _numeric_end(value: Any) -> bool:
+    """An interval end given as plain seconds (LTPDA's 0 and negative ends apply to those)."""
+    return not isinstance(value, str | Time) and not (isinstance(value, u.Quantity) and value.ndim)
 
 
 @operation("split", category="preprocessing", methods=_SERIES)
@@ -86,6 +98,11 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
         Time intervals ``[start, end)``: ``[t1, t2]``, ``[t1, t2, t3, t4]`` or
         ``[(t1, t2), (t3, t4)]``.  Numbers are seconds from ``t0`` (the x axis,
         whatever ``t0`` is); astropy ``Time`` objects or ISO strings are absolute UTC.
+        An end of ``None`` means to the end of the data (the last sample
+        included), as do LTPDA's spellings: an end of ``0`` (``[10, 0]``: from
+        10 s to the end) and a negative end before its start, which counts back
+        from the end of the data (``[10, -5]``: from 10 s to 5 s before the end;
+        LTPDA's ``nsecs − 5``).  A start of ``None`` is the first sample.
     ``samples``
         Index intervals ``[i0, i1)`` (0-based, end excluded, as Python slices).
     ``frequencies`` / ``x``
@@ -176,8 +193,17 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
                 intervals.append((lo, lo + s.duration, f"{s.start.isot} – {s.end.isot} UTC"))
         else:
             intervals = []
+            first, end = series_span(obj)
             for a, b in pairs(times, "times"):
-                lo, hi = to_x(obj, a, "times"), to_x(obj, b, "times")
+                lo = first if a is None else to_x(obj, a, "times")
+                if b is None:
+                    hi = math.inf
+                else:
+                    hi = to_x(obj, b, "times")
+                    if _numeric_end(b) and hi == 0.0:
+                        hi = math.inf  # LTPDA: an end of 0 is the end of the data
+                    elif _numeric_end(b) and hi < 0.0 and hi < lo:
+                        hi = end + hi  # LTPDA: a negative end counts back from the end
                 intervals.append((lo, hi, f"[{a!s}, {b!s}) = x {lo:g} s to {hi:g} s"))
         return [subset(obj, _interval_slice(obj, lo, hi, False, strict, what))
                 for lo, hi, what in intervals]

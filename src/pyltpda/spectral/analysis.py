@@ -137,7 +137,8 @@ def _spectrum_dof(s: FrequencySeries, where: str) -> np.ndarray:
         nu = _dof(spec, nfft, np.arange(nseg) * step)
         dof = np.full(len(s), nu)
         # DC and Nyquist periodograms are real: half the degrees of freedom
-        dof[onesided_factor(nfft) == 1.0] /= 2.0
+        dropped = int(info.get("dropped_bins", 0))
+        dof[onesided_factor(nfft)[dropped:] == 1.0] /= 2.0
         return dof
     L, K, D = (np.asarray(info[k]) for k in ("L", "K", "D"))
     cache: dict[tuple[int, int, float], float] = {}

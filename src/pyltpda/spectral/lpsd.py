@@ -39,6 +39,7 @@ from pyltpda.spectral._common import (
 )
 from pyltpda.spectral._detrend import check_order
 from pyltpda.spectral._lpsd import Plan, lpsd_sums, plan_ltpda, plan_paper
+from pyltpda.spectral.welch import check_convention
 from pyltpda.spectral.windows import DEFAULT_WINDOW, resolve_window
 
 __all__ = ["lcohere", "lcpsd", "lpsd", "ltfe", "make_plan"]
@@ -214,10 +215,17 @@ TimeSeries.lpsd = lpsd
 def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2,
           lmin: int = 0, win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0,
           scale: str = "PSD", plan: str = DEFAULT_PLAN, fmin: float | None = None,
-          fmax: float | None = None, progress: bool | None = None) -> FrequencySeries:
+          fmax: float | None = None, convention: str = "pyltpda",
+          progress: bool | None = None) -> FrequencySeries:
     """Log-frequency cross-spectral density ``2 ⟨conj(X)·Y⟩ / (fs Σw²)`` (``scale`` PSD or PS).
 
     Parameters as :func:`lpsd`; units ``ts.yunits · other.yunits / Hz``.
+
+    Parameters
+    ----------
+    convention : {"pyltpda", "ltpda"}
+        ``"pyltpda"``: ``⟨conj(X)·Y⟩`` (as :func:`~pyltpda.spectral.welch.cpsd`);
+        ``"ltpda"``: LTPDA's ``lcpsd``, ``⟨X·conj(Y)⟩`` (the conjugate).
 
     Examples
     --------
@@ -228,12 +236,16 @@ def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 100
     (True, Unit("m2 / Hz"))
     """
     scale = check_scale(scale, ("PSD", "PS"))
+    convention = check_convention(convention)
     x, y = check_pair(ts, other, "lcpsd")
     sums, p, info = _run(x, y, ts.fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
                          order=order, plan=plan, fmin=fmin, fmax=fmax, progress=progress, desc="lcpsd")
     mean = sums[:, 4] + 1j * sums[:, 5]
     c, dc = _scaled(mean, sums[:, 6], sums, p, ts.fs, scale)
+    if convention == "ltpda":
+        c = c.conj()
     info["scale"] = scale
+    info["convention"] = convention
     unit = ts.yunits * other.yunits / (u.Hz if scale == "PSD" else 1)
     return FrequencySeries._build(c, f=p.f, yunits=unit, fs=ts.fs, dy=dc, enbw=_enbw(sums, ts.fs),
                                   navs=_frozen(p.K), name=f"lcpsd({ts.name},{other.name})", procinfo=info)
@@ -290,10 +302,19 @@ TimeSeries.ltfe = ltfe
 def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2,
             lmin: int = 0, win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0,
             type: str = "MS", plan: str = DEFAULT_PLAN, fmin: float | None = None,
-            fmax: float | None = None, progress: bool | None = None) -> FrequencySeries:
+            fmax: float | None = None, convention: str = "pyltpda",
+            progress: bool | None = None) -> FrequencySeries:
     """Log-frequency coherence: magnitude-squared (``type="MS"``) or complex (``"C"``).
 
     Parameters as :func:`lpsd`; ``dy`` (MS only) ``= √2 γ (1 − γ²)/√K``.
+
+    Parameters
+    ----------
+    convention : {"pyltpda", "ltpda"}
+        For ``type="C"``: ``"pyltpda"`` gives ``Sxy/√(Sxx Syy)`` with
+        ``Sxy = ⟨conj(X)·Y⟩``, equal to the Welch :func:`cohere`; ``"ltpda"``
+        gives LTPDA's ``lcohere``, the complex conjugate (LTPDA's own Welch
+        ``cohere`` agrees with pyltpda's).  No effect on ``"MS"``.
 
     Examples
     --------
@@ -306,6 +327,7 @@ def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1
     if not isinstance(type, str) or type.upper() not in ("MS", "C"):
         raise ParameterError(f"type={type!r} must be 'MS' (magnitude squared) or 'C' (complex)")
     kind = type.upper()
+    convention = check_convention(convention)
     x, y = check_pair(ts, other, "lcohere")
     sums, p, info = _run(x, y, ts.fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
                          order=order, plan=plan, fmin=fmin, fmax=fmax, progress=progress, desc="lcohere")
@@ -317,6 +339,8 @@ def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1
         with np.errstate(divide="ignore", invalid="ignore"):
             val = (sums[:, 4] + 1j * sums[:, 5]) / np.sqrt(sums[:, 0] * sums[:, 2])
         val, dy = np.where(np.isfinite(val), val, 0.0), None
+        if convention == "ltpda":
+            val = val.conj()
     return FrequencySeries._build(val, f=p.f, yunits="", fs=ts.fs, dy=dy, enbw=_enbw(sums, ts.fs),
                                   navs=_frozen(p.K), name=f"lcohere({ts.name},{other.name})", procinfo=info)
 

@@ -4,13 +4,19 @@ Thin operation wrappers: they check parameters, call the pure-array code of
 :mod:`pyltpda.spectral._welch`, attach units and build
 :class:`~pyltpda.objects.frequencyseries.FrequencySeries` results.
 
-Conventions (LTPDA's, written out):
+Conventions (LTPDA's unless said otherwise, written out):
 
 * one-sided spectra, ``PSD = 2 ⟨|X|²⟩ / (fs Σw²)``, ``PS = 2 ⟨|X|²⟩ / (Σw)²``
   (DC and, for even ``nfft``, Nyquist are not doubled), where
   ``X = Σ w[n] x[n] e^{-2πikn/nfft}`` of each detrended segment;
 * ``cpsd(a, b) = 2 ⟨conj(A)·B⟩ / (fs Σw²)`` and ``tfe(a, b) = cpsd(a, b)/psd(a)``,
-  the response of ``b`` to ``a`` (other over self), as ``scipy.signal``;
+  the response of ``b`` to ``a`` (other over self), as ``scipy.signal``.  LTPDA's
+  ``cpsd`` is ``⟨A·conj(B)⟩``, the conjugate: ``convention="ltpda"`` gives it;
+  its ``tfe`` is the same as ours;
+* segment length from ``navs`` and overlap in samples by LTPDA's rules
+  (:func:`nfft_from_navs`, :func:`overlap_samples`, MATLAB rounding);
+* all bins from f = 0 are kept; ``drop_window_bins=True`` drops the window's
+  ``skip`` lowest bins as LTPDA's default does;
 * ``dy`` is the standard deviation of the averaged estimate: the spread of
   the segment periodograms over ``sqrt(navs)`` (a single segment: the
   estimate itself, as for a χ² with 2 degrees of freedom).
@@ -43,9 +49,39 @@ from pyltpda.spectral._detrend import check_order
 from pyltpda.spectral._welch import onesided_factor, plan_segments, welch_sums
 from pyltpda.spectral.windows import DEFAULT_WINDOW, Window, resolve_window
 
-__all__ = ["asd", "cohere", "cpsd", "plan_welch", "psd", "tfe"]
+__all__ = ["asd", "cohere", "cpsd", "nfft_from_navs", "overlap_samples", "plan_welch", "psd", "tfe"]
 
 _PROGRESS_SAMPLES = 1 << 25
+
+
+def matlab_round(x: float) -> int:
+    """Round half away from zero, as MATLAB's ``round`` (Python's ``round`` rounds half to even)."""
+    return math.floor(abs(x) + 0.5) * (1 if x >= 0 else -1)
+
+
+def overlap_samples(olap: float, nfft: int) -> int:
+    """Samples shared by consecutive segments: LTPDA's ``round(olap·nfft/100)``, at most nfft − 1."""
+    return min(matlab_round(olap * nfft / 100.0), nfft - 1)
+
+
+def nfft_from_navs(n: int, navs: int, olap: float) -> int:
+    """Segment length giving at least ``navs`` averages of ``n`` samples (LTPDA's rule).
+
+    ``L = round(n / (navs (1 − ξ) + ξ))`` with ξ the overlap fraction, then ``L``
+    decreases by one while ``fix((n − round(L ξ)) / (L − round(L ξ))) < navs``
+    (MATLAB rounding, half away from zero).  ``navs = 1`` is the whole series.
+    """
+    if navs == 1:
+        return n
+    xi = olap / 100.0
+    length = matlab_round(n / (navs * (1.0 - xi) + xi))
+    while length >= 2:
+        noverlap = matlab_round(length * xi)
+        step = length - noverlap
+        if step >= 1 and (n - noverlap) // step >= navs:
+            return length
+        length -= 1
+    raise ParameterError(f"navs={navs} cannot be met with {n} samples and olap={olap:g}%")
 
 
 def plan_welch(n: int, *, nfft: int | None, navs: int | None, win: Any,
@@ -54,8 +90,8 @@ def plan_welch(n: int, *, nfft: int | None, navs: int | None, win: Any,
 
     Returns ``(window, nfft, noverlap, nseg, olap)``.  With neither ``nfft``
     nor ``navs`` the whole series is one segment (LTPDA's default).  With
-    ``navs``, LTPDA's ``nfft = floor(N / (navs (1 − ξ) + ξ))``, shortened by as
-    many samples as the rounding of the overlap needs to fit ``navs`` segments.
+    ``navs``, LTPDA's rule (:func:`nfft_from_navs`).  The overlap in samples is
+    LTPDA's ``round(olap·nfft/100)``, rounding half away from zero.
     """
     if nfft is not None and navs is not None:
         raise ParameterError(f"give nfft={nfft!r} or navs={navs!r}, not both")
@@ -63,23 +99,13 @@ def plan_welch(n: int, *, nfft: int | None, navs: int | None, win: Any,
     ov = check_olap(olap, probe)
     if navs is not None:
         navs = check_positive_int(navs, "navs")
-        xi = ov / 100.0
-        length = math.floor(n / (navs * (1.0 - xi) + xi))
-        while length >= 2:
-            noverlap = min(round(xi * length), length - 1)
-            _step, nseg = plan_segments(n, length, noverlap)
-            if nseg >= navs:
-                break
-            length -= 1
-        if length < 2:
-            raise ParameterError(f"navs={navs} cannot be met with {n} samples and olap={ov:g}%")
-        nfft = length
+        nfft = nfft_from_navs(n, navs, ov)
     elif nfft is None:
         nfft = n
     nfft = check_positive_int(nfft, "nfft", 2)
     if nfft > n:
         raise ParameterError(f"nfft={nfft} must be <= len(data)={n}")
-    noverlap = min(round(ov / 100.0 * nfft), nfft - 1)
+    noverlap = overlap_samples(ov, nfft)
     _, nseg = plan_segments(n, nfft, noverlap)
     return resolve_window(win, nfft), nfft, noverlap, nseg, ov
 
@@ -109,9 +135,36 @@ def _density(sums: Any, key: str, window: Window, fs: float, scale: str) -> tupl
     return sums[key].mean * norm, sums[key].std_of_mean() * norm
 
 
+def _check_flag(value: Any, name: str) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise ParameterError(f"{name}={value!r} must be True or False")
+    return bool(value)
+
+
+def check_convention(convention: Any) -> str:
+    """``"pyltpda"`` (⟨conj(X)·Y⟩, as scipy.signal.csd) or ``"ltpda"`` (LTPDA's function)."""
+    if not isinstance(convention, str) or convention.lower() not in ("pyltpda", "ltpda"):
+        raise ParameterError(f"convention={convention!r} must be 'pyltpda' (<conj(X) Y>) or "
+                             "'ltpda' (LTPDA's convention)")
+    return convention.lower()
+
+
+def _dropped(window: Window, drop: Any, info: dict[str, Any], f: np.ndarray,
+             *arrays: np.ndarray | None) -> tuple[Any, ...]:
+    """Apply ``drop_window_bins``: remove the window's ``skip`` lowest bins (LTPDA's default)."""
+    skip = window.skip if _check_flag(drop, "drop_window_bins") else 0
+    info["dropped_bins"] = skip
+    if skip == 0:
+        return (f, *arrays)
+    if skip >= f.size:
+        raise ParameterError(f"drop_window_bins=True removes the {skip} lowest bins of {window.name}, "
+                             f"but nfft={window.n} gives only {f.size} bins")
+    return (f[skip:], *(None if a is None else a[skip:] for a in arrays))
+
+
 @operation("psd", category="spectral", methods=(TimeSeries,))
 def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win: Any = DEFAULT_WINDOW,
-        olap: float | None = None, order: int = 0, scale: str = "PSD",
+        olap: float | None = None, order: int = 0, scale: str = "PSD", drop_window_bins: bool = False,
         progress: bool | None = None) -> FrequencySeries:
     """Welch-averaged one-sided power spectral density (LTPDA ``ao/psd``).
 
@@ -123,9 +176,10 @@ def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
         Segment length.  Default: the whole series (LTPDA's default), or
         as set by ``navs``.
     navs : int, optional
-        Desired number of averages; sets ``nfft = N / (navs (1 − ξ) + ξ)``
-        (ξ the overlap), so that at least ``navs`` segments fit.  Give
-        ``nfft`` or ``navs``, not both.
+        Desired number of averages; sets nfft by LTPDA's rule:
+        ``round(N / (navs (1 − ξ) + ξ))`` (ξ the overlap fraction), shortened
+        one sample at a time until ``navs`` segments fit.  Give ``nfft`` or
+        ``navs``, not both.
     win : str, dict or Window
         Window (default ``"BH92"``, Blackman-Harris 92 dB: −92 dB side lobes
         keep leakage far below the noise of steep spectra).  A window with
@@ -140,6 +194,12 @@ def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
         Spectral density (units²/Hz), its square root (units/√Hz), power
         spectrum (units²: a sine of amplitude ``A`` peaks at ``A²/2``) or
         amplitude spectrum (units: the sine peaks at its rms ``A/√2``).
+    drop_window_bins : bool
+        Drop the window's ``skip`` lowest frequency bins, those within the
+        main lobe of DC (4 for BH92, 0 for every other window), as LTPDA's
+        "Drop Window Samples" does by default.  Default False: every Welch
+        estimate starts at f = 0 with bin ``k`` at ``k·fs/nfft``, whatever
+        the window, so estimates made with different windows share a grid.
     progress : bool, optional
         Show a progress bar (default: only for long estimates on a terminal).
 
@@ -167,6 +227,7 @@ def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     if scale in ("ASD", "AS"):
         p, dp = to_amplitude(p, dp)
     info["scale"] = scale
+    f, p, dp = _dropped(window, drop_window_bins, info, f, p, dp)
     return FrequencySeries._build(p, f=f, yunits=scaled_units(ts.yunits, scale), fs=ts.fs, dy=dp,
                                   enbw=window.enbw(ts.fs), navs=info["navs"],
                                   name=f"{scale.lower()}({ts.name})", procinfo=info)
@@ -178,10 +239,11 @@ TimeSeries.psd = psd
 
 @operation("asd", category="spectral", methods=(TimeSeries,))
 def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win: Any = DEFAULT_WINDOW,
-        olap: float | None = None, order: int = 0, progress: bool | None = None) -> FrequencySeries:
+        olap: float | None = None, order: int = 0, drop_window_bins: bool = False,
+        progress: bool | None = None) -> FrequencySeries:
     """Amplitude spectral density: ``psd(..., scale="ASD")`` (units/√Hz).
 
-    Parameters are those of :func:`psd`.
+    Parameters are those of :func:`psd`, including ``drop_window_bins``.
 
     Examples
     --------
@@ -192,6 +254,7 @@ def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     """
     check_series(ts, "asd")  # so that bad data is reported by asd, not by the psd it delegates to
     return psd.operation.func(ts, nfft=nfft, navs=navs, win=win, olap=olap, order=order, scale="ASD",
+                              drop_window_bins=drop_window_bins,
                               progress=progress)._replace(name=f"asd({ts.name})")
 
 
@@ -202,11 +265,20 @@ TimeSeries.asd = asd
 @operation("cpsd", category="spectral", methods=(TimeSeries,))
 def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
          win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0, scale: str = "PSD",
+         convention: str = "pyltpda", drop_window_bins: bool = False,
          progress: bool | None = None) -> FrequencySeries:
     """Cross-spectral density ``2 ⟨conj(X)·Y⟩ / (fs Σw²)`` of ``ts`` (X) and ``other`` (Y).
 
     Parameters are those of :func:`psd`; ``scale`` is ``"PSD"`` or ``"PS"``.
     Units: ``ts.yunits · other.yunits / Hz``.  ``cpsd(a, a)`` equals ``psd(a)``.
+
+    Parameters
+    ----------
+    convention : {"pyltpda", "ltpda"}
+        ``"pyltpda"`` (default): ``⟨conj(X)·Y⟩``, as ``scipy.signal.csd``,
+        so that ``cpsd(a, b) / psd(a)`` is the transfer function from a to
+        b (what :func:`tfe` returns).  ``"ltpda"``: LTPDA's ``⟨X·conj(Y)⟩``,
+        the complex conjugate (the phase flips sign).
 
     Examples
     --------
@@ -218,11 +290,16 @@ def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: in
     (True, True)
     """
     scale = check_scale(scale, ("PSD", "PS"))
+    convention = check_convention(convention)
     x, y = check_pair(ts, other, "cpsd")
     sums, window, f, info = _estimate(x, y, ts.fs, ("xy",), nfft=nfft, navs=navs, win=win, olap=olap,
                                       order=order, progress=progress, desc="cpsd")
     p, dp = _density(sums, "xy", window, ts.fs, scale)
+    if convention == "ltpda":
+        p = p.conj()
     info["scale"] = scale
+    info["convention"] = convention
+    f, p, dp = _dropped(window, drop_window_bins, info, f, p, dp)
     unit = ts.yunits * other.yunits / (u.Hz if scale == "PSD" else 1)
     return FrequencySeries._build(p, f=f, yunits=unit, fs=ts.fs, dy=dp, enbw=window.enbw(ts.fs),
                                   navs=info["navs"], name=f"cpsd({ts.name},{other.name})", procinfo=info)
@@ -247,12 +324,15 @@ def _coherence_sq(sums: Any) -> np.ndarray:
 @operation("tfe", category="spectral", methods=(TimeSeries,))
 def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
         win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0,
-        progress: bool | None = None) -> FrequencySeries:
+        drop_window_bins: bool = False, progress: bool | None = None) -> FrequencySeries:
     """Transfer-function estimate from ``ts`` (input) to ``other`` (output): ``Sxy / Sxx``.
 
-    Complex, in ``other.yunits / ts.yunits``.  ``dy`` is the standard
+    Complex, in ``other.yunits / ts.yunits``: ``⟨conj(X)·Y⟩ / ⟨|X|²⟩`` (X of
+    ``ts``, Y of ``other``), the same in LTPDA.  ``dy`` is the standard
     deviation of the magnitude from the coherence γ² (Bendat & Piersol):
-    ``|T| sqrt((1 − γ²) / (2 navs γ²))``.  Parameters as :func:`psd`.
+    ``|T| sqrt((1 − γ²) / (2 navs γ²))``; LTPDA's differs (see the LTPDA page
+    of the documentation).  Parameters as :func:`psd`, including
+    ``drop_window_bins``.
 
     Examples
     --------
@@ -271,6 +351,7 @@ def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int
     with np.errstate(divide="ignore", invalid="ignore"):
         dy = np.abs(t) * np.sqrt((1.0 - g2) / (2.0 * info["navs"] * g2))
     dy = np.where(np.isfinite(dy), dy, 0.0)
+    f, t, dy = _dropped(window, drop_window_bins, info, f, t, dy)
     return FrequencySeries._build(t, f=f, yunits=other.yunits / ts.yunits, fs=ts.fs, dy=dy,
                                   enbw=window.enbw(ts.fs), navs=info["navs"],
                                   name=f"tfe({ts.name},{other.name})", procinfo=info)
@@ -283,12 +364,13 @@ TimeSeries.tfe = tfe
 @operation("cohere", category="spectral", methods=(TimeSeries,))
 def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
            win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0, type: str = "MS",
-           progress: bool | None = None) -> FrequencySeries:
+           drop_window_bins: bool = False, progress: bool | None = None) -> FrequencySeries:
     """Coherence of ``ts`` and ``other``: magnitude-squared (``type="MS"``) or complex (``"C"``).
 
     ``MS``: ``|Sxy|² / (Sxx Syy)`` in [0, 1], with ``dy = √2 γ (1 − γ²) / √navs``
-    (Bendat & Piersol); ``C``: ``Sxy / sqrt(Sxx Syy)`` (no ``dy``).
-    Parameters as :func:`psd`.
+    (Bendat & Piersol); ``C``: ``Sxy / sqrt(Sxx Syy)`` with ``Sxy = ⟨conj(X)·Y⟩``
+    (no ``dy``), as LTPDA's Welch ``cohere``, whose default type is ``"C"``.
+    Parameters as :func:`psd`, including ``drop_window_bins``.
 
     Examples
     --------
@@ -313,6 +395,7 @@ def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: 
             y = sums["xy"].mean / np.sqrt(sums["xx"].mean * sums["yy"].mean)
         y = np.where(np.isfinite(y), y, 0.0)
         dy = None
+    f, y, dy = _dropped(window, drop_window_bins, info, f, y, dy)
     return FrequencySeries._build(y, f=f, yunits="", fs=ts.fs, dy=dy, enbw=window.enbw(ts.fs),
                                   navs=info["navs"], name=f"cohere({ts.name},{other.name})",
                                   procinfo=info)

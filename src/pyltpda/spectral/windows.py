@@ -36,6 +36,10 @@ _ALIASES = {"hann": "Hanning", "rect": "Rectangular", "boxcar": "Rectangular",
             "none": "Rectangular", "triangle": "Bartlett", "triangular": "Bartlett",
             "blackmanharris92": "BH92", "bh92": "BH92"}
 
+# LTPDA's specwin "skip": bins within the main lobe of DC that its Welch estimators drop
+# ("Drop Window Samples").  Only the default window has a non-zero value.
+_SKIP = {"BH92": 4}
+
 # Kaiser window: Heinzel's best-fit polynomials (alpha from PSLL, ROV from alpha).
 _KAISER_ALPHA = (-0.0821377, 4.71469, -0.493285, 0.0889732)
 _KAISER_ROV = (0.0061076, 0.00912223, -0.000925946, 4.42204e-05)
@@ -158,7 +162,14 @@ class Window:
     w3db : float
         3-dB bandwidth (bins, full width at exactly −3 dB, as the table), computed.
     flatness : float
-        Amplitude at half a bin relative to the peak (dB), computed.
+        Heinzel's flatness (dB), computed: the largest deviation, with its
+        sign, of the amplitude response from its peak over 0–0.5 bin.  For
+        ordinary windows that is the loss at half a bin; for flat tops whose
+        passband rises above the centre value it is that overshoot.
+    skip : int
+        LTPDA's "samples to drop": the number of lowest frequency bins that
+        lie within the window's main lobe of DC (4 for BH92, 0 for every other
+        window), dropped by ``drop_window_bins=True`` in the Welch estimators.
 
     Examples
     --------
@@ -370,14 +381,63 @@ class Window:
     @property
     def flatness(self) -> float:
         def compute() -> float:
-            r = self.response([0.0, 0.5])
-            return 20.0 * math.log10(r[1] / r[0])
+            return _flatness(self)
         return self._cached("flatness", compute)
+
+    @property
+    def skip(self) -> int:
+        """LTPDA's recommended number of lowest frequency bins to drop (4 for BH92, else 0)."""
+        return _SKIP.get(self._name, 0)
 
     def figures(self) -> dict[str, float]:
         """All computed figures of merit: nenbw, psll, rov, w3db, flatness."""
         return {"nenbw": self.nenbw, "psll": self.psll, "rov": self.rov, "w3db": self.w3db,
                 "flatness": self.flatness}
+
+
+def _extremum(w: Window, lo: float, hi: float, sign: float) -> float:
+    """Golden-section search for the largest ``sign · |W|`` on [lo, hi]; returns |W| there."""
+    g = (math.sqrt(5) - 1) / 2
+    a, b = lo, hi
+    for _ in range(40):
+        c1, c2 = b - g * (b - a), a + g * (b - a)
+        v1, v2 = sign * w.response([c1, c2])
+        if v1 > v2:
+            b = c2
+        else:
+            a = c1
+    return float(w.response([(a + b) / 2])[0])
+
+
+def _flatness(w: Window) -> float:
+    """Heinzel's flatness: the largest signed deviation (dB) of |W| from |W(0)| over 0..0.5 bin.
+
+    The passband's highest overshoot and deepest droop are both found (a zero-padded FFT
+    brackets each local extremum, a golden-section search refines it, the droop includes
+    the value at 0.5 bin) and the larger in magnitude is returned with its sign.  Equiripple
+    flat tops have an overshoot and a droop equal at the published table's precision
+    (4 decimals): that tie is broken by the sign of the published figure, which is all the
+    table can tell apart.
+    """
+    bins, spec, _ = w._grid()
+    peak = float(w.response([0.0])[0])
+    edge = float(w.response([0.5])[0])
+    inside = int(np.searchsorted(bins, 0.5, side="right"))
+    b = np.append(bins[:inside], 0.5)
+    s = np.append(spec[:inside], edge)
+    high, low = peak, edge
+    for i in range(1, b.size - 1):
+        if s[i] >= s[i - 1] and s[i] >= s[i + 1] and s[i] > peak * (1 - 1e-12):
+            high = max(high, _extremum(w, float(b[i - 1]), float(b[i + 1]), 1.0))
+        elif s[i] <= s[i - 1] and s[i] <= s[i + 1]:
+            low = min(low, _extremum(w, float(b[i - 1]), float(b[i + 1]), -1.0))
+    over = 20.0 * math.log10(high / peak)
+    droop = 20.0 * math.log10(low / peak)
+    if over > 0.0 and round(over, 4) == round(-droop, 4):
+        published = _table().get(w.name, {}).get("flatness")
+        if published is not None:
+            return over if published > 0 else droop
+    return over if over > -droop else droop
 
 
 def window_spec(win: Any) -> str | dict[str, Any]:
