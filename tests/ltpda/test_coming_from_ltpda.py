@@ -189,6 +189,15 @@ def test_psdconf_dof_rounding(pair):
     dof = s.getdof().y
     assert round(dof[5]) == ltpda_dof and dof[5] != ltpda_dof
     assert dof[0] == pytest.approx(dof[5] / 2)  # DC: half; LTPDA uses one value everywhere
+    # the option: LTPDA's bounds y·ν/χ²_ν(1 − α/2), y·ν/χ²_ν(α/2) with the one rounded ν
+    import scipy.stats
+
+    lo, hi = s.psdconf(conf=95, dof="ltpda")
+    c = ltpda_dof / scipy.stats.chi2.ppf([0.975, 0.025], ltpda_dof)
+    np.testing.assert_allclose(lo.y, s.y * c[0], rtol=1e-12)
+    np.testing.assert_allclose(hi.y, s.y * c[1], rtol=1e-12)
+    lo_exact, _ = s.psdconf(conf=95)
+    assert abs(lo_exact.y[5] / lo.y[5] - 1) > 1e-6
 
 
 def test_lpsd_plan_and_ltpda_core_first_segment(pair):

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Iterator
 from typing import Any
 from xml.etree.ElementTree import Element
@@ -110,12 +111,21 @@ _FLOAT = r"[-+]?(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|Inf|inf|NaN
 
 def _plain_numbers(text: str, where: str) -> np.ndarray:
     """Whitespace-separated real numbers (MATLAB ``%.17g``, ``NaN``, ``Inf``)."""
-    arr = np.fromstring(text, dtype=np.float64, sep=" ")  # parses; never evaluates
-    # fromstring stops silently at a bad token: compare with the number of tokens
-    tokens = len(text.split())
-    if arr.size != tokens:
-        bad = text.split()[arr.size] if arr.size < tokens else "?"
-        raise _fail(where, f"value {arr.size + 1} ({bad[:40]!r}) is not a number")
+    with warnings.catch_warnings():
+        # numpy signals a token it cannot read with a DeprecationWarning (an error here)
+        warnings.simplefilter("error", DeprecationWarning)
+        try:
+            arr = np.fromstring(text, dtype=np.float64, sep=" ")  # parses; never evaluates
+        except (DeprecationWarning, ValueError):
+            arr = None
+    tokens = text.split()
+    if arr is None or arr.size != len(tokens):
+        for i, tok in enumerate(tokens):
+            try:
+                float(tok)
+            except ValueError:
+                raise _fail(where, f"value {i + 1} ({tok[:40]!r}) is not a number") from None
+        raise _fail(where, f"{len(tokens)} values could not be read as numbers")
     return arr
 
 

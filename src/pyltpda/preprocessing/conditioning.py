@@ -28,6 +28,7 @@ from pyltpda.preprocessing._common import (
     to_x,
 )
 from pyltpda.units import format_unit, parse_unit
+from pyltpda.validation import one_of
 
 __all__ = ["bin_data", "detrend", "diff", "gapfilling", "integrate", "offset", "scale", "smoother",
            "spikecleaning", "timeaverage"]
@@ -409,8 +410,7 @@ def timeaverage(ts: TimeSeries, *, times: Any = None, start: Any = None, duratio
         raise ParameterError(f"timeaverage: the data {ts.name!r} is empty")
     if method not in ("mean", "median"):
         raise ParameterError(f"timeaverage: method={method!r} must be 'mean' or 'median'")
-    if placement not in ("centre", "mean"):
-        raise ParameterError(f"timeaverage: placement={placement!r} must be 'centre' or 'mean'")
+    placement = one_of(placement, "placement", ("centre", "mean"), opname="timeaverage")
     if (times is None) == (start is None):
         raise ParameterError("timeaverage: give either times or start/duration/repetitions")
     if times is not None:

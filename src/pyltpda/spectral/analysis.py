@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -36,6 +37,7 @@ from pyltpda.spectral._lpsd import segment_starts
 from pyltpda.spectral._welch import onesided_factor
 from pyltpda.spectral.welch import plan_welch
 from pyltpda.spectral.windows import DEFAULT_WINDOW, resolve_window
+from pyltpda.validation import one_of
 
 __all__ = ["getdof", "linedetect", "psdconf", "spectrogram"]
 
@@ -174,8 +176,26 @@ def getdof(spectrum: FrequencySeries) -> FrequencySeries:
                                   name=f"dof({spectrum.name})")
 
 
+def _ltpda_dof(s: FrequencySeries) -> np.ndarray:
+    """LTPDA psdconf's single, rounded ν of a Welch spectrum."""
+    info = s.procinfo
+    params = dict(info.get("win_params") or {})
+    spec = info["win"] if not params else {"name": info["win"], **params}
+    nfft, navs, xi = int(info["nfft"]), int(info["navs"]), float(info["olap"]) / 100.0
+    if navs < 2:
+        return np.full(len(s), 2.0)
+    w = resolve_window(spec, nfft).values
+    w = w / np.sqrt(np.dot(w, w))
+    ntot = math.ceil(navs * (nfft - xi * nfft) + xi * nfft)
+    shift = (ntot - nfft) // (navs - 1)
+    sm = sum((1.0 - m / navs) * float(np.dot(w[: nfft - m * shift], w[m * shift:])) ** 2
+             for m in range(1, navs) if m * shift < nfft)
+    return np.full(len(s), float(round(2.0 * navs / (1.0 + 2.0 * sm))))
+
+
 @operation("psdconf", category="spectral", methods=(FrequencySeries,))
-def psdconf(spectrum: FrequencySeries, *, conf: float = 95.0) -> tuple[FrequencySeries, FrequencySeries]:
+def psdconf(spectrum: FrequencySeries, *, conf: float = 95.0,
+            dof: str = "exact") -> tuple[FrequencySeries, FrequencySeries]:
     """Lower and upper χ² confidence bounds of a ``psd``/``lpsd`` estimate (LTPDA ``psdconf``).
 
     With ``ν`` from :func:`getdof`, the bounds of a power estimate ``S`` at
@@ -189,6 +209,13 @@ def psdconf(spectrum: FrequencySeries, *, conf: float = 95.0) -> tuple[Frequency
         From ``psd``/``asd``/``lpsd`` (its ``procinfo`` describes the estimate).
     conf : float
         Confidence level in percent, (0, 100); default 95.
+    dof : {"exact", "ltpda"}
+        ``"exact"``: ν of every bin from :func:`getdof` (DC and Nyquist
+        halved).  ``"ltpda"``: LTPDA's ``psdconf``: for Welch spectra one ν for
+        every bin, ``round(2K / (1 + 2 Σ (1 − m/K) |Σ w w_{m n}|²))`` with
+        LTPDA's segment shift ``n = floor((Ntot − nfft)/(K − 1))``,
+        ``Ntot = ceil(K(nfft − ξ nfft) + ξ nfft)``; for LPSD spectra each bin's ν
+        rounded.
 
     Returns
     -------
@@ -205,7 +232,10 @@ def psdconf(spectrum: FrequencySeries, *, conf: float = 95.0) -> tuple[Frequency
     """
     if isinstance(conf, bool) or not isinstance(conf, int | float | np.number) or not 0 < float(conf) < 100:
         raise ParameterError(f"conf={conf!r} must be a confidence level in percent, in (0, 100)")
+    rule = one_of(dof, "dof", ("exact", "ltpda"), opname="psdconf")
     dof = _spectrum_dof(spectrum, "psdconf")
+    if rule == "ltpda":
+        dof = _ltpda_dof(spectrum) if spectrum.procinfo.get("method") == "welch" else np.round(dof)
     p = float(conf) / 100.0
     amplitude = spectrum.procinfo["scale"] in ("ASD", "AS")
     power = spectrum.y**2 if amplitude else spectrum.y

@@ -48,6 +48,7 @@ from pyltpda.spectral._common import (
 from pyltpda.spectral._detrend import check_order
 from pyltpda.spectral._welch import onesided_factor, plan_segments, welch_sums
 from pyltpda.spectral.windows import DEFAULT_WINDOW, Window, resolve_window
+from pyltpda.validation import as_bool, one_of
 
 __all__ = ["asd", "cohere", "cpsd", "nfft_from_navs", "overlap_samples", "plan_welch", "psd", "tfe"]
 
@@ -135,24 +136,15 @@ def _density(sums: Any, key: str, window: Window, fs: float, scale: str) -> tupl
     return sums[key].mean * norm, sums[key].std_of_mean() * norm
 
 
-def _check_flag(value: Any, name: str) -> bool:
-    if not isinstance(value, bool | np.bool_):
-        raise ParameterError(f"{name}={value!r} must be True or False")
-    return bool(value)
-
-
 def check_convention(convention: Any) -> str:
     """``"pyltpda"`` (⟨conj(X)·Y⟩, as scipy.signal.csd) or ``"ltpda"`` (LTPDA's function)."""
-    if not isinstance(convention, str) or convention.lower() not in ("pyltpda", "ltpda"):
-        raise ParameterError(f"convention={convention!r} must be 'pyltpda' (<conj(X) Y>) or "
-                             "'ltpda' (LTPDA's convention)")
-    return convention.lower()
+    return one_of(convention, "convention", ("pyltpda", "ltpda"))
 
 
 def _dropped(window: Window, drop: Any, info: dict[str, Any], f: np.ndarray,
              *arrays: np.ndarray | None) -> tuple[Any, ...]:
     """Apply ``drop_window_bins``: remove the window's ``skip`` lowest bins (LTPDA's default)."""
-    skip = window.skip if _check_flag(drop, "drop_window_bins") else 0
+    skip = window.skip if as_bool(drop, "drop_window_bins") else 0
     info["dropped_bins"] = skip
     if skip == 0:
         return (f, *arrays)
