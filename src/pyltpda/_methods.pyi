@@ -362,7 +362,7 @@ class FrequencySeriesMethods:
         Recorded operation ``linedetect``; see :func:`pyltpda.describe`.
         """
 
-    def psdconf(self, *, conf: float = ...) -> tuple[FrequencySeries, FrequencySeries]:
+    def psdconf(self, *, conf: float = ..., dof: str = ...) -> tuple[FrequencySeries, FrequencySeries]:
         """Lower and upper χ² confidence bounds of a ``psd``/``lpsd`` estimate (LTPDA ``psdconf``).
 
         Recorded operation ``psdconf``; see :func:`pyltpda.describe`.
@@ -815,7 +815,7 @@ class SSMMethods:
 class TimeSeriesMethods:
     __slots__ = ()
 
-    def asd(self, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., progress: bool | None = ...) -> FrequencySeries:
+    def asd(self, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., drop_window_bins: bool = ..., progress: bool | None = ...) -> FrequencySeries:
         """Amplitude spectral density: ``psd(..., scale="ASD")`` (units/√Hz).
 
         Recorded operation ``asd``; see :func:`pyltpda.describe`.
@@ -834,13 +834,13 @@ class TimeSeriesMethods:
         Recorded operation ``chirp``; see :func:`pyltpda.describe`.
         """
 
-    def cohere(self, other: TimeSeries, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., type: str = ..., progress: bool | None = ...) -> FrequencySeries:
+    def cohere(self, other: TimeSeries, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., type: str = ..., drop_window_bins: bool = ..., progress: bool | None = ...) -> FrequencySeries:
         """Coherence of ``ts`` and ``other``: magnitude-squared (``type="MS"``) or complex (``"C"``).
 
         Recorded operation ``cohere``; see :func:`pyltpda.describe`.
         """
 
-    def cpsd(self, other: TimeSeries, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., scale: str = ..., progress: bool | None = ...) -> FrequencySeries:
+    def cpsd(self, other: TimeSeries, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., scale: str = ..., convention: str = ..., drop_window_bins: bool = ..., progress: bool | None = ...) -> FrequencySeries:
         """Cross-spectral density ``2 ⟨conj(X)·Y⟩ / (fs Σw²)`` of ``ts`` (X) and ``other`` (Y).
 
         Recorded operation ``cpsd``; see :func:`pyltpda.describe`.
@@ -858,8 +858,8 @@ class TimeSeriesMethods:
         Recorded operation ``detrend``; see :func:`pyltpda.describe`.
         """
 
-    def diff(self, *, order: int = ..., method: str = ..., m: float = ...) -> Any:
-        """Numerical first or second derivative with respect to x.
+    def diff(self, *, order: int = ..., method: str = ..., m: float | None = ...) -> Any:
+        """Numerical derivative with respect to x (first or second; zero-order FPS smoothing).
 
         Recorded operation ``diff``; see :func:`pyltpda.describe`.
         """
@@ -950,13 +950,13 @@ class TimeSeriesMethods:
         Recorded operation ``interpmissing``; see :func:`pyltpda.describe`.
         """
 
-    def lcohere(self, other: TimeSeries, *, kdes: int = ..., jdes: int = ..., kmin: int = ..., lmin: int = ..., win: Any = ..., olap: float | None = ..., order: int = ..., type: str = ..., plan: str = ..., fmin: float | None = ..., fmax: float | None = ..., progress: bool | None = ...) -> FrequencySeries:
+    def lcohere(self, other: TimeSeries, *, kdes: int = ..., jdes: int = ..., kmin: int = ..., lmin: int = ..., win: Any = ..., olap: float | None = ..., order: int = ..., type: str = ..., plan: str = ..., fmin: float | None = ..., fmax: float | None = ..., convention: str = ..., progress: bool | None = ...) -> FrequencySeries:
         """Log-frequency coherence: magnitude-squared (``type="MS"``) or complex (``"C"``).
 
         Recorded operation ``lcohere``; see :func:`pyltpda.describe`.
         """
 
-    def lcpsd(self, other: TimeSeries, *, kdes: int = ..., jdes: int = ..., kmin: int = ..., lmin: int = ..., win: Any = ..., olap: float | None = ..., order: int = ..., scale: str = ..., plan: str = ..., fmin: float | None = ..., fmax: float | None = ..., progress: bool | None = ...) -> FrequencySeries:
+    def lcpsd(self, other: TimeSeries, *, kdes: int = ..., jdes: int = ..., kmin: int = ..., lmin: int = ..., win: Any = ..., olap: float | None = ..., order: int = ..., scale: str = ..., plan: str = ..., fmin: float | None = ..., fmax: float | None = ..., convention: str = ..., progress: bool | None = ...) -> FrequencySeries:
         """Log-frequency cross-spectral density ``2 ⟨conj(X)·Y⟩ / (fs Σw²)`` (``scale`` PSD or PS).
 
         Recorded operation ``lcpsd``; see :func:`pyltpda.describe`.
@@ -987,7 +987,7 @@ class TimeSeriesMethods:
         Recorded operation ``pad``; see :func:`pyltpda.describe`.
         """
 
-    def psd(self, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., scale: str = ..., progress: bool | None = ...) -> FrequencySeries:
+    def psd(self, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., scale: str = ..., drop_window_bins: bool = ..., progress: bool | None = ...) -> FrequencySeries:
         """Welch-averaged one-sided power spectral density (LTPDA ``ao/psd``).
 
         Recorded operation ``psd``; see :func:`pyltpda.describe`.
@@ -1062,13 +1062,13 @@ class TimeSeriesMethods:
         Recorded operation ``square``; see :func:`pyltpda.describe`.
         """
 
-    def tfe(self, other: TimeSeries, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., progress: bool | None = ...) -> FrequencySeries:
+    def tfe(self, other: TimeSeries, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., drop_window_bins: bool = ..., progress: bool | None = ...) -> FrequencySeries:
         """Transfer-function estimate from ``ts`` (input) to ``other`` (output): ``Sxy / Sxx``.
 
         Recorded operation ``tfe``; see :func:`pyltpda.describe`.
         """
 
-    def timeaverage(self, *, times: Any = ..., start: Any = ..., duration: float | None = ..., repetitions: int = ..., period: float | None = ..., skip: float = ..., method: str = ...) -> TimeSeries:
+    def timeaverage(self, *, times: Any = ..., start: Any = ..., duration: float | None = ..., repetitions: int = ..., period: float | None = ..., skip: float = ..., method: str = ..., placement: str = ...) -> TimeSeries:
         """Average the samples within time windows; one output sample per window.
 
         Recorded operation ``timeaverage``; see :func:`pyltpda.describe`.
@@ -1121,8 +1121,8 @@ class XYDataMethods:
         Recorded operation ``detrend``; see :func:`pyltpda.describe`.
         """
 
-    def diff(self, *, order: int = ..., method: str = ..., m: float = ...) -> Any:
-        """Numerical first or second derivative with respect to x.
+    def diff(self, *, order: int = ..., method: str = ..., m: float | None = ...) -> Any:
+        """Numerical derivative with respect to x (first or second; zero-order FPS smoothing).
 
         Recorded operation ``diff``; see :func:`pyltpda.describe`.
         """
