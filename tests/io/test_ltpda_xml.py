@@ -88,16 +88,15 @@ def test_pyltpda_info_shows_the_ltpda_history(capsys):
 
 
 def test_rebuild_native_file_and_script_start_from_the_imported_data(tmp_path):
+    from pyltpda.testing import assert_replays
+
     s = lt.load(EX1)
-    assert lt.rebuild(s).equals(s)
+    assert_replays(s, tmp_path)        # rebuild, native file, script in a fresh process, repository
     s.save(tmp_path / "s.lt")
     back = lt.load(tmp_path / "s.lt")
-    assert back.equals(s) and [x.op for x in back.history.steps()] == [x.op for x in s.history.steps()]
+    assert [x.op for x in back.history.steps()] == [x.op for x in s.history.steps()]
     script = s.history.to_script()
     assert "lt.io.import_ltpda(" in script and "randn(size(t))" in script  # inert text only
-    ns: dict = {}
-    exec(compile(script.replace('if __name__ == "__main__"', "if False"), "s.py", "exec"), ns)
-    assert ns["result"].equals(s)
 
 
 def test_cli_import_and_repository_submit(tmp_path, capsys):
