@@ -4,8 +4,9 @@ A builder is a plain function ``f(**parameters) -> (A, B, C, D)`` registered
 with a fixed block structure and parameter defaults (values, units,
 descriptions).  ``ssm_model(name, **params)`` builds one; models built this
 way can be re-evaluated with other parameter values (``set_parameters``),
-which is what fitting needs.  The LPF models of a later issue register here
-with :func:`register_ssm_model`.
+which is what fitting needs.  The LISA Pathfinder blocks and closed loops
+(:mod:`pyltpda.lpf`) register here with :func:`register_ssm_model` and
+:func:`register_ssm_variants`.
 
 Definitions follow LTPDA (see REFERENCES.md).
 """
@@ -24,8 +25,8 @@ from pyltpda.ssm import _core
 from pyltpda.ssm.blocks import Block, Parameter, addresses, as_blocks, as_parameters
 from pyltpda.units import format_unit
 
-__all__ = ["DEFAULT_SSM_MODEL", "ModelSpec", "build_core", "get_model_spec", "register_ssm_model",
-           "ssm_model_specs"]
+__all__ = ["DEFAULT_SSM_MODEL", "ModelSpec", "build_core", "builder_recipe", "get_model_spec",
+           "register_ssm_model", "register_ssm_variants", "ssm_model_specs", "variant_recipe"]
 
 #: The model ``ssm_model()`` builds when no name is given.
 DEFAULT_SSM_MODEL = "HARMONIC_OSC_1D"
@@ -43,9 +44,16 @@ class ModelSpec:
     parameters: Mapping[str, Parameter]
     description: str = ""
     timestep: float = 0.0
+    #: ``variants(dim=, continuous=, version=) -> recipe`` for models built from several
+    #: builders (assembled) or offered in several forms; None for a plain builder model.
+    variants: Callable[..., dict[str, Any]] | None = None
+    #: Hidden models are building blocks of variants: not listed by ``ssm_models()``.
+    hidden: bool = False
 
     def info(self) -> dict[str, Any]:
         """Ports and parameters, as plain values."""
+        if self.builder is None and self.variants is not None:
+            return _variant_info(self)
         return {
             "description": self.description,
             "timestep": self.timestep,
@@ -66,22 +74,91 @@ _MODELS: dict[str, ModelSpec] = {}
 def register_ssm_model(name: str, builder: Callable[..., tuple[Any, Any, Any, Any]], *,
                        inputs: Sequence[Any], states: Sequence[Any], outputs: Sequence[Any],
                        parameters: Mapping[str, Any], description: str = "",
-                       timestep: float = 0.0) -> ModelSpec:
+                       timestep: float = 0.0, variants: Callable[..., dict[str, Any]] | None = None,
+                       hidden: bool = False) -> ModelSpec:
     """Register a model builder under ``name`` (upper-cased; unique).
 
     ``builder(**values)`` receives every parameter as a float and returns
-    ``(A, B, C, D)`` for the given blocks.  ``parameters`` maps names to
-    ``(default, units, description)``.
+    ``(A, B, C, D)`` for the given blocks (or ``(A, B, C, D, states)`` when the
+    state blocks depend on the parameters).  ``parameters`` maps names to
+    ``(default, units, description)``.  ``variants``, when given, is called by
+    ``ssm_model(name, dim=, continuous=, version=)`` with those options (None
+    when not given) and returns the recipe to build (e.g. the builder model
+    discretised, or another builder); ``hidden`` models are not listed.
     """
     key = name.upper()
     if key in _MODELS:
         raise ValueError(f"ssm model {key!r} is already registered")
     spec = ModelSpec(key, builder, as_blocks(inputs, "input"), as_blocks(states, "state"),
                      as_blocks(outputs, "output"), MappingProxyType(as_parameters(parameters)),
-                     description, float(timestep))
+                     description, float(timestep), variants, bool(hidden))
     build_core(key, {}, spec=spec)  # validate the defaults now
     _MODELS[key] = spec
     return spec
+
+
+def register_ssm_variants(name: str, variants: Callable[..., dict[str, Any]], *,
+                          description: str = "") -> ModelSpec:
+    """Register a model made only of other registered models (e.g. an assembled closed loop).
+
+    ``variants(dim=, continuous=, version=)`` returns the recipe (a tree of
+    ``{"op": "builder", ...}``, ``"assemble"``, ``"discretize"``, ... steps, see
+    :mod:`pyltpda.ssm.model`); its parameters are those of the builders in it.
+    """
+    key = name.upper()
+    if key in _MODELS:
+        raise ValueError(f"ssm model {key!r} is already registered")
+    spec = ModelSpec(key, None, (), (), (), MappingProxyType({}), description, 0.0,  # type: ignore[arg-type]
+                     variants, False)
+    _MODELS[key] = spec
+    return spec
+
+
+def builder_recipe(name: str, **values: float) -> dict[str, Any]:
+    """The recipe step of builder model ``name`` with its defaults (``values`` override them)."""
+    spec = get_model_spec(name)
+    params = {k: float(p.value) for k, p in spec.parameters.items()}
+    for k, v in values.items():
+        if k not in params:
+            raise ParameterError(f"ssm model {spec.name!r} has no parameter {k!r}")
+        params[k] = float(v)
+    return {"op": "builder", "name": spec.name, "params": params}
+
+
+def variant_recipe(spec: ModelSpec, dim: Any = None, continuous: Any = None,
+                   version: Any = None) -> dict[str, Any]:
+    """The recipe ``ssm_model(spec.name, dim=, continuous=, version=)`` builds."""
+    if spec.variants is not None:
+        return spec.variants(dim=dim, continuous=continuous, version=version)
+    if dim is not None and dim != 1:
+        raise ParameterError(f"ssm model {spec.name!r} has no dim option (got dim={dim!r})")
+    if continuous is not None and bool(continuous) != (spec.timestep == 0):
+        kind = "continuous" if spec.timestep == 0 else "discrete"
+        raise ParameterError(f"ssm model {spec.name!r} is {kind} only (got continuous={continuous!r}); "
+                             "use model.discretize(dt) for a discrete model")
+    if version is not None:
+        raise ParameterError(f"ssm model {spec.name!r} has no versions (got version={version!r})")
+    return builder_recipe(spec.name)
+
+
+def _variant_info(spec: ModelSpec) -> dict[str, Any]:
+    from pyltpda.ssm.model import recipe_parameters, replay
+
+    recipe = variant_recipe(spec)
+    core = replay(recipe, (), {})
+    params = recipe_parameters(recipe)
+    return {
+        "description": spec.description,
+        "timestep": core.timestep,
+        "inputs": addresses(core.inputs),
+        "states": addresses(core.states),
+        "outputs": addresses(core.outputs),
+        "units": {f"{b.name}.{p.name}": format_unit(p.units)
+                  for blocks in (core.inputs, core.states, core.outputs) for b in blocks
+                  for p in b.ports},
+        "parameters": {k: {"value": p.value, "units": format_unit(p.units), "description": p.description}
+                       for k, p in params.items()},
+    }
 
 
 def get_model_spec(name: str) -> ModelSpec:
@@ -91,14 +168,17 @@ def get_model_spec(name: str) -> ModelSpec:
     if spec is None:
         import difflib
 
-        close = difflib.get_close_matches(name.upper(), list(_MODELS), n=3, cutoff=0.3)
+        shown = [k for k, v in _MODELS.items() if not v.hidden]
+        close = difflib.get_close_matches(name.upper(), shown, n=3, cutoff=0.3)
         hint = f"; closest: {', '.join(close)}" if close else ""
-        raise ParameterError(f"unknown ssm model {name!r}{hint} (known: {', '.join(sorted(_MODELS))})")
+        raise ParameterError(f"unknown ssm model {name!r}{hint} (known: {', '.join(sorted(shown))})")
     return spec
 
 
-def ssm_model_specs() -> Mapping[str, ModelSpec]:
-    return MappingProxyType(_MODELS)
+def ssm_model_specs(hidden: bool = False) -> Mapping[str, ModelSpec]:
+    if hidden:
+        return MappingProxyType(_MODELS)
+    return MappingProxyType({k: v for k, v in _MODELS.items() if not v.hidden})
 
 
 def build_core(name: str, values: Mapping[str, Any], *, spec: ModelSpec | None = None) -> _core.Core:
@@ -111,8 +191,12 @@ def build_core(name: str, values: Mapping[str, Any], *, spec: ModelSpec | None =
             raise ParameterError(f"ssm model {spec.name!r} has no parameter {k!r} "
                                  f"(parameters: {', '.join(params) or 'none'})")
         params[k] = p.with_value(v)
-    A, B, C, D = spec.builder(**{k: p.value for k, p in params.items()})
-    return _core.make_core(A, B, C, D, timestep=spec.timestep, inputs=spec.inputs, states=spec.states,
+    out = spec.builder(**{k: p.value for k, p in params.items()})
+    # a builder whose state count depends on its parameters (e.g. a delay of n samples)
+    # returns its state blocks as a fifth element
+    states = spec.states if len(out) == 4 else as_blocks(out[4], "state")
+    A, B, C, D = out[:4]
+    return _core.make_core(A, B, C, D, timestep=spec.timestep, inputs=spec.inputs, states=states,
                            outputs=spec.outputs, params=params)
 
 

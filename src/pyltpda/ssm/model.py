@@ -130,6 +130,28 @@ def _builder_params(recipe: Any, out: dict[str, list[str]]) -> None:
     _builder_params(recipe.get("model"), out)
 
 
+def recipe_parameters(recipe: Any) -> dict[str, Parameter]:
+    """Every builder parameter in ``recipe`` with its recorded value (first occurrence wins)."""
+    from pyltpda.ssm.builtin import get_model_spec
+
+    out: dict[str, Parameter] = {}
+
+    def walk(r: Any) -> None:
+        if not isinstance(r, dict):
+            return
+        if r.get("op") == "builder":
+            spec = get_model_spec(r["name"])
+            for k, v in r["params"].items():
+                if k not in out:
+                    out[k] = spec.parameters[k].with_value(v)
+        for c in r.get("models", ()):
+            walk(c)
+        walk(r.get("model"))
+
+    walk(recipe)
+    return out
+
+
 def _core_json(core: _core.Core) -> dict[str, Any]:
     return {"timestep": core.timestep, "inputs": blocks_json(core.inputs),
             "states": blocks_json(core.states), "outputs": blocks_json(core.outputs),

@@ -15,8 +15,14 @@ from pyltpda.history.registry import operation
 from pyltpda.objects.base import readonly
 from pyltpda.ssm import _core
 from pyltpda.ssm.blocks import Block, as_blocks, as_parameters, blocks_json
-from pyltpda.ssm.builtin import DEFAULT_SSM_MODEL, build_core, get_model_spec, ssm_model_specs
-from pyltpda.ssm.model import SSM, compose
+from pyltpda.ssm.builtin import (
+    DEFAULT_SSM_MODEL,
+    build_core,
+    get_model_spec,
+    ssm_model_specs,
+    variant_recipe,
+)
+from pyltpda.ssm.model import SSM, compose, recipe_parameters, replay
 
 __all__ = ["append", "assemble", "ssm_model", "ssm_models"]
 
@@ -94,11 +100,35 @@ def _ssm_op(A: Any = None, B: Any = None, C: Any = None, D: Any = None, *,
 
 
 @operation("ssm_model", category="ssm", script="function:lt.ssm_model")
-def ssm_model(name: str = DEFAULT_SSM_MODEL, **params: float) -> SSM:
+def ssm_model(name: str = DEFAULT_SSM_MODEL, *, dim: int | None = None, continuous: bool | None = None,
+              version: str | None = None, **params: float) -> SSM:
     """A built-in state-space model, with parameters overridable by keyword.
 
     ``ssm_models()`` lists the names with their ports and parameters.
     Models made here can be re-evaluated with :meth:`SSM.set_parameters`.
+
+    Parameters
+    ----------
+    name : str
+        The registered model (case-insensitive), e.g. ``"HARMONIC_OSC_1D"``,
+        ``"SMD"``, ``"SIMPLE_PENDULUM"``, or the LISA Pathfinder models
+        ``"LTP"``, ``"LPF"`` and their blocks (see :mod:`pyltpda.lpf`).
+    dim : int, optional
+        Number of dimensions, for models that offer several (the LPF models:
+        only 1).  None: the model's default.
+    continuous : bool, optional
+        Continuous (True) or discrete (False) form, for models that offer both
+        (the LPF models: default False, 10 Hz).  None: the model's default;
+        a plain continuous model refuses ``False``.
+    version : str, optional
+        A named variant (the LPF noise configurations ``"2016"``, ``"2018"``).
+    **params : float
+        Parameter values overriding the defaults (names as listed by
+        ``ssm_models()[name]["parameters"]``).
+
+    Returns
+    -------
+    SSM
 
     Examples
     --------
@@ -110,9 +140,21 @@ def ssm_model(name: str = DEFAULT_SSM_MODEL, **params: float) -> SSM:
     array([-0.1+0.1732j, -0.1-0.1732j])
     """
     spec = get_model_spec(name)
-    core = build_core(spec.name, params)
-    recipe = {"op": "builder", "name": spec.name,
-              "params": {k: p.value for k, p in core.params.items()}}
+    if spec.variants is None and dim is None and continuous is None and version is None:
+        core = build_core(spec.name, params)
+        recipe = {"op": "builder", "name": spec.name,
+                  "params": {k: p.value for k, p in core.params.items()}}
+        return SSM._from_core(core, name=spec.name, description=spec.description, recipe=recipe)
+    recipe = variant_recipe(spec, dim=dim, continuous=continuous, version=version)
+    known = recipe_parameters(recipe)
+    for k in params:
+        if k not in known:
+            raise ParameterError(f"ssm model {spec.name!r} has no parameter {k!r} "
+                                 f"(parameters: {', '.join(sorted(known)) or 'none'})")
+    values = {k: known[k].with_value(v).value for k, v in params.items()}
+    core = replay(recipe, (), values)
+    model = SSM._from_core(core, name=spec.name, description=spec.description, recipe=recipe)
+    recipe = model._set_recipe_values(values)
     return SSM._from_core(core, name=spec.name, description=spec.description, recipe=recipe)
 
 
