@@ -125,6 +125,11 @@ from pyltpda.ssm import SSM, Block, Port, assemble, ssm_model, ssm_models
 
 __all__ += ["SSM", "Block", "Port", "assemble", "ssm", "ssm_model", "ssm_models"]
 
+# --- LISA Pathfinder models ---
+from pyltpda import lpf
+
+__all__ += ["lpf"]
+
 # --- repository (issue 7) ---
 from pyltpda.repository import Repository
 

@@ -106,7 +106,11 @@ def _eom(EOM_TM1_M: float, EOM_TM2_M: float, EOM_SC_M: float, EOM_TM1_STIFF_XX: 
     B[3] = f2 / m2 - fsc / msc
     C = np.zeros((2, 4))
     C[0, 0] = C[1, 2] = 1.0
-    return A, B, C, np.zeros((2, 8))
+    # states (x1, v1, x12, v12): the differential coordinate is a state of its own, so that
+    # x12 = x2 - x1 (small, under the suspension loop) is not a difference of large numbers
+    P = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [-1.0, 0, 1.0, 0], [0, -1.0, 0, 1.0]])
+    Pi = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [1.0, 0, 1.0, 0], [0, 1.0, 0, 1.0]])
+    return P @ A @ Pi, P @ B, C @ Pi, np.zeros((2, 8))
 
 
 register_ssm_model(
@@ -118,9 +122,10 @@ register_ssm_model(
             _x("DIST_TM", [_F_TM1, _F_TM2], "force noise on the test masses"),
             _x("SIGNAL_TM", [_F_TM1, _F_TM2], "injected forces on the test masses"),
             _x("SIGNAL_SC", [_F_SC], "injected force on the spacecraft")],
-    states=[_x("EOM", [("tm1_x", "m", "x1"), ("tm1_vx", "m s^-1", "dx1/dt"),
-                       ("tm2_x", "m", "x2"), ("tm2_vx", "m s^-1", "dx2/dt")],
-               "TM positions and velocities relative to the spacecraft")],
+    states=[_x("EOM", [("x1", "m", "TM1 relative to the spacecraft"),
+                       ("v1", "m s^-1", "dx1/dt"), ("x12", "m", "TM2 relative to TM1"),
+                       ("v12", "m s^-1", "dx12/dt")],
+               "TM positions and velocities")],
     outputs=[_x("EOM", [_X_TM1, _X_TM2], "TM positions relative to the spacecraft")],
     parameters=defaults(_EOM_PARAMS),
     description="three-body dynamics along x (TM1, TM2, spacecraft), LPF.md §1.1",

@@ -5,6 +5,8 @@ No history, no units, no blocks: matrices in, matrices out.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy import linalg
 
@@ -117,8 +119,8 @@ def freqresp(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, f: np.n
              dt: float = 0.0) -> np.ndarray:
     """H[k] = C (s_k I − A)⁻¹ B + D, shape (len(f), p, m); s = 2πif or z = e^{2πif dt}.
 
-    The state matrix is first reduced to upper Hessenberg form (A = Q H Qᵀ),
-    so each frequency costs one Hessenberg solve.
+    The state matrix is balanced (diagonal similarity scaling); each frequency
+    costs one LU solve in the balanced coordinates.
     """
     f = np.asarray(f, dtype=np.float64)
     n = A.shape[0]
@@ -127,23 +129,31 @@ def freqresp(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, f: np.n
     out[:] = D
     if n == 0 or p == 0 or m == 0:
         return out
-    H, Q = linalg.hessenberg(A, calc_q=True)
-    Bq = Q.T @ B
-    Cq = C @ Q
+    # diagonal similarity balancing (as MATLAB's freqresp), then an LU solve per frequency in the
+    # balanced coordinates.  Models assembled from blocks in physical units (m, N, controller
+    # states) are badly scaled; an orthogonal (Hessenberg) reduction mixes their scales and lost
+    # up to 8 digits on the LPF closed loop, the diagonal scaling loses none.
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)   # scipy warns on zero rows (shift registers)
+        _, (scale, _perm) = linalg.matrix_balance(A, permute=False, separate=True)
+    if not np.all(np.isfinite(scale) & (scale > 0)):
+        scale = np.ones(n)
+    A = (A * scale[None, :]) / scale[:, None]
+    Bs, Cs = B / scale[:, None], C * scale[None, :]
     s = _points(f, dt)
     eye = np.eye(n)
     chunk = max(1, int(2_000_000 // max(n * n, 1)))
     for start in range(0, f.size, chunk):
         sk = s[start:start + chunk]
-        M = sk[:, None, None] * eye - H  # (k, n, n)
+        M = sk[:, None, None] * eye - A  # (k, n, n)
         try:
-            X = np.linalg.solve(M, np.broadcast_to(Bq, (sk.size, n, m)))
+            X = np.linalg.solve(M, np.broadcast_to(Bs, (sk.size, n, m)))
         except np.linalg.LinAlgError:
             bad = [float(fk) for fk, sv in zip(f[start:start + chunk], sk, strict=True)
-                   if abs(np.linalg.det(sv * eye - H)) == 0]
+                   if abs(np.linalg.det(sv * eye - A)) == 0]
             raise ParameterError(f"the response is infinite at f={bad[:3]!r} Hz (a pole on the "
                                  "frequency axis)") from None
-        out[start:start + chunk] += Cq @ X
+        out[start:start + chunk] += Cs @ X
     return out
 
 
