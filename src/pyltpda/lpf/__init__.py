@@ -9,10 +9,13 @@ from __future__ import annotations
 
 from pyltpda.lpf import blocks as _blocks  # noqa: F401 - registers the blocks and LTP/LPF
 from pyltpda.lpf._params import NOISE_CONFIGURATIONS, PARAMETERS, TRUE_VALUES, ParameterInfo
+from pyltpda.lpf.o2a import dg_asd, ifo2acc
+from pyltpda.lpf.signals import INJECTION_AMPLITUDES, injection, requirement
 from pyltpda.lpf.tf import TFModel, tf_bode, tf_model
 
-__all__ = ["NOISE_CONFIGURATIONS", "TRUE_VALUES", "ParameterInfo", "TFModel", "parameters",
-           "tf_bode", "tf_model"]
+__all__ = ["INJECTION_AMPLITUDES", "NOISE_CONFIGURATIONS", "TRUE_VALUES", "ParameterInfo",
+           "TFModel", "dg_asd", "ifo2acc", "injection", "parameters", "requirement", "tf_bode",
+           "tf_model"]
 
 
 def parameters() -> dict[str, ParameterInfo]:

@@ -21,7 +21,7 @@ approximants (phase error < 1e-10 below 1 Hz for delays ≤ 0.4 s), discrete 10 
 exact unit delays plus a first-order Thiran all-pass for a fractional remainder.  Discrete
 models are built from discrete blocks: the continuous blocks (EOM, IFO, CAPACT, DFACS, noise
 shapes) discretised at 0.1 s with LTPDA's default ``"internal"`` method, DELAY and FEEPS
-natively discrete.
+natively discrete; the plant (EOM) with a first-order hold.
 """
 
 from __future__ import annotations
@@ -407,6 +407,10 @@ register_ssm_model(
 # -- variants and assembled models ---------------------------------------------------------------------
 
 _DISCRETE_NATIVE = {"DELAY": "LPF_DELAY_10HZ", "FEEPS": "LPF_FEEPS_10HZ"}
+#: The plant is discretised with a first-order hold (forces linear between samples): its error
+#: on the response is −(ωT)²/12 in amplitude and none in phase, half that of the "internal"
+#: (averaged zero-order hold) method; the rest use LTPDA's default "internal".
+_DISCRETISATION = {"EOM": "foh"}
 
 
 def _options(model: str, dim: Any, continuous: Any, version: Any, versions: tuple = ()) -> bool:
@@ -429,7 +433,8 @@ def block_recipe(name: str, continuous: bool, **values: float) -> dict[str, Any]
     r = builder_recipe(name, **values)
     if continuous:
         return r
-    return {"op": "discretize", "model": r, "dt": DT, "method": "internal", "antialias": True}
+    return {"op": "discretize", "model": r, "dt": DT, "method": _DISCRETISATION.get(name, "internal"),
+            "antialias": True}
 
 
 def _block_variant(name: str, dim: Any = None, continuous: Any = None, version: Any = None) -> dict:
