@@ -18,6 +18,8 @@ nav:
   - Spectral estimation: spectral.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
+  - LISA Pathfinder models: lpf.md
+  - References: references.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
   - Design: design.md

@@ -11,8 +11,7 @@ from pyltpda.preprocessing._kernels import fps_response, stencil_derivative
 
 FS = 10.0
 OUTS = ["DELAY_IFO.x1", "DELAY_IFO.x12", "DFACS.sc_x", "DFACS.tm2_x"]
-NOISE = {b: 1.0 for b in ("DIST_IFO_READOUT_NOISE", "DIST_TM_NOISE", "DIST_FEEPS_NOISE",
-                          "DIST_CAPACT_NOISE")}
+NOISE = dict.fromkeys(("DIST_IFO_READOUT_NOISE", "DIST_TM_NOISE", "DIST_FEEPS_NOISE", "DIST_CAPACT_NOISE"), 1.0)
 
 
 def _o2a(out, **params):
@@ -97,7 +96,7 @@ def test_ifo2acc_from_controller_models_matches_commanded_forces():
     # the same DFACS, started at rest like the simulation, and no guidance: identical forces
     np.testing.assert_allclose(b12.y, a12.y, rtol=0, atol=1e-9 * np.abs(a12.y).max())
     np.testing.assert_allclose(b1.y, a1.y, rtol=0, atol=1e-6 * np.abs(a1.y).max() + 1e-24)
-    s1, s12 = lt.lpf.ifo2acc(out["DELAY_IFO.x1"], out["DELAY_IFO.x12"], controllers={"hdf": 0, "hsus": 0})
+    _s1, s12 = lt.lpf.ifo2acc(out["DELAY_IFO.x1"], out["DELAY_IFO.x12"], controllers={"hdf": 0, "hsus": 0})
     assert np.abs(s12.y - a12.y).max() > 0.03 * np.abs(a12.y).max()   # g_c matters
 
 

@@ -270,7 +270,7 @@ def _bins(n: int, fs: float, fmax: float, mult: int, ratio: float) -> list[tuple
     k = 2
     while True:
         L = int(np.floor(ratio ** (k - 2) * n))
-        if L < 4 * mult:
+        if 4 * mult > L:
             break
         fk = 2 * mult / (L * T)
         if fk > fmax:
