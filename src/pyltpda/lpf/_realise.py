@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from scipy import linalg, signal
@@ -97,7 +98,7 @@ def thiran(tau: float, dt: float, what: str) -> tuple[np.ndarray, ...]:
     return A, B, C, D
 
 
-def stack(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
+def stack(parts: Sequence[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
     """Independent systems side by side (block-diagonal A, B, C, D)."""
     out = []
     for i in range(4):

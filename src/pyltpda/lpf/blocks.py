@@ -368,7 +368,7 @@ def _noise_in(name: str, ports: list[str]) -> Block:
               "unit-variance white noise inputs of a noise-shaping model")
 
 
-_NOISE_SPECS = {
+_NOISE_SPECS: dict[str, tuple[Any, list[str], str, list[str], int, str]] = {
     "DIST_IFO_READOUT": (_dist_ifo_readout, ["x1", "x12"], "m",
                          ["DIST_IFO_READOUT_X1", "DIST_IFO_READOUT_X12"], 0,
                          "white readout noise (shot and electronics)"),

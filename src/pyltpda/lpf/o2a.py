@@ -54,11 +54,11 @@ def _values(params: dict[str, Any], allowed: tuple[str, ...], what: str) -> dict
 def _series(ts: Any, name: str, unit: str, ref: TimeSeries | None) -> np.ndarray:
     if not isinstance(ts, TimeSeries):
         raise ParameterTypeError(f"ifo2acc: {name} is a {type(ts).__name__}, not a TimeSeries")
-    if ts.fs is None:
+    if ts.fs is None or (ref is not None and ref.fs is None):
         raise XAxisError(f"ifo2acc: {name} must be evenly sampled")
     if ts.is_complex:
         raise ParameterError(f"ifo2acc: {name} must be real")
-    if ref is not None:
+    if ref is not None and ref.fs is not None:
         if abs(ts.fs - ref.fs) > 1e-9 * ref.fs or len(ts) != len(ref):
             raise XAxisError(f"ifo2acc: {name} has fs={ts.fs!r} Hz and {len(ts)} samples; "
                              f"o1 has fs={ref.fs!r} Hz and {len(ref)} samples")
@@ -102,7 +102,7 @@ def _controller_forces(o1: np.ndarray, o12: np.ndarray, fs: float, controllers: 
             raise ParameterError(f"ifo2acc: controllers={controllers!r} must be None or a dict "
                                  "{'hdf': model, 'hsus': model} (a model or 0 to skip)")
         hdf, hsus = controllers.get("hdf"), controllers.get("hsus")
-    parts = []
+    parts: list[tuple | None] = []
     for which, model, secs in (("hdf", hdf, _b.hdf_sections), ("hsus", hsus, _b.hsus_sections)):
         if model is None:
             keys = _b._HDF if which == "hdf" else _b._HSUS
@@ -146,7 +146,7 @@ def _model_matrices(model: Any, fs: float, which: str) -> tuple:
         raise ParameterError(f"ifo2acc: controllers[{which!r}] must have one input and one output")
     if model.is_continuous:
         return _discrete((model.A, model.B, model.C, model.D), fs)
-    if abs(model.fs - fs) > 1e-9 * fs:
+    if model.fs is None or abs(model.fs - fs) > 1e-9 * fs:
         raise ParameterError(f"ifo2acc: controllers[{which!r}] runs at {model.fs!r} Hz, the data at "
                              f"{fs!r} Hz")
     return model.A, model.B, model.C, model.D
@@ -215,7 +215,7 @@ def ifo2acc(o1: TimeSeries, o12: TimeSeries, *, f_sc: TimeSeries | None = None,
     y12 = _series(o12, "o12", "m", o1)
     if y1.size < 5:
         raise ParameterError(f"ifo2acc: o1 has {y1.size} samples; the FPS derivative needs 5")
-    fs = float(o1.fs)
+    fs = float(o1.fs)  # type: ignore[arg-type]  # checked by _series
     fsc = _series(f_sc, "f_sc", "N", o1) if f_sc is not None else None
     fx2 = _series(f_x2, "f_x2", "N", o1) if f_x2 is not None else None
     if fsc is None or fx2 is None:

@@ -119,12 +119,12 @@ def response(f: np.ndarray, values: dict[str, float], *, form: str = "exact",
     M[:, 0, 1] = w2 * m2 / msc
     M[:, 1, 0] = w2 - w1
     M[:, 1, 1] = s**2 + w2
-    m1, m2, msc = (np.asarray(x, dtype=real) for x in (m1, m2, msc))
-    G = np.array([[1 / m1, 0.0, -1 / msc], [-1 / m1, 1 / m2, 0.0]], dtype=real)
-    S = _b.sensing_matrix(v["IFO_X1X1"], v["IFO_X1X12"], v["IFO_X12X1"], v["IFO_X12X12"]).astype(real)
-    Si = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]], dtype=real) / (
+    G: Any = np.array([[1 / m1, 0.0, -1 / msc], [-1 / m1, 1 / m2, 0.0]], dtype=real)
+    S: Any = _b.sensing_matrix(v["IFO_X1X1"], v["IFO_X1X12"], v["IFO_X12X1"],
+                               v["IFO_X12X12"]).astype(real)
+    Si: Any = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]], dtype=real) / (
         S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0])
-    T = _b.T_DIFF.astype(real)
+    T: Any = _b.T_DIFF.astype(real)
     hdf = _sections_response(_b.hdf_sections(*(v[k] for k in _b._HDF)), s)
     hsus = _sections_response(_b.hsus_sections(*(v[k] for k in _b._HSUS)), s)
     e1 = _delay_response(v["DELAY_X1"], s, _b.PADE_ORDER_IFO, delay, "DELAY_X1")

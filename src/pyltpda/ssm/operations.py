@@ -154,8 +154,8 @@ def ssm_model(name: str = DEFAULT_SSM_MODEL, *, dim: int | None = None, continuo
     values = {k: known[k].with_value(v).value for k, v in params.items()}
     core = replay(recipe, (), values)
     model = SSM._from_core(core, name=spec.name, description=spec.description, recipe=recipe)
-    recipe = model._set_recipe_values(values)
-    return SSM._from_core(core, name=spec.name, description=spec.description, recipe=recipe)
+    return SSM._from_core(core, name=spec.name, description=spec.description,
+                          recipe=model._set_recipe_values(values))
 
 
 def ssm_models() -> dict[str, dict[str, Any]]:
