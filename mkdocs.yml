@@ -18,7 +18,9 @@ nav:
   - Spectral estimation: spectral.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
+  - LISA Pathfinder models: lpf.md
   - Coming from LTPDA: ltpda.md
+  - References: references.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
   - Design: design.md
