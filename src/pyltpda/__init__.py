@@ -127,6 +127,11 @@ from pyltpda.ssm import SSM, Block, Port, assemble, ssm_model, ssm_models
 
 __all__ += ["SSM", "Block", "Port", "assemble", "ssm", "ssm_model", "ssm_models"]
 
+# --- LISA Pathfinder models ---
+from pyltpda import lpf
+
+__all__ += ["lpf"]
+
 # --- repository ---
 # Imported lazily: `import pyltpda` does not import SQLAlchemy (``lt.Repository`` does).
 from typing import TYPE_CHECKING

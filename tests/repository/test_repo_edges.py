@@ -57,7 +57,7 @@ def test_long_path_component(tmp_path):
 def test_schema_revisions_come_from_the_migrations():
     versions = Path(lt.repository.__file__).parent / "migrations" / "versions"
     files = sorted(p.name.split("_")[0] for p in versions.glob("[0-9]*.py"))
-    assert list(REVISIONS) == files and SCHEMA_REVISION == files[-1]
+    assert list(REVISIONS) == files and files[-1] == SCHEMA_REVISION
 
 
 @pytest.mark.parametrize(("rev", "match"), [("0000", "damaged"), ("garbage!", "damaged"),

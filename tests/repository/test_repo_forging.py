@@ -206,9 +206,9 @@ def test_writer_cannot_poison_future_submits(pg_users, monkeypatch):
         conn.execute("INSERT INTO blobs VALUES (%s, '<f8', '[50]', 400, 1)", (sha_small,))
         with pytest.raises(psycopg.errors.CheckViolation, match="does not match its SHA-256"):
             conn.execute("INSERT INTO blob_chunks VALUES (%s, 0, %s)", (sha_small, b"\0" * 400))
-    with _raw(server, dbname, users["w2"]) as conn:
-        with pytest.raises(psycopg.errors.CheckViolation, match="parameters"):
-            conn.execute("INSERT INTO node_params VALUES (%s, '{}')", ("0" * 64,))
+    with _raw(server, dbname, users["w2"]) as conn, \
+            pytest.raises(psycopg.errors.CheckViolation, match="parameters"):
+        conn.execute("INSERT INTO node_params VALUES (%s, '{}')", ("0" * 64,))
     with _raw(server, dbname, users["w2"]) as conn:
         # what the server cannot check alone: an array of several chunks, a history node
         conn.execute("INSERT INTO blobs VALUES (%s, '<f8', '[400]', 3200, 4)", (sha_large,))

@@ -48,7 +48,8 @@ def main() -> int:
         return "t" if n == 1 else f"({balanced(n // 2)}+{balanced(n - n // 2)})"
 
     calls = {"expression_bomb": lambda: lt.TimeSeries.from_expression(balanced(2048), fs=1e4, nsecs=1e3)}
-    cases = json.load(open(manifest))
+    with open(manifest) as fh:
+        cases = json.load(fh)
     cap = _vm_size() + headroom
     resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
     signal.signal(signal.SIGALRM, _alarm)
@@ -69,7 +70,7 @@ def main() -> int:
             outcome, error = "memory", repr(exc)[:300]
         except _Timeout:
             outcome = "timeout"
-        except Exception as exc:  # noqa: BLE001  (reported: a raw error is a failure of the test)
+        except Exception as exc:
             outcome, error = f"other:{type(exc).__name__}", str(exc)[:300]
         finally:
             signal.alarm(0)

@@ -28,8 +28,9 @@ def _info(args: argparse.Namespace) -> int:
         print(printable(repr(obj)))
         for key, value in obj._summary().items():
             print(f"  {printable(str(key))}: {printable(str(value))}")
-        print(f"  history ({len(obj.history)} steps):")
-        for step in obj.history.steps():
+        steps = obj.history.steps()
+        print(f"  history ({len(steps)} steps):")
+        for step in steps:
             print(f"    {printable(str(step))}")
     return 0
 
