@@ -22,5 +22,6 @@ nav:
   - Coming from LTPDA: ltpda.md
   - References: references.md
   - Repositories: repository.md
+  - Security: security.md
   - Method catalogue: catalogue.md
   - Design: design.md

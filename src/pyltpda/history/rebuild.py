@@ -96,11 +96,10 @@ def _array_of(ref: Any) -> Any:
 
 
 def _parent(results: Mapping[str, Any], node: Node, index: int) -> Any:
-    try:
-        return results[node.parents[index].id]
-    except IndexError:
+    if not 0 <= index < len(node.parents):  # a negative index would silently pick another parent
         raise HistoryError(f"step {node.op!r} refers to parent {index} but has "
-                           f"{len(node.parents)} parents") from None
+                           f"{len(node.parents)} parents")
+    return results[node.parents[index].id]
 
 
 def _call(op: Operation, kwargs: dict[str, Any]) -> Any:

@@ -38,8 +38,14 @@ def is_parameter_name(name: Any) -> bool:
             and not keyword.iskeyword(name))
 
 
-def _declared(op_name: str) -> tuple[set[str] | None, bool]:
+_DECLARED: dict[str, tuple[frozenset[str], bool]] = {}
+
+
+def _declared(op_name: str) -> tuple[frozenset[str] | None, bool]:
     """(declared parameter names, takes **kwargs) of a registered operation; (None, True) if unknown."""
+    known = _DECLARED.get(op_name)
+    if known is not None:
+        return known
     from pyltpda.history.registry import _REGISTRY
 
     op = _REGISTRY.get(op_name)
@@ -51,7 +57,8 @@ def _declared(op_name: str) -> tuple[set[str] | None, bool]:
     renamed = getattr(op.func, "__renamed_parameters__", None)  # old names stored histories may use
     if renamed is not None:
         names |= set(renamed[0])
-    return names, takes_kwargs
+    _DECLARED[op_name] = (frozenset(names), takes_kwargs)  # a registered operation never changes
+    return _DECLARED[op_name]
 
 
 def _max_parent(value: Any) -> tuple[int, int]:

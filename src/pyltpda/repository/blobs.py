@@ -51,7 +51,7 @@ _SEL_CHUNK = select(blob_chunks.c.data).where(blob_chunks.c.sha256 == bindparam(
 
 
 def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_ignore: Any,
-                 verified: set[str] | None = None) -> int:
+                 verified: set[str] | frozenset[str] = frozenset(), checked: set[str] | None = None) -> int:
     """Insert the arrays not yet stored; return how many were new.
 
     ``insert_ignore(table)`` is the dialect's ``INSERT ... ON CONFLICT DO NOTHING``.
@@ -60,11 +60,11 @@ def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_igno
     row stored under this hash with other content (damaged, or planted by
     another writer) raises :class:`IntegrityError` instead of an
     acknowledgement whose data could never be retrieved.  ``verified`` holds
-    the hashes already compared in this session (and receives the new ones).
+    the hashes compared in earlier, committed transactions of this session;
+    ``checked`` receives this transaction's (the caller adds them once it commits).
     """
     if not arrays:
         return 0
-    verified = set() if verified is None else verified
     present: set[str] = set()
     shas = list(arrays)
     for i in range(0, len(shas), 500):
@@ -92,7 +92,8 @@ def insert_blobs(conn: Connection, arrays: Mapping[str, np.ndarray], insert_igno
             conn.execute(_INS_CHUNK, {"sha256": sha, "seq": seq,
                                       "data": flat[seq * CHUNK_BYTES:(seq + 1) * CHUNK_BYTES]})
     verify_existing(conn, {s: arrays[s] for s in existing})
-    verified.update(arrays)
+    if checked is not None:
+        checked.update(arrays)
     return new
 
 

@@ -295,14 +295,21 @@ class Repository:
                 "search": "\x1f".join(fold(v) for v in (*[v for v in info.values() if v], *kws, *refs))}
         node_rows = _full_params(header["nodes"])
 
-        def work(conn: Connection) -> SubmitResult:
-            return self._submit_tx(conn, rows, node_rows, arrays, coll, kws, submitter)
+        checked: set[str] = set()
 
-        return self._write(work)
+        def work(conn: Connection) -> SubmitResult:
+            checked.clear()
+            return self._submit_tx(conn, rows, node_rows, arrays, coll, kws, submitter, checked)
+
+        result = self._write(work)
+        if len(self._verified) > 1_000_000:  # bounded memory for very long sessions
+            self._verified.clear()
+        self._verified |= checked  # only what a committed transaction stored or compared
+        return result
 
     def _submit_tx(self, conn: Connection, rows: list[Any], node_rows: list[dict[str, Any]],
                    arrays: dict[str, np.ndarray], coll: dict[str, Any], kws: list[str],
-                   submitter: str) -> SubmitResult:
+                   submitter: str, checked: set[str]) -> SubmitResult:
         uuids = [e["uuid"] for e, _c, _s in rows]
         unique_uuids = list(dict.fromkeys(uuids))
         existing = {r.uuid: r for i in range(0, len(unique_uuids), 500)
@@ -317,8 +324,8 @@ class Repository:
             found = _find_collection(conn, ids)
             if found is not None:
                 return SubmitResult(tuple(ids), tuple(uuids), found, tuple(False for _ in ids))
-        insert_blobs(conn, arrays, self._ignore, self._verified)
-        self._insert_nodes(conn, node_rows)
+        insert_blobs(conn, arrays, self._ignore, self._verified, checked)
+        self._insert_nodes(conn, node_rows, checked)
         if conn.dialect.name == "postgresql":
             # The server sets these (triggers overwrite whatever a client sends); reading them
             # first lets the collection's seal cover them.  now() is the transaction's start.
@@ -353,7 +360,7 @@ class Repository:
             conn.execute(_INS_KEYWORDS, [{"collection_id": coll_id, "keyword": k} for k in kws])
         return SubmitResult(tuple(ids[u] for u in uuids), tuple(uuids), int(coll_id), tuple(new_flags))
 
-    def _insert_nodes(self, conn: Connection, node_rows: list[dict[str, Any]]) -> None:
+    def _insert_nodes(self, conn: Connection, node_rows: list[dict[str, Any]], checked: set[str]) -> None:
         all_ids = [n["id"] for n in node_rows]
         present: set[str] = set()
         for i in range(0, len(all_ids), 500):
@@ -369,7 +376,7 @@ class Repository:
         verify_nodes(conn, [n for n in node_rows if n["id"] in present and n["id"] not in self._verified])
         todo = sorted((n for n in node_rows if n["id"] not in present), key=lambda n: n["id"])
         if not todo:
-            self._verified.update(all_ids)
+            checked.update(all_ids)
             return
         wanted = {texts[id(n["params"])][0]: texts[id(n["params"])][1] for n in todo}
         verify_params(conn, wanted)
@@ -392,7 +399,7 @@ class Repository:
             conn.execute(self._ignore(node_arrays), refs)
         if len(inserted) != len(new_rows):  # a concurrent transaction stored some: check those too
             verify_nodes(conn, [n for n in todo if n["id"] not in inserted])
-        self._verified.update(all_ids)
+        checked.update(all_ids)
 
     # -- retrieve ------------------------------------------------------------------------
     def retrieve(self, key: int | str | None = None, *, id: int | None = None,
@@ -482,10 +489,13 @@ class Repository:
         ``overlaps=(t_start, t_end)`` time series whose span overlaps the interval.
         Only parameterised SQL is run: no user text ever becomes SQL.
         """
-        with self._read() as conn:
-            return _query.run_query(conn, type=type, name=name, keywords=keywords, text=text,
-                                    submitted_after=submitted_after, submitted_before=submitted_before,
-                                    overlaps=overlaps, submitter=submitter, limit=limit)
+        try:
+            with self._read() as conn:
+                return _query.run_query(conn, type=type, name=name, keywords=keywords, text=text,
+                                        submitted_after=submitted_after, submitted_before=submitted_before,
+                                        overlaps=overlaps, submitter=submitter, limit=limit)
+        except DBAPIError as exc:  # the server's message, never the SQL
+            raise RepositoryError(f"{self.url}: query failed: {getattr(exc, 'orig', exc)}") from None
 
     def record(self, key: int | str) -> _query.ObjectRecord:
         """The searchable record of one stored object (by id or uuid)."""
