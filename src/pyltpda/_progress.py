@@ -26,6 +26,10 @@ def progress(*, total: int, desc: str, enabled: bool | None = None) -> Any:
     """A tqdm bar; ``enabled=None`` shows it only when stderr is a terminal."""
     if enabled is None:
         enabled = sys.stderr.isatty()
+    elif not isinstance(enabled, bool):
+        from pyltpda.validation import as_bool
+
+        as_bool(enabled, "progress", opname=desc)
     if not enabled:
         return _Silent()
     from tqdm.auto import tqdm

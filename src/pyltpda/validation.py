@@ -66,6 +66,8 @@ __all__ = [
     "as_float",
     "as_float_array",
     "as_int",
+    "as_str",
+    "as_unit",
     "check_size",
     "evenly_sampled",
     "finite_data",
@@ -312,6 +314,26 @@ def one_of(value: Any, name: str, choices: Iterable[str] | Mapping[str, str], *,
             hint = f" (did you mean {canonical!r}?)"
         raise ParameterError(f"{_where(opname)}{name}={_show(value)} must be one of {listed}{hint}")
     raise ParameterTypeError(f"{_where(opname)}{name}={_show(value)} must be one of {listed}")
+
+
+def as_unit(value: Any, name: str, *, opname: str | None = None) -> u.UnitBase:
+    """``value`` (a unit, LTPDA/astropy string, or ``""``) as an astropy unit; errors name ``name``."""
+    from pyltpda.errors import PyltpdaError
+    from pyltpda.units import parse_unit
+
+    try:
+        return parse_unit(value)
+    except (PyltpdaError, ValueError, TypeError) as exc:
+        cls = ParameterTypeError if not isinstance(value, str | u.UnitBase) else UnitsError
+        raise cls(f"{_where(opname)}{name}={_show(value)}: {exc}") from None
+
+
+def as_str(value: Any, name: str, *, opname: str | None = None) -> str:
+    """``value`` if it is a ``str`` (names, descriptions, expressions); else ParameterTypeError."""
+    if isinstance(value, str):
+        return value
+    raise ParameterTypeError(f"{_where(opname)}{name}={_show(value)} must be a string, "
+                             f"not {type(value).__name__}")
 
 
 # -- sizes -----------------------------------------------------------------------------------------

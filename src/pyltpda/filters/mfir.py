@@ -13,7 +13,7 @@ from pyltpda.filters import _design
 from pyltpda.filters.miir import DigitalFilter, _arr
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import readonly
-from pyltpda.units import parse_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["MFIR"]
 
@@ -54,8 +54,8 @@ class MFIR(DigitalFilter):
             raise ParameterError(f"h must be a non-empty 1-D array of taps, got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise ParameterError("h contains a non-finite tap")
-        return cls._make(h=readonly(arr), fs=_design.check_fs(fs), iunits=parse_unit(iunits),
-                         ounits=parse_unit(ounits), name=name, description=description)
+        return cls._make(h=readonly(arr), fs=_design.check_fs(fs), iunits=as_unit(iunits, "iunits"),
+                         ounits=as_unit(ounits, "ounits"), name=name, description=description)
 
     @property
     def h(self) -> np.ndarray:

@@ -13,7 +13,7 @@ from pyltpda.filters import _design
 from pyltpda.history.registry import operation
 from pyltpda.models.base import TransferObject
 from pyltpda.objects.base import readonly
-from pyltpda.units import parse_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["MIIR"]
 
@@ -108,8 +108,8 @@ class MIIR(DigitalFilter):
         arr = arr.copy()
         arr[:, :3] /= arr[:, 3:4]
         arr[:, 3:] /= arr[:, 3:4]
-        return cls._make(sos=readonly(arr), fs=_design.check_fs(fs), iunits=parse_unit(iunits),
-                         ounits=parse_unit(ounits), name=name, description=description)
+        return cls._make(sos=readonly(arr), fs=_design.check_fs(fs), iunits=as_unit(iunits, "iunits"),
+                         ounits=as_unit(ounits, "ounits"), name=name, description=description)
 
     @property
     def sos(self) -> np.ndarray:

@@ -26,7 +26,7 @@ from typing import Any
 from pyltpda.errors import HistoryError, ParameterError
 from pyltpda.history.encoding import encode, is_pyltpda_object
 from pyltpda.history.node import Node
-from pyltpda.validation import renames_of, translate_renamed
+from pyltpda.validation import as_int, renames_of, translate_renamed
 
 __all__ = ["Operation", "describe", "get_operation", "operation", "operations"]
 
@@ -76,6 +76,8 @@ class Operation:
                 arguments.update(arguments.pop(pname))
         if self.random and arguments.get("seed") is None:
             arguments["seed"] = secrets.randbits(63)
+        elif self.random:
+            arguments["seed"] = as_int(arguments["seed"], "seed", minimum=0, opname=self.name)
         encoded, parents = encode(arguments)
         result = self._run(arguments)
         nodes_parents = tuple(p.history.node for p in parents)

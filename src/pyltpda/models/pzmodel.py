@@ -12,7 +12,7 @@ from pyltpda.history.registry import operation
 from pyltpda.models import _tf
 from pyltpda.models.base import TransferModel
 from pyltpda.objects.base import readonly
-from pyltpda.units import parse_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["PZModel"]
 
@@ -92,7 +92,7 @@ class PZModel(TransferModel):
         poles_s = _tf.clean_conjugates(_tf.as_complex_vector(poles_s, "poles"))
         zeros_s = _tf.clean_conjugates(_tf.as_complex_vector(zeros_s, "zeros"))
         return cls._make(gain=gain, poles_s=readonly(poles_s), zeros_s=readonly(zeros_s), delay=delay,
-                         iunits=parse_unit(iunits), ounits=parse_unit(ounits), name=name,
+                         iunits=as_unit(iunits, "iunits"), ounits=as_unit(ounits, "ounits"), name=name,
                          description=description)
 
     # -- accessors --------------------------------------------------------------------------

@@ -13,7 +13,7 @@ from pyltpda.models import _tf
 from pyltpda.models.base import TransferModel
 from pyltpda.models.pzmodel import _finite
 from pyltpda.objects.base import readonly
-from pyltpda.units import parse_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["ParFrac", "Rational"]
 
@@ -61,7 +61,7 @@ class Rational(TransferModel):
         if den[0] == 0:
             raise ParameterError(f"den={den!r} must not be zero")
         return cls._make(num=readonly(num), den=readonly(den), delay=_finite(delay, "delay"),
-                         iunits=parse_unit(iunits), ounits=parse_unit(ounits), name=name,
+                         iunits=as_unit(iunits, "iunits"), ounits=as_unit(ounits, "ounits"), name=name,
                          description=description)
 
     @property
@@ -148,8 +148,8 @@ class ParFrac(TransferModel):
             if d.size == 1 and d[0] == 0:
                 d = np.zeros(0)
         return cls._make(residues=readonly(r), poles_s=readonly(p), direct=readonly(d),
-                         delay=_finite(delay, "delay"), iunits=parse_unit(iunits),
-                         ounits=parse_unit(ounits), name=name, description=description)
+                         delay=_finite(delay, "delay"), iunits=as_unit(iunits, "iunits"),
+                         ounits=as_unit(ounits, "ounits"), name=name, description=description)
 
     @property
     def residues(self) -> np.ndarray:

@@ -20,7 +20,8 @@ from pyltpda.errors import ParameterError, UnitsError, XAxisError
 from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject, Series
-from pyltpda.units import DIMENSIONLESS, format_unit, parse_unit
+from pyltpda.units import DIMENSIONLESS, format_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["add", "div", "mul", "neg", "power", "sub"]
 
@@ -363,7 +364,7 @@ def to_units(obj: Any, units: Any) -> Any:
     >>> lt.CData(1.5, yunits="km").to_units("m").value
     1500.0
     """
-    target = parse_unit(units)
+    target = as_unit(units, "units", opname="to_units")
     k = _scale_to(obj.yunits, target, "to_units", "convert between")
     return _result(obj, obj.y * k, None if obj.dy is None else obj.dy * abs(k), target,
                    _Operand(obj, "obj"), _Operand(obj, "obj"))
@@ -379,7 +380,7 @@ def set_yunits(obj: Any, units: Any) -> Any:
     >>> lt.CData(2.0).set_yunits("V").yunits
     Unit("V")
     """
-    return obj._replace(yunits=parse_unit(units))
+    return obj._replace(yunits=as_unit(units, "units", opname="set_yunits"))
 
 
 # -- reductions --------------------------------------------------------------------------------

@@ -85,8 +85,13 @@ class LTPDAObject:
         """Internal constructor: no copies, no validation beyond the subclass's, no history."""
         obj = object.__new__(cls)
         set_ = object.__setattr__
-        set_(obj, "_name", str(name))
-        set_(obj, "_description", str(description))
+        if not isinstance(name, str) or not isinstance(description, str):
+            from pyltpda.validation import as_str
+
+            as_str(name, "name")
+            as_str(description, "description")
+        set_(obj, "_name", name)
+        set_(obj, "_description", description)
         set_(obj, "_uuid", str(_uuid.uuid4()))
         set_(obj, "_history", None)
         set_(obj, "_procinfo", freeze(dict(procinfo or {})))

@@ -9,7 +9,8 @@ import numpy as np
 
 from pyltpda.errors import XAxisError
 from pyltpda.objects.data import DataObject, as_data_array, as_dy
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import format_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["CData"]
 
@@ -37,7 +38,7 @@ class CData(DataObject):
     def _build(cls, y: Any, *, yunits: Any = "", dy: Any = None, name: str = "", description: str = "",
                copy: bool = True, procinfo: Mapping[str, Any] | None = None) -> CData:
         yarr = as_data_array(y) if copy else y
-        return cls._make(y=yarr, dy=as_dy(dy, yarr.shape) if copy else dy, yunits=parse_unit(yunits),
+        return cls._make(y=yarr, dy=as_dy(dy, yarr.shape) if copy else dy, yunits=as_unit(yunits, "yunits"),
                          name=name, description=description, procinfo=procinfo)
 
     @property

@@ -11,7 +11,8 @@ import numpy as np
 from pyltpda.errors import InvalidObjectError, XAxisError
 from pyltpda.objects.base import freeze
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import format_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["FrequencySeries"]
 
@@ -97,7 +98,7 @@ class FrequencySeries(Series):
             navs_v = None if navs is None else (_scalar_or_array(navs, "navs", yarr.shape))
             if isinstance(navs_v, float) and navs_v.is_integer():
                 navs_v = int(navs_v)
-        return cls._make(y=yarr, dy=as_dy(dy, yarr.shape) if copy else dy, yunits=parse_unit(yunits),
+        return cls._make(y=yarr, dy=as_dy(dy, yarr.shape) if copy else dy, yunits=as_unit(yunits, "yunits"),
                          f=farr, fs=fs, enbw=_scalar_or_array(enbw, "enbw", yarr.shape), navs=navs_v,
                          name=name, description=description, procinfo=procinfo)
 

@@ -11,7 +11,8 @@ from astropy.time import Time
 
 from pyltpda.errors import InvalidObjectError, ParameterError, XAxisError
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import format_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["DEFAULT_T0", "TimeSeries", "as_time"]
 
@@ -131,7 +132,7 @@ class TimeSeries(Series):
                 raise ParameterError(f"toffset={toffset!r} must be finite")
         else:
             fs, toffset = None, float(xarr[0]) if xarr.size else 0.0
-        return cls._make(y=yarr, dy=as_dy(dy, yarr.shape) if copy else dy, yunits=parse_unit(yunits),
+        return cls._make(y=yarr, dy=as_dy(dy, yarr.shape) if copy else dy, yunits=as_unit(yunits, "yunits"),
                          fs=fs, xarr=xarr, t0=as_time(t0), toffset=toffset, xcache=None,
                          name=name, description=description, procinfo=procinfo)
 

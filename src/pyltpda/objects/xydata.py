@@ -10,6 +10,7 @@ import numpy as np
 from pyltpda.errors import InvalidObjectError, XAxisError
 from pyltpda.objects.data import Series, as_data_array, as_dy
 from pyltpda.units import format_unit, parse_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["XYData"]
 
@@ -44,7 +45,7 @@ class XYData(Series):
         if yarr.ndim != 1 or xarr.shape != yarr.shape:
             raise InvalidObjectError(f"x and y must be 1-D of equal length (x {xarr.shape}, y {yarr.shape})")
         return cls._make(y=yarr, x=xarr, dy=as_dy(dy, yarr.shape) if copy else dy,
-                         xunits=parse_unit(xunits), yunits=parse_unit(yunits),
+                         xunits=as_unit(xunits, "xunits"), yunits=as_unit(yunits, "yunits"),
                          name=name, description=description, procinfo=procinfo)
 
     @property

@@ -12,6 +12,7 @@ import astropy.units as u
 import numpy as np
 from astropy.time import Time
 
+from pyltpda import validation
 from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject, Series
@@ -52,7 +53,8 @@ def pairs(value: Any, name: str) -> list[tuple[Any, Any]]:
         value = value.tolist()
     if not isinstance(value, list | tuple) or not value:
         raise ParameterError(f"{name}={value!r} must be a list of [start, end] pairs")
-    if all(isinstance(v, list | tuple | np.ndarray) and np.ndim(v) > 0 for v in value):
+    if all((isinstance(v, list | tuple) and len(v) > 0) or (isinstance(v, np.ndarray) and v.ndim > 0)
+           for v in value):
         pairs = [tuple(v) for v in value]
         if any(len(p) != 2 for p in pairs):
             raise ParameterError(f"{name}={value!r}: every interval needs [start, end]")
@@ -62,22 +64,25 @@ def pairs(value: Any, name: str) -> list[tuple[Any, Any]]:
     return [(value[i], value[i + 1]) for i in range(0, len(value), 2)]
 
 
+def _first_param(opname: str, default: str = "obj") -> str:
+    """The name of an operation's first parameter (by registry or method name)."""
+    from pyltpda.history.registry import _REGISTRY
+
+    op = _REGISTRY.get(opname) or next((o for o in _REGISTRY.values() if o.method_name == opname), None)
+    return op.parameters[0] if op is not None and op.parameters else default
+
+
 def check_series(obj: Any, opname: str, kinds: tuple[type, ...] = (Series,)) -> None:
-    if not isinstance(obj, kinds):
-        names = " or ".join(k.__name__ for k in kinds)
-        raise ParameterTypeError(f"{opname}: needs a {names}, got {type(obj).__name__}")
+    validation.series(obj, opname, _first_param(opname), kinds=kinds)
 
 
 def check_even(ts: Any, opname: str) -> None:
-    if not isinstance(ts, TimeSeries) or ts.fs is None:
-        raise ParameterError(f"{opname}: needs an evenly sampled TimeSeries (use fixfs first)")
+    validation.evenly_sampled(ts, opname, _first_param(opname, "ts"))
 
 
 def check_finite(obj: DataObject, opname: str) -> None:
     """Raise ParameterError naming the first non-finite sample (index and time)."""
-    ok = np.isfinite(obj.y)
-    if not ok.all():
-        raise_nonfinite(obj, int(np.flatnonzero(~ok.reshape(-1))[0]), opname)
+    validation.finite_data(obj, opname, _first_param(opname))
 
 
 def raise_nonfinite(obj: DataObject, i: int, opname: str) -> None:
@@ -105,14 +110,11 @@ def to_x(ts: TimeSeries, value: Any, name: str) -> float:
 
         return seconds_between(ts.t0, as_time(value, name))
     if isinstance(value, u.Quantity):
-        return float(value.to_value(u.s))
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name}={value!r} is not a time (seconds, Time or ISO string)") from None
-    if not np.isfinite(x):
-        raise ParameterError(f"{name}={value!r} must be finite")
-    return x
+        return validation.as_float(value, name, unit=u.s)
+    if value is None or isinstance(value, bool | np.bool_) or not isinstance(
+            value, int | float | np.integer | np.floating):
+        raise ParameterTypeError(f"{name}={value!r} is not a time (seconds, Time or ISO string)")
+    return validation.as_float(value, name, unit=u.s)
 
 
 def like(obj: Series | CData, y: np.ndarray, *, x: Any = None, fs: Any = "keep", toffset: Any = None,

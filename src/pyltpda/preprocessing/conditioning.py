@@ -27,7 +27,15 @@ from pyltpda.preprocessing._common import (
     raise_nonfinite,
     to_x,
 )
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import format_unit
+from pyltpda.validation import (
+    as_float,
+    as_float_array,
+    as_int,
+    as_unit,
+    check_size,
+    one_of,
+)
 
 __all__ = ["bin_data", "detrend", "diff", "gapfilling", "integrate", "offset", "scale", "smoother",
            "spikecleaning", "timeaverage"]
@@ -55,9 +63,7 @@ def detrend(ts: Any, *, order: int = 1) -> Any:
     array([-4., -2.,  0.,  2.,  4.])
     """
     check_series(ts, "detrend", (TimeSeries, XYData))
-    k = int(order) if isinstance(order, int | np.integer) and not isinstance(order, bool) else None
-    if k is None or not -1 <= k <= 10:
-        raise ParameterError(f"detrend: order={order!r} must be an integer from -1 (none) to 10")
+    k = as_int(order, "order", minimum=-1, maximum=10, opname="detrend")
     if k == -1:
         return ts._replace()
     if len(ts) <= k:
@@ -94,8 +100,8 @@ def diff(ts: Any, *, order: int = 1, method: str = "3point", m: float = 2.0 / 7.
     (True, Unit("m / s2"))
     """
     check_series(ts, "diff", (TimeSeries, XYData))
-    if order not in (1, 2):
-        raise ParameterError(f"diff: order={order!r} must be 1 or 2")
+    order = as_int(order, "order", minimum=1, maximum=2, opname="diff")
+    m = as_float(m, "m", opname="diff")
     if method not in _DIFF or (order == 1 and method == "fps") or (order == 2 and method == "2point"):
         allowed = ("2point", "3point", "5point") if order == 1 else ("3point", "5point", "fps")
         raise ParameterError(f"diff: method={method!r} must be one of {allowed} for order={order}")
@@ -156,6 +162,8 @@ def integrate(ts: Any, *, method: str = "trapezoid", initial: float = 0.0) -> An
     array([0. , 0.5, 1. ])
     """
     check_series(ts, "integrate", _SERIES)
+    method = one_of(method, "method", ("trapezoid", "cumulative"), opname="integrate")
+    initial = as_float(initial, "initial", opname="integrate")
     check_finite(ts, "integrate")
     units = ts.yunits * ts.xunits
     if method == "trapezoid":
@@ -181,17 +189,16 @@ def smoother(obj: Any, *, width: int = 20, method: str = "median") -> Any:
     array([1., 1., 1., 1., 1.])
     """
     check_series(obj, "smoother", _SERIES)
-    w = int(width)
-    if w != width or not 1 <= w <= len(obj):
-        raise ParameterError(f"smoother: width={width!r} must be an integer in 1..len={len(obj)}")
-    if method not in ("mean", "median", "min", "max"):
-        raise ParameterError(f"smoother: method={method!r} must be 'mean', 'median', 'min' or 'max'")
+    w = as_int(width, "width", minimum=1, maximum=max(1, len(obj)), opname="smoother")
+    method = one_of(method, "method", ("mean", "median", "min", "max"), opname="smoother")
     check_finite(obj, "smoother")
     return like(obj, K.running(obj.y, w, method), dy=None)
 
 
 _SPIKE_METHODS = ("linear", "mean", "previous", "random")
 _MAX_SPIKE_ITERATIONS = 50
+#: The highest Butterworth order of :func:`spikecleaning`'s high-pass filter.
+MAX_SPIKE_ORDER = 20
 
 
 @operation("spikecleaning", category="preprocessing", methods=(TimeSeries,), random=True)
@@ -223,11 +230,10 @@ def spikecleaning(ts: TimeSeries, *, kspike: float = 3.3, fc: float | None = Non
     check_finite(ts, "spikecleaning")
     if ts.is_complex:
         raise ParameterError("spikecleaning: needs real data")
-    if method not in _SPIKE_METHODS:
-        raise ParameterError(f"spikecleaning: method={method!r} must be one of {_SPIKE_METHODS}")
-    if not kspike > 0:
-        raise ParameterError(f"spikecleaning: kspike={kspike!r} must be positive")
-    f = 0.025 * ts.fs if fc is None else float(fc)
+    method = one_of(method, "method", _SPIKE_METHODS, opname="spikecleaning")
+    kspike = as_float(kspike, "kspike", minimum=0, low="exclusive", opname="spikecleaning")
+    order = as_int(order, "order", minimum=1, maximum=MAX_SPIKE_ORDER, opname="spikecleaning")
+    f = 0.025 * ts.fs if fc is None else as_float(fc, "fc", unit="Hz", opname="spikecleaning")
     if not 0 < f < ts.fs / 2:
         raise ParameterError(f"spikecleaning: fc={fc!r} must be between 0 and fs/2={ts.fs / 2:g} Hz")
     sos = _signal.butter(int(order), f, btype="high", fs=ts.fs, output="sos")
@@ -292,8 +298,8 @@ def gapfilling(ts: TimeSeries, *, gaps: Any = None, method: str = "linear",
     array([0., 1., 2., 3., 4., 5.])
     """
     check_series(ts, "gapfilling", (TimeSeries,))
-    if method not in ("linear", "spline"):
-        raise ParameterError(f"gapfilling: method={method!r} must be 'linear' or 'spline'")
+    method = one_of(method, "method", ("linear", "spline"), opname="gapfilling")
+    npoints = as_int(npoints, "npoints", minimum=1, opname="gapfilling")
     x, y0 = ts.x, ts.y
     n = len(ts)
     if gaps is None:
@@ -353,19 +359,22 @@ def timeaverage(ts: TimeSeries, *, times: Any = None, start: Any = None, duratio
     check_series(ts, "timeaverage", (TimeSeries,))
     if len(ts) == 0:
         raise ParameterError(f"timeaverage: the data {ts.name!r} is empty")
-    if method not in ("mean", "median"):
-        raise ParameterError(f"timeaverage: method={method!r} must be 'mean' or 'median'")
+    method = one_of(method, "method", ("mean", "median"), opname="timeaverage")
     if (times is None) == (start is None):
         raise ParameterError("timeaverage: give either times or start/duration/repetitions")
     if times is not None:
         windows = [(to_x(ts, a, "times"), to_x(ts, b, "times")) for a, b in pairs(times, "times")]
     else:
-        if duration is None or not float(duration) > 0:
-            raise ParameterError(f"timeaverage: duration={duration!r} must be positive")
-        reps = int(repetitions)
-        if reps != repetitions or reps < 1:
-            raise ParameterError(f"timeaverage: repetitions={repetitions!r} must be an integer >= 1")
-        p = float(duration) if period is None else float(period)
+        if duration is None:
+            raise ParameterError("timeaverage: duration=None: give the window length (s) with start")
+        duration = as_float(duration, "duration", minimum=0, low="exclusive", unit="s",
+                            opname="timeaverage")
+        # every window must hold a sample of its own: at most len(ts) windows
+        reps = as_int(repetitions, "repetitions", minimum=1, maximum=len(ts), opname="timeaverage")
+        p = duration if period is None else as_float(period, "period", minimum=0, low="exclusive",
+                                                     unit="s", opname="timeaverage")
+        skip = as_float(skip, "skip", minimum=0, maximum=duration, high="exclusive", unit="s",
+                        opname="timeaverage")
         t0 = to_x(ts, start, "start")
         windows = [(t0 + i * p + float(skip), t0 + i * p + float(duration)) for i in range(reps)]
     x = ts.x
@@ -415,19 +424,22 @@ def bin_data(obj: Any, *, resolution: float | None = None, scale: str = "log", e
     (array([ 5. , 54.5]), array([1., 1.]))
     """
     check_series(obj, "bin_data", _SERIES)
-    if method not in ("mean", "median"):
-        raise ParameterError(f"bin_data: method={method!r} must be 'mean' or 'median'")
-    if spread not in ("std", "sem"):
-        raise ParameterError(f"bin_data: spread={spread!r} must be 'std' or 'sem'")
+    method = one_of(method, "method", ("mean", "median"), opname="bin_data")
+    spread = one_of(spread, "spread", ("std", "sem"), opname="bin_data")
+    scale = one_of(scale, "scale", ("log", "lin"), opname="bin_data")
+    xunit = getattr(obj, "xunits", None)
+    xmin = None if xmin is None else as_float(xmin, "xmin", unit=xunit, opname="bin_data")
+    xmax = None if xmax is None else as_float(xmax, "xmax", unit=xunit, opname="bin_data")
     check_finite(obj, "bin_data")
     x, y = obj.x, obj.y
     if edges is not None:
-        e = np.asarray(edges, dtype=float)
+        e = as_float_array(edges, "edges", unit=xunit, opname="bin_data")
         if e.ndim != 1 or e.size < 2 or np.any(np.diff(e) <= 0):
             raise ParameterError("bin_data: edges must be at least 2 increasing values")
     else:
-        if resolution is None or not float(resolution) > 0:
-            raise ParameterError(f"bin_data: resolution={resolution!r} must be positive (or give edges)")
+        if resolution is None:
+            raise ParameterError("bin_data: resolution=None: give a resolution or edges")
+        resolution = as_float(resolution, "resolution", minimum=0, low="exclusive", opname="bin_data")
         if scale == "log":
             pos = x[x > 0]
             if pos.size == 0:
@@ -437,11 +449,13 @@ def bin_data(obj: Any, *, resolution: float | None = None, scale: str = "log", e
             if not 0 < lo < hi:
                 raise ParameterError(f"bin_data: need 0 < xmin={lo!r} < xmax={hi!r} for log bins")
             nb = int(np.ceil(np.log10(hi / lo) * float(resolution) * (1 - 1e-12)))
+            check_size(nb, f"resolution={resolution!r} bins per decade", opname="bin_data")
             e = lo * 10.0 ** (np.arange(max(nb, 1) + 1) / float(resolution))
         elif scale == "lin":
             lo = float(x[0]) if xmin is None else float(xmin)
             hi = float(x[-1]) if xmax is None else float(xmax)
             nb = max(1, int(np.ceil((hi - lo) / float(resolution) * (1 - 1e-12))))
+            check_size(nb, f"resolution={resolution!r}", opname="bin_data")
             e = lo + np.arange(nb + 1) * float(resolution)
         else:
             raise ParameterError(f"bin_data: scale={scale!r} must be 'log' or 'lin'")
@@ -534,7 +548,7 @@ def scale(obj: Any, factor: Any, *, yunits: Any = None) -> Any:
     if k.size != 1 or k.dtype.kind not in "biufc":
         raise ParameterError(f"scale: factor={factor!r} must be a single number")
     if yunits is not None:
-        unit = parse_unit(yunits)
+        unit = as_unit(yunits, "yunits", opname="scale")
     kk = k.reshape(-1)[0]
     dy = None if obj.dy is None else obj.dy * abs(kk)
     return like(obj, obj.y * kk, dy=dy, yunits=unit)

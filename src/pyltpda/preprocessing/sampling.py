@@ -23,6 +23,7 @@ from pyltpda.preprocessing._common import (
     seconds_between,
 )
 from pyltpda.units import format_unit
+from pyltpda.validation import as_bool, as_float, as_float_array, as_int, check_size, one_of
 
 __all__ = ["consolidate", "delay", "downsample", "dsmean", "fixfs", "heterodyne", "interp", "interpmissing",
            "resample", "upsample"]
@@ -34,10 +35,25 @@ DEFAULT_ATTEN = 100.0
 DEFAULT_PASSBAND = 0.8
 
 
+#: The highest Butterworth order of :func:`heterodyne`'s low-pass filter.
+MAX_HETERODYNE_ORDER = 50
+#: The highest order of :func:`delay`'s Lagrange interpolation FIR.
+MAX_LAGRANGE_ORDER = 1000
+
+
 def _method(method: str) -> str:
-    if method not in K.METHODS:
-        raise ParameterError(f"method={method!r} must be one of {K.METHODS}")
-    return method
+    return one_of(method, "method", K.METHODS)
+
+
+def _antialias(atten: Any, passband: Any, opname: str) -> tuple[float, float]:
+    """The anti-alias filter's stop-band attenuation (dB) and pass-band fraction, checked."""
+    return (as_float(atten, "atten", minimum=10.0, maximum=400.0, opname=opname),
+            as_float(passband, "passband", minimum=0.0, maximum=1.0, low="exclusive", high="exclusive",
+                     opname=opname))
+
+
+def _check_output(n: float, what: str, opname: str) -> None:
+    check_size(n, what, opname=opname)
 
 
 def _grid(x0: float, x1: float, fs: float) -> np.ndarray:
@@ -97,13 +113,13 @@ def interp(obj: Any, *, x: Any = None, fs: float | None = None, method: str = "l
     check_finite(obj, "interp")
     if (x is None) == (fs is None):
         raise ParameterError("interp: give exactly one of x and fs")
+    extrapolate = as_bool(extrapolate, "extrapolate", opname="interp")
     if fs is not None:
-        f = float(fs)
-        if not np.isfinite(f) or f <= 0:
-            raise ParameterError(f"interp: fs={fs!r} must be a positive frequency")
+        f = as_float(fs, "fs", minimum=0, low="exclusive", unit="Hz", opname="interp")
         if not isinstance(obj, TimeSeries):
             raise ParameterTypeError("interp: fs= is for time series; give x= for spectra and XYData")
         _need_two(obj, "interp")
+        _check_output((float(obj.x[-1]) - float(obj.x[0])) * f, f"fs={fs!r} over {obj.nsecs:g} s", "interp")
         xnew = _grid(float(obj.x[0]), float(obj.x[-1]), f)
         return like(obj, _interp_values(obj, xnew, method, extrapolate, "interp"), fs=f,
                     toffset=float(obj.x[0]))
@@ -112,7 +128,7 @@ def interp(obj: Any, *, x: Any = None, fs: float | None = None, method: str = "l
         if isinstance(x, TimeSeries) and isinstance(obj, TimeSeries):
             xnew = xnew + seconds_between(obj.t0, x.t0)
     else:
-        xnew = np.array(x, dtype=np.float64).reshape(-1)  # a copy: the caller keeps theirs
+        xnew = as_float_array(x, "x", ndim=None, finite=False, opname="interp").reshape(-1)  # a copy
     if xnew.size == 0 or not np.all(np.isfinite(xnew)):
         raise ParameterError("interp: x must be a non-empty array of finite values")
     if xnew.size > 1 and np.any(np.diff(xnew) <= 0):
@@ -142,6 +158,9 @@ def interpmissing(obj: Any, *, method: str = "linear", d: float | None = 1.5,
     """
     check_series(obj, "interpmissing", _SERIES)
     _method(method)
+    extrapolate = as_bool(extrapolate, "extrapolate", opname="interpmissing")
+    if d is not None:
+        d = as_float(d, "d", minimum=0, low="exclusive", opname="interpmissing")
     y = obj.y
     x = obj.x
     good = np.isfinite(y)
@@ -181,16 +200,14 @@ def _rate(ts: TimeSeries) -> float:
 
 
 def _factor(fs_in: float, fs_out: Any, opname: str) -> tuple[int, int]:
+    f = as_float(fs_out, "fs", minimum=0, low="exclusive", unit="Hz", opname=opname)
     try:
-        f = float(fs_out)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{opname}: fs={fs_out!r} must be a frequency in Hz") from None
-    if not np.isfinite(f) or f <= 0:
-        raise ParameterError(f"{opname}: fs={fs_out!r} must be a positive frequency in Hz")
-    try:
-        return K.rational_factor(f / fs_in, name=f"fs/fs_in = {f:g}/{fs_in:g}")
+        up, down = K.rational_factor(f / fs_in, name=f"fs/fs_in = {f:g}/{fs_in:g}")
     except ValueError as exc:
-        raise ParameterError(f"{opname}: {exc}; use fixfs to interpolate instead") from None
+        raise ParameterError(f"{opname}: fs={fs_out!r}: {exc}; use fixfs to interpolate instead") from None
+    _check_output(20.0 * max(up, down), f"fs={fs_out!r} (anti-alias filter for up={up}, down={down})",
+                  opname)
+    return up, down
 
 
 @operation("resample", category="preprocessing", methods=(TimeSeries,))
@@ -216,21 +233,18 @@ def resample(ts: TimeSeries, fs: float, *, atten: float = DEFAULT_ATTEN,
     check_even(ts, "resample")
     check_finite(ts, "resample")
     up, down = _factor(ts.fs, fs, "resample")
-    if not 0 < passband < 1:
-        raise ParameterError(f"resample: passband={passband!r} must be in (0, 1)")
+    atten, passband = _antialias(atten, passband, "resample")
+    padtype = one_of(padtype, "padtype", ("line", "constant", "mean", "median", "maximum", "minimum",
+                                          "wrap", "edge", "smooth", "symmetric", "reflect"),
+                     opname="resample")
+    _check_output(len(ts) * up / down, f"fs={fs!r} × {ts.nsecs:g} s", "resample")
     taps = K.antialias_taps(up, down, atten=atten, passband=passband)
     y = K.resample_rational(ts.y, up, down, taps, padtype)
     return like(ts, y, fs=ts.fs * up / down, procinfo={"up": up, "down": down, "ntaps": int(taps.size)})
 
 
 def _check_int(value: Any, name: str, opname: str, minimum: int) -> int:
-    try:
-        k = int(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{opname}: {name}={value!r} must be an integer") from None
-    if k != value or k < minimum:
-        raise ParameterError(f"{opname}: {name}={value!r} must be an integer >= {minimum}")
-    return k
+    return as_int(value, name, minimum=minimum, opname=opname)
 
 
 @operation("downsample", category="preprocessing", methods=(TimeSeries,))
@@ -254,7 +268,8 @@ def downsample(ts: TimeSeries, factor: int, *, offset: int = 0, antialias: bool 
     off = _check_int(offset, "offset", "downsample", 0)
     if off >= len(ts):
         raise ParameterError(f"downsample: offset={offset!r} must be < len={len(ts)}")
-    if not antialias:
+    atten, passband = _antialias(atten, passband, "downsample")
+    if not as_bool(antialias, "antialias", opname="downsample"):
         dy = None if ts.dy is None else ts.dy[off::k]
         return like(ts, ts.y[off::k], dy=dy, fs=ts.fs / k, toffset=ts.toffset + off / ts.fs)
     check_finite(ts, "downsample")
@@ -312,6 +327,8 @@ def upsample(ts: TimeSeries, factor: int, *, method: str = "zeros", phase: int =
     ph = _check_int(phase, "phase", "upsample", 0)
     if ph >= k:
         raise ParameterError(f"upsample: phase={phase!r} must be < factor={k}")
+    method = one_of(method, "method", ("zeros", "hold", "filter"), opname="upsample")
+    _check_output(len(ts) * k, f"factor={factor!r} × len(ts)={len(ts)}", "upsample")
     fs = ts.fs * k
     if method == "zeros":
         y = np.zeros(len(ts) * k, dtype=ts.y.dtype)
@@ -360,9 +377,12 @@ def fixfs(ts: TimeSeries, fs: float | None = None, *, method: str = "linear", an
     _method(method)
     _need_two(ts, "fixfs")
     check_finite(ts, "fixfs")
-    target = _rate(ts) if fs is None else float(fs)
-    if not np.isfinite(target) or target <= 0:
-        raise ParameterError(f"fixfs: fs={fs!r} must be a positive frequency")
+    target = _rate(ts) if fs is None else as_float(fs, "fs", minimum=0, low="exclusive", unit="Hz",
+                                                   opname="fixfs")
+    atten, passband = _antialias(atten, passband, "fixfs")
+    antialias = as_bool(antialias, "antialias", opname="fixfs")
+    _check_output((float(ts.x[-1]) - float(ts.x[0])) * target if len(ts) else 0,
+                  f"fs={fs!r} over {ts.nsecs:g} s", "fixfs")
     src = ts
     if antialias and target < _rate(ts) * (1 - 1e-9):
         rate = _rate(ts)
@@ -394,6 +414,8 @@ def consolidate(objects: Sequence[Any], *, fs: float | None = None, method: str 
     >>> (c.fs, d.fs), len(c) == len(d), c.t0 == d.t0
     ((0.5, 0.5), True, True)
     """
+    if not isinstance(objects, Sequence) or isinstance(objects, str):
+        raise ParameterTypeError(f"consolidate: objects={objects!r} must be a list of TimeSeries")
     items = list(objects)
     if not items:
         raise ParameterError("consolidate: objects=[] is empty")
@@ -402,9 +424,12 @@ def consolidate(objects: Sequence[Any], *, fs: float | None = None, method: str 
             raise ParameterTypeError(f"consolidate: objects[{i}] is a {type(o).__name__}, not a TimeSeries")
         check_finite(o, "consolidate")
     _method(method)
-    target = max(_rate(o) for o in items) if fs is None else float(fs)
-    if not np.isfinite(target) or target <= 0:
-        raise ParameterError(f"consolidate: fs={fs!r} must be a positive frequency")
+    target = max(_rate(o) for o in items) if fs is None else \
+        as_float(fs, "fs", minimum=0, low="exclusive", unit="Hz", opname="consolidate")
+    atten, passband = _antialias(atten, passband, "consolidate")
+    for o in items:
+        _check_output((float(o.x[-1]) - float(o.x[0])) * target if len(o) else 0,
+                      f"fs={target!r} over {o.nsecs:g} s", "consolidate")
     ref = items[0].t0
     converted = []
     for o in items:
@@ -474,16 +499,16 @@ def heterodyne(ts: TimeSeries, f0: float, *, bandwidth: float | None = None, ord
     check_finite(ts, "heterodyne")
     if len(ts) == 0:
         raise ParameterError(f"heterodyne: the data {ts.name!r} is empty")
-    f0 = float(f0)
+    f0 = as_float(f0, "f0", unit="Hz", opname="heterodyne")
+    order = as_int(order, "order", minimum=1, maximum=MAX_HETERODYNE_ORDER, opname="heterodyne")
     if not 0 < f0 < ts.fs / 2:
         raise ParameterError(f"heterodyne: f0={f0!r} Hz must be between 0 and fs/2={ts.fs / 2:g} Hz")
-    bw = f0 / 2 if bandwidth is None else float(bandwidth)
+    bw = f0 / 2 if bandwidth is None else as_float(bandwidth, "bandwidth", unit="Hz", opname="heterodyne")
     k = _check_int(downsample, "downsample", "heterodyne", 1)
     if not 0 < bw < ts.fs / (2 * k):
         raise ParameterError(f"heterodyne: bandwidth={bw!r} Hz must be between 0 and "
                              f"fs/(2·downsample)={ts.fs / (2 * k):g} Hz")
-    if output not in ("complex", "iq"):
-        raise ParameterError(f"heterodyne: output={output!r} must be 'complex' or 'iq'")
+    output = one_of(output, "output", ("complex", "iq"), opname="heterodyne")
     z = 2.0 * ts.y * np.exp(-2j * np.pi * f0 * ts.x)
     sos = _signal.butter(int(order), bw, btype="low", fs=ts.fs, output="sos")
     # pad (even extension) by about the settling time of the filter, so the ends settle sooner
@@ -519,9 +544,8 @@ def delay(ts: TimeSeries, delay: float, *, method: str = "fft", order: int = 31)
     check_finite(ts, "delay")
     if len(ts) == 0:
         return like(ts, ts.y, dy=None)
-    shift = float(delay) * ts.fs
-    if not np.isfinite(shift):
-        raise ParameterError(f"delay: delay={delay!r} must be finite")
+    method = one_of(method, "method", ("fft", "lagrange", "zero"), opname="delay")
+    shift = as_float(delay, "delay", unit="s", opname="delay") * ts.fs
     if method == "zero":
         k = round(shift)
         if abs(shift - k) > 1e-9 * max(1.0, abs(shift)):
@@ -535,7 +559,7 @@ def delay(ts: TimeSeries, delay: float, *, method: str = "fft", order: int = 31)
     elif method == "fft":
         y = K.fractional_delay_fft(ts.y, shift)
     elif method == "lagrange":
-        o = _check_int(order, "order", "delay", 1)
+        o = as_int(order, "order", minimum=1, maximum=MAX_LAGRANGE_ORDER, opname="delay")
         y = K.fractional_delay_lagrange(ts.y, shift, o)
     else:
         raise ParameterError(f"delay: method={method!r} must be 'fft', 'lagrange' or 'zero'")

@@ -27,6 +27,7 @@ from pyltpda.preprocessing._common import (
 )
 from pyltpda.preprocessing.timespan import Timespan, series_span
 from pyltpda.units import format_unit
+from pyltpda.validation import as_bool, as_float, as_float_array, as_int, check_size, one_of
 
 __all__ = ["find", "join", "pad", "removeval", "select", "sort", "split", "timeshift", "zeropad"]
 
@@ -128,17 +129,16 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
         raise ParameterError("split: give exactly one of times, samples, frequencies, x, timespans, "
                              f"chunks, duration (got {', '.join(given) or 'none'})")
     n = len(obj)
+    remainder = one_of(remainder, "remainder", ("last", "keep", "drop"), opname="split")
+    strict = as_bool(strict, "strict", opname="split")
     if chunks is not None or duration is not None:
-        if remainder not in ("last", "keep", "drop"):
-            raise ParameterError(f"split: remainder={remainder!r} must be 'last', 'keep' or 'drop'")
         if chunks is not None:
-            k = int(chunks)
-            if k != chunks or not 1 <= k <= n:
-                raise ParameterError(f"split: chunks={chunks!r} must be an integer in 1..len={n}")
+            k = as_int(chunks, "chunks", minimum=1, maximum=max(n, 1), opname="split")
             size = n // k
         else:
             check_even(obj, "split(duration=...)")
-            fsamples = float(duration) * obj.fs
+            fsamples = as_float(duration, "duration", minimum=0, low="exclusive", unit="s",
+                                opname="split") * obj.fs
             size = round(fsamples)
             if abs(fsamples - size) > 1e-9 * max(1.0, fsamples) or not 1 <= size <= n:
                 raise ParameterError(f"split: duration={duration!r} s must be a whole number of samples "
@@ -166,6 +166,9 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
         if not isinstance(obj, TimeSeries):
             raise ParameterTypeError(f"split: times/timespans need a TimeSeries, got {type(obj).__name__}")
         if timespans is not None:
+            if not isinstance(timespans, Timespan | list | tuple):
+                raise ParameterTypeError(f"split: timespans={timespans!r} must be a Timespan or a list "
+                                         "of them")
             spans = [timespans] if isinstance(timespans, Timespan) else list(timespans)
             intervals = []
             for s in spans:
@@ -375,11 +378,11 @@ def pad(ts: TimeSeries, *, before: int = 0, after: int = 0, mode: str = "constan
     (array([1., 1., 2., 2., 2.]), -1.0)
     """
     check_even(ts, "pad")
-    b, a = int(before), int(after)
-    if b != before or a != after or b < 0 or a < 0:
-        raise ParameterError(f"pad: before={before!r} and after={after!r} must be integers >= 0")
-    if mode not in _PAD_MODES:
-        raise ParameterError(f"pad: mode={mode!r} must be one of {_PAD_MODES}")
+    b = as_int(before, "before", minimum=0, opname="pad")
+    a = as_int(after, "after", minimum=0, opname="pad")
+    mode = one_of(mode, "mode", _PAD_MODES, opname="pad")
+    value = as_float(value, "value", unit=ts.yunits, finite=False, opname="pad")
+    check_size(len(ts) + b + a, f"before={before!r} + len(ts)={len(ts)} + after={after!r}", opname="pad")
     return _pad(ts, b, a, mode, value)
 
 
@@ -405,13 +408,15 @@ def zeropad(ts: TimeSeries, *, factor: float | None = 2.0, n: int | None = None,
     """
     check_even(ts, "zeropad")
     if n is None:
-        if factor is None or not factor >= 1:
-            raise ParameterError(f"zeropad: factor={factor!r} must be >= 1 (or give n)")
+        if factor is None:
+            raise ParameterError("zeropad: factor=None: give a factor >= 1 or n")
+        factor = as_float(factor, "factor", minimum=1, opname="zeropad")
+        check_size(len(ts) * factor, f"factor={factor!r} × len(ts)={len(ts)}", opname="zeropad")
         total = round(len(ts) * factor) - len(ts)
     else:
-        total = int(n)
-        if total != n or total < 0:
-            raise ParameterError(f"zeropad: n={n!r} must be an integer >= 0")
+        total = as_int(n, "n", minimum=0, opname="zeropad")
+        check_size(len(ts) + total, f"n={n!r} + len(ts)={len(ts)}", opname="zeropad")
+    position = one_of(position, "position", ("post", "pre", "both"), opname="zeropad")
     if position == "post":
         b, a = 0, total
     elif position == "pre":
@@ -450,6 +455,10 @@ def removeval(obj: Any, *, values: Any = (), nan: bool = True, inf: bool = True)
     (array([1., 3.]), array([0., 2.]))
     """
     check_series(obj, "removeval", (*_SERIES, CData))
+    nan = as_bool(nan, "nan", opname="removeval")
+    inf = as_bool(inf, "inf", opname="removeval")
+    values = as_float_array(values, "values", unit=obj.yunits, ndim=None, finite=False,
+                            opname="removeval")
     y = obj.y.reshape(-1)
     bad = np.zeros(y.shape, dtype=bool)
     if nan:
@@ -478,6 +487,8 @@ def find(obj: Any, condition: str) -> Any:
     array([1., 3.])
     """
     check_series(obj, "find", (*_SERIES, CData))
+    if not isinstance(condition, str):
+        raise ParameterTypeError(f"find: condition={condition!r} must be a string such as 'y > 0'")
     y = obj.y.reshape(-1)
     variables: dict[str, Any] = {"y": y, "n": np.arange(y.size)}
     if obj.dy is not None:
@@ -486,7 +497,10 @@ def find(obj: Any, condition: str) -> Any:
         variables["x"] = obj.x
         variables["t" if isinstance(obj, TimeSeries) else "f" if isinstance(obj, FrequencySeries) else
                   "x"] = obj.x
-    mask = np.asarray(evaluate(condition, variables))
+    try:
+        mask = np.asarray(evaluate(condition, variables))
+    except ParameterError as exc:
+        raise type(exc)(f"find: condition={condition!r}: {exc}") from None
     if mask.dtype != bool:
         raise ParameterError(f"find: condition={condition!r} must be a comparison (true/false per sample)")
     mask = np.broadcast_to(mask, y.shape)
@@ -507,8 +521,8 @@ def sort(obj: Any, *, by: str = "x", descending: bool = False) -> Any:
     >>> d.sort(by="y").x
     array([1., 2., 0.])
     """
-    if by not in ("x", "y"):
-        raise ParameterError(f"sort: by={by!r} must be 'x' or 'y'")
+    by = one_of(by, "by", ("x", "y"), opname="sort")
+    descending = as_bool(descending, "descending", opname="sort")
     if isinstance(obj, TimeSeries | FrequencySeries):
         if by == "y" or descending:
             raise ParameterError(f"sort: a {type(obj).__name__} keeps increasing x; "
