@@ -402,7 +402,7 @@ def series(obj: Any, opname: str, name: str = "ts", kinds: tuple[type, ...] | No
     kinds = (TimeSeries,) if kinds is None else kinds
     if not isinstance(obj, kinds):
         names = " or ".join(k.__name__ for k in kinds)
-        raise ParameterTypeError(f"{opname}: {name} must be a {names}, got {type(obj).__name__}")
+        raise ParameterTypeError(f"{opname}: {name}= needs a {names}, got {type(obj).__name__}")
     return obj
 
 

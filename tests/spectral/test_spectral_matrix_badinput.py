@@ -39,14 +39,14 @@ ALL = {**WELCH, **LPSD}
 COMMON_BAD = [("win", "nope"), ("win", 3), ("win", 2.5), ("win", None), ("win", {"psll": 100}),
               ("olap", 100), ("olap", 100.0), ("olap", -1), ("olap", -0.5), ("olap", 250),
               ("olap", "50"), ("olap", True), ("olap", float("nan")), ("olap", float("inf")),
-              ("order", -2), ("order", 11), ("order", 1.0), ("order", "1"), ("order", True), ("order", None)]
-WELCH_BAD = [("nfft", 1), ("nfft", 0), ("nfft", -8), ("nfft", 64.0), ("nfft", "64"), ("nfft", True),
+              ("order", -2), ("order", 11), ("order", "1"), ("order", True), ("order", None)]
+WELCH_BAD = [("nfft", 1), ("nfft", 0), ("nfft", -8), ("nfft", "64"), ("nfft", True),
              ("nfft", 10**5), ("navs", 0), ("navs", -3), ("navs", 2.5), ("navs", "4"), ("navs", False),
              ("navs", 10**5)]
 LPSD_BAD = [("kdes", 0), ("kdes", -1), ("kdes", 2.5), ("kdes", "10"), ("kdes", True),
-            ("jdes", 0), ("jdes", -10), ("jdes", 10.0), ("jdes", "100"), ("jdes", None),
+            ("jdes", 0), ("jdes", -10), ("jdes", "100"), ("jdes", None),
             ("kmin", 0), ("kmin", 1.5), ("kmin", "2"), ("kmin", True),
-            ("lmin", -1), ("lmin", 2.0), ("lmin", "0"), ("lmin", 401), ("lmin", 10**6),
+            ("lmin", -1), ("lmin", "0"), ("lmin", 401), ("lmin", 10**6),
             ("plan", "welch"), ("plan", 3), ("plan", None),
             ("fmin", 0), ("fmin", -0.1), ("fmin", 2.5), ("fmin", "0.1"), ("fmin", True),
             ("fmax", 0.0), ("fmax", -1.0), ("fmax", 100.0), ("fmax", "1"), ("fmax", float("nan"))]
@@ -216,9 +216,9 @@ def test_too_short_and_complex(est):
 @pytest.mark.parametrize("est", [e for e in ALL if e not in ("psd", "asd", "lpsd")])
 def test_mismatched_pairs(xy, est):
     x, _ = xy
-    with pytest.raises(XAxisError, match=r"fs=4.0 Hz != other.fs=2.0"):
+    with pytest.raises(XAxisError, match=r"ts.fs=4.0 Hz, other.fs=2.0"):
         ALL[est](x, lt.TimeSeries.randn(fs=2.0, nsecs=200, seed=3))
-    with pytest.raises(XAxisError, match=r"len=400 != len\(other\)=399"):
+    with pytest.raises(XAxisError, match=r"len\(ts\)=400 != len\(other\)=399"):
         ALL[est](x, lt.TimeSeries(np.ones(399), fs=FS))
 
 
@@ -256,7 +256,7 @@ def test_analysis_of_non_spectra(op, bad):
 
 
 @pytest.mark.parametrize("kw", [{"thresh": 1}, {"thresh": 0.5}, {"thresh": "3"}, {"thresh": True},
-                                {"bw": 2}, {"bw": 4}, {"bw": 20}, {"bw": 5.0}, {"n": 0}, {"n": -1}, {"n": 1.5},
+                                {"bw": 2}, {"bw": 4}, {"bw": 20}, {"bw": 5.5}, {"n": 0}, {"n": -1}, {"n": 1.5},
                                 {"fsearch": (2.0, 1.0)}, {"fsearch": (1.0,)}, {"fsearch": 1.0},
                                 {"fsearch": (1.0, 1.0)}])
 def test_linedetect_parameters(xy, kw):
@@ -291,7 +291,7 @@ def test_welch_round_trips(tmp_path, xy, est, kw):
 def test_unevenly_sampled(xy, est):
     y = np.random.default_rng(1).standard_normal(20)
     uneven = lt.TimeSeries(y, x=np.cumsum(np.random.default_rng(2).random(20)), name="u")
-    with pytest.raises(ParameterError, match=re.escape(f"{est}: u is unevenly sampled (fs=None)")):
+    with pytest.raises(ParameterError, match=re.escape(f"{est}: ") + r"(ts|other)='u' is unevenly sampled \(fs=None\)"):
         if est in ("psd", "asd", "lpsd", "spectrogram"):
             getattr(uneven, est)()
         else:
@@ -324,3 +324,14 @@ def test_numpy_scalar_parameters_round_trip(tmp_path, xy, call):
     assert lt.load(tmp_path / "r.lt").equals(r)
     for v in r.history.node.params.values():
         assert not isinstance(v, np.generic)
+
+
+@pytest.mark.parametrize("est", list(ALL))
+def test_integral_floats_are_integers(xy, est):
+    """``nfft=64.0`` (a MATLAB habit) means 64, as everywhere in pyltpda; 64.5 is refused above."""
+    x, y = xy
+    kw = {"jdes": 10.0, "lmin": 2.0, "order": 1.0} if est.startswith("l") else {"nfft": 64.0, "order": 1.0}
+    a = ALL[est](x, y, **kw) if est not in ("psd", "asd", "lpsd") else ALL[est](x, None, **kw)
+    ints = {k: int(v) for k, v in kw.items()}
+    b = ALL[est](x, y, **ints) if est not in ("psd", "asd", "lpsd") else ALL[est](x, None, **ints)
+    np.testing.assert_array_equal(a.y, b.y)

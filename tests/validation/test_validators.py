@@ -189,9 +189,9 @@ def test_finite_data_names_the_first_bad_sample_and_the_count():
 
 
 def test_series_and_evenly_sampled():
-    with pytest.raises(ParameterTypeError, match="psd: ts must be a TimeSeries, got list"):
+    with pytest.raises(ParameterTypeError, match="psd: ts= needs a TimeSeries, got list"):
         v.evenly_sampled([1, 2], "psd")
-    with pytest.raises(ParameterTypeError, match="must be a FrequencySeries or XYData"):
+    with pytest.raises(ParameterTypeError, match="obj= needs a FrequencySeries or XYData"):
         v.series(_ts(), "op", "obj", kinds=(lt.FrequencySeries, lt.XYData))
 
 

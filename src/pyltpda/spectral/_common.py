@@ -9,7 +9,8 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
-from pyltpda.errors import ParameterError, XAxisError
+from pyltpda import validation
+from pyltpda.errors import ParameterError, SuspiciousParameterWarning
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral.windows import Window
 
@@ -20,13 +21,9 @@ __all__ = ["SCALES", "accept_window_objects", "check_olap", "check_pair", "check
 SCALES = ("PSD", "ASD", "PS", "AS")
 
 
-def check_series(ts: Any, where: str) -> np.ndarray:
+def check_series(ts: Any, where: str, name: str = "ts") -> np.ndarray:
     """The real, finite, evenly sampled samples of ``ts`` (raises a clear error otherwise)."""
-    if not isinstance(ts, TimeSeries):
-        raise ParameterError(f"{where}: needs a TimeSeries, got {type(ts).__name__}")
-    if ts.fs is None:
-        raise ParameterError(f"{where}: {ts.name or 'the series'!s} is unevenly sampled (fs=None); "
-                             "resample it first")
+    validation.evenly_sampled(ts, where, name)
     y = ts.y
     if y.dtype.kind == "c":
         raise ParameterError(f"{where}: complex data is not supported (series {ts.name!r})")
@@ -35,34 +32,32 @@ def check_series(ts: Any, where: str) -> np.ndarray:
     bad = ~np.isfinite(y)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise ParameterError(f"{where}: data {ts.name!r} contains {int(bad.sum())} non-finite values "
+        raise ParameterError(f"{where}: data {name}={ts.name!r} contains {int(bad.sum())} non-finite values "
                              f"(first: y[{i}]={float(y[i])!r}); remove or fill them first")
     return y
 
 
 def check_pair(a: TimeSeries, b: Any, where: str) -> tuple[np.ndarray, np.ndarray]:
-    xa = check_series(a, where)
-    xb = check_series(b, where)
-    if a.fs != b.fs:
-        raise XAxisError(f"{where}: sampling frequencies differ: fs={a.fs!r} Hz != other.fs={b.fs!r} Hz")
-    if len(a) != len(b):
-        raise XAxisError(f"{where}: lengths differ: len={len(a)} != len(other)={len(b)}")
+    """The samples of two series that share start time, rate and length (see
+    :func:`pyltpda.validation.aligned` for the tolerances)."""
+    xa = check_series(a, where, "ts")
+    xb = check_series(b, where, "other")
+    validation.aligned(a, b, where, ("ts", "other"))
     return xa, xb
 
 
 def check_olap(olap: Any, window: Window) -> float:
     if olap is None:
         return window.rov
-    if isinstance(olap, bool) or not isinstance(olap, int | float | np.number) or not (
-            0.0 <= float(olap) < 100.0):
-        raise ParameterError(f"olap={olap!r} must be a percentage in [0, 100)")
-    return float(olap)
+    ov = validation.as_float(olap, "olap", minimum=0.0, maximum=100.0, high="exclusive")
+    if 0.0 < ov < 1.0:
+        validation.warn(f"olap={olap!r} is a percentage: {ov:g} % overlap; for {ov * 100:g} % give "
+                        f"olap={ov * 100:g}", SuspiciousParameterWarning)
+    return ov
 
 
 def check_scale(scale: Any, allowed: tuple[str, ...] = SCALES) -> str:
-    if not isinstance(scale, str) or scale.upper() not in allowed:
-        raise ParameterError(f"scale={scale!r} must be one of {', '.join(allowed)}")
-    return scale.upper()
+    return validation.one_of(scale, "scale", allowed)
 
 
 def scaled_units(unit: u.UnitBase, scale: str) -> u.UnitBase:
@@ -70,9 +65,7 @@ def scaled_units(unit: u.UnitBase, scale: str) -> u.UnitBase:
 
 
 def check_positive_int(value: Any, name: str, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or int(value) < minimum:
-        raise ParameterError(f"{name}={value!r} must be an integer >= {minimum}")
-    return int(value)
+    return validation.as_int(value, name, minimum=minimum)
 
 
 def to_amplitude(p: np.ndarray, dp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

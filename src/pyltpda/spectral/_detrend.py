@@ -13,6 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 from pyltpda.errors import ParameterError
+from pyltpda.validation import as_int
 
 __all__ = ["MAX_ORDER", "check_order", "detrend_rows", "poly_basis"]
 
@@ -20,10 +21,7 @@ MAX_ORDER = 10
 
 
 def check_order(order: object) -> int:
-    if isinstance(order, bool) or not isinstance(order, int | np.integer) or not (
-            -1 <= int(order) <= MAX_ORDER):
-        raise ParameterError(f"order={order!r} must be an integer from -1 (no detrending) to {MAX_ORDER}")
-    return int(order)
+    return as_int(order, "order", minimum=-1, maximum=MAX_ORDER)
 
 
 @lru_cache(maxsize=32)

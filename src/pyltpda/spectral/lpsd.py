@@ -40,6 +40,7 @@ from pyltpda.spectral._common import (
 from pyltpda.spectral._detrend import check_order
 from pyltpda.spectral._lpsd import Plan, lpsd_sums, plan_ltpda, plan_paper
 from pyltpda.spectral.windows import DEFAULT_WINDOW, resolve_window
+from pyltpda.validation import as_int, one_of
 
 __all__ = ["lcohere", "lcpsd", "lpsd", "ltfe", "make_plan"]
 
@@ -52,14 +53,14 @@ def make_plan(n: int, fs: float, *, kdes: Any, jdes: Any, kmin: Any, lmin: Any, 
               plan: Any, fmin: Any, fmax: Any) -> Plan:
     """Check the LPSD planning parameters and plan the bins."""
     kdes = check_positive_int(kdes, "kdes")
-    jdes = check_positive_int(jdes, "jdes")
+    # more frequencies than samples resolve nothing new, and each bin costs about len(data)
+    jdes = as_int(jdes, "jdes", minimum=1, maximum=max(n, 1))
     kmin = check_positive_int(kmin, "kmin")
     lmin = check_positive_int(lmin, "lmin", 0)
     if lmin > n:
         raise ParameterError(f"lmin={lmin} must be <= len(data)={n}")
-    if not isinstance(plan, str) or plan.lower() not in ("paper", "ltpda"):
-        raise ParameterError(f"plan={plan!r} must be 'paper' or 'ltpda'")
-    if plan.lower() == "ltpda":
+    plan = one_of(plan, "plan", ("paper", "ltpda"))
+    if plan == "ltpda":
         if fmin is not None or fmax is not None:
             raise ParameterError("plan='ltpda' fixes the band (fs/N to fs/2): fmin/fmax not allowed")
         return plan_ltpda(n, fs, kdes=kdes, jdes=jdes, lmin=lmin, olap=olap)
