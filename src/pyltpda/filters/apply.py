@@ -4,16 +4,19 @@ from __future__ import annotations
 
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 from scipy import signal
 
-from pyltpda.errors import ParameterError, XAxisError
+from pyltpda import validation
+from pyltpda.errors import ParameterError, UnitsWarning, XAxisError
 from pyltpda.filters import _design
 from pyltpda.filters.mfir import MFIR
 from pyltpda.filters.miir import MIIR, DigitalFilter, discretise
 from pyltpda.history.registry import operation
 from pyltpda.models.base import TransferModel, TransferObject
 from pyltpda.objects.timeseries import TimeSeries
+from pyltpda.units import format_unit
 
 __all__ = ["fftfilt", "filter", "filtfilt"]
 
@@ -21,10 +24,11 @@ _INITIAL = ("zero", "steady")
 
 
 def _check_series(ts: Any, opname: str) -> TimeSeries:
-    if not isinstance(ts, TimeSeries):
-        raise ParameterError(f"{opname}: data must be a TimeSeries, got {type(ts).__name__}")
+    validation.series(ts, opname, "ts")
     if ts.fs is None:
-        raise XAxisError(f"{opname}: the series {ts.name!r} is unevenly sampled; resample it first")
+        raise XAxisError(f"{opname}: the series ts={ts.name!r} is unevenly sampled; resample it first")
+    # one NaN would spread through the filter's memory into every later sample
+    validation.finite_data(ts, opname, "ts")
     return ts
 
 
@@ -49,6 +53,13 @@ def _result(ts: TimeSeries, y: np.ndarray, flt: TransferObject, power: int = 1,
     if y.dtype == np.float32:
         y = y.astype(float)
     y.flags.writeable = False
+    iunits = flt.iunits
+    if iunits != u.dimensionless_unscaled and ts.yunits != iunits:
+        validation.warn(
+            f"the filter {flt.name!r} expects input in [{format_unit(iunits)}] but the data {ts.name!r} is "
+            f"in [{format_unit(ts.yunits) or 'dimensionless'}]; the result is in "
+            f"[{format_unit(ts.yunits * flt.units ** power) or 'dimensionless'}] (convert the data with "
+            "to_units, or design the filter with matching iunits)", UnitsWarning)
     units = ts.yunits * flt.units ** power
     return ts._replace(y=y, dy=None, yunits=units, procinfo=procinfo or {})
 
