@@ -13,26 +13,31 @@ from pyltpda.fitting import _vf
 from pyltpda.history.registry import operation
 from pyltpda.models.rational import ParFrac
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.validation import as_float, as_int
 
 __all__ = ["sdomain_fit", "zdomain_fit"]
 
 WEIGHTS = ("auto", "ones", "1/abs", "1/sqrt(abs)")
 
 
+#: The most vector-fitting iterations per order a fit may ask for.
+MAX_ITERATIONS = 1000
+
+
 def _prepare(fseries: Any, weights: Any, min_order: Any, max_order: Any, n_iter: Any, fittol: Any,
              msevartol: Any, opname: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     if not isinstance(fseries, FrequencySeries):
         raise ParameterError(f"{opname}: fseries must be a FrequencySeries, got {type(fseries).__name__}")
-    for name, v in (("min_order", min_order), ("max_order", max_order), ("n_iter", n_iter)):
-        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
-            raise ParameterError(f"{opname}: {name}={v!r} must be an integer >= 1")
+    min_order = as_int(min_order, "min_order", minimum=1, opname=opname)
+    max_order = as_int(max_order, "max_order", minimum=1, opname=opname)
+    # each iteration costs a least-squares solve: bound the work (fittol=0 never stops early)
+    n_iter = as_int(n_iter, "n_iter", minimum=1, maximum=MAX_ITERATIONS, opname=opname)
     if max_order < min_order:
         raise ParameterError(f"{opname}: max_order={max_order!r} must be >= min_order={min_order!r}")
     if max_order > 200:
         raise ParameterError(f"{opname}: max_order={max_order!r} is too high (max 200)")
     for name, v in (("fittol", fittol), ("msevartol", msevartol)):
-        if not (isinstance(v, int | float) and np.isfinite(v) and v >= 0):
-            raise ParameterError(f"{opname}: {name}={v!r} must be a non-negative number")
+        as_float(v, name, minimum=0, opname=opname)
     f = np.asarray(fseries.f, dtype=float)
     h = np.asarray(fseries.y).astype(complex)
     if not np.all(np.isfinite(h)):

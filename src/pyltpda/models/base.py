@@ -17,6 +17,7 @@ import numpy as np
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.objects.base import LTPDAObject
 from pyltpda.units import format_unit, parse_unit
+from pyltpda.validation import as_int, check_size, one_of
 
 __all__ = ["TransferModel", "TransferObject", "frequency_grid"]
 
@@ -125,6 +126,11 @@ def _finite_positive(value: Any, what: str) -> float:
     return v
 
 
+#: A frequency-response point counts as this many samples against the size limit
+#: (:func:`pyltpda.validation.max_samples`): each costs a complex evaluation per pole and zero.
+FREQUENCY_COST = 32
+
+
 def frequency_grid(obj: TransferObject, f: Any, f1: Any, f2: Any, nf: int, scale: str) -> np.ndarray:
     """The frequencies of a response: given array, a FrequencySeries' grid, or a range."""
     from pyltpda.objects.data import Series
@@ -139,6 +145,7 @@ def frequency_grid(obj: TransferObject, f: Any, f1: Any, f2: Any, nf: int, scale
             arr = arr.astype(float)
         if arr.size == 0:
             raise ParameterError("f=[] gives no frequencies")
+        check_size(arr.size * FREQUENCY_COST, f"f with {arr.size} frequencies", opname="resp")
         if not np.all(np.isfinite(arr)) or np.any(arr < 0):
             raise ParameterError("f must be finite and non-negative (Hz)")
         if np.any(np.diff(arr) <= 0):
@@ -149,8 +156,10 @@ def frequency_grid(obj: TransferObject, f: Any, f1: Any, f2: Any, nf: int, scale
     hi = hi if f2 is None else _finite_positive(f2, "f2")
     if hi <= lo:
         raise ParameterError(f"f2={hi!r} must be > f1={lo!r}")
-    if isinstance(nf, bool) or not isinstance(nf, int | np.integer) or nf < 2:
-        raise ParameterError(f"nf={nf!r} must be an integer >= 2")
+    nf = as_int(nf, "nf", minimum=2, opname="resp")
+    # each frequency costs a complex evaluation per pole and zero
+    check_size(nf * FREQUENCY_COST, f"nf={nf!r} frequencies", opname="resp")
+    scale = one_of(scale, "scale", ("log", "lin"), opname="resp")
     if scale == "log":
         grid = np.logspace(np.log10(lo), np.log10(hi), int(nf))
     elif scale == "lin":

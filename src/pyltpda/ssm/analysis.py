@@ -23,6 +23,7 @@ from pyltpda.ssm import _linalg, _simkernel
 from pyltpda.ssm.blocks import Block, port_list, resolve
 from pyltpda.ssm.model import SSM
 from pyltpda.units import DIMENSIONLESS, format_unit
+from pyltpda.validation import as_float, as_int, check_size
 
 __all__ = ["bode", "psd", "simulate"]
 
@@ -211,16 +212,15 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
     if nsecs is not None:
         if nsamples is not None:
             raise ParameterError("give nsamples or nsecs, not both")
-        n_f = float(nsecs) * fs
+        n_f = as_float(nsecs, "nsecs", minimum=0, low="exclusive", unit="s", opname="simulate") * fs
         if not np.isfinite(n_f) or n_f <= 0 or abs(n_f - round(n_f)) > 1e-9 * max(n_f, 1.0):
             raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} Hz must be a whole positive number "
                                  "of samples")
         nsamples = round(n_f)
     if nsamples is not None:
-        if isinstance(nsamples, bool) or not isinstance(nsamples, int | np.integer) or nsamples <= 0:
-            raise ParameterError(f"nsamples={nsamples!r} must be a positive integer")
-        if nsamples > _MAX_SAMPLES:
-            raise ParameterError(f"nsamples={nsamples!r} is too many")
+        nsamples = as_int(nsamples, "nsamples", minimum=1, opname="simulate")
+        check_size(nsamples * max(1, len(model.outputs) if hasattr(model, "outputs") else 1),
+                   f"nsamples={nsamples!r}", opname="simulate")
         if lengths and nsamples > next(iter(lengths)):
             raise ParameterError(f"nsamples={nsamples!r} is longer than the input series "
                                  f"({next(iter(lengths))} samples)")
