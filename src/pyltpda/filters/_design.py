@@ -107,13 +107,12 @@ def bilinear_sos(z: np.ndarray, p: np.ndarray, k: float, fs: float, prewarp: flo
 
 
 def sos_response(sos: np.ndarray, f: np.ndarray, fs: float) -> np.ndarray:
-    """Response of second-order sections at frequencies f (Hz)."""
-    zinv = np.exp((-2j * np.pi / fs) * np.asarray(f, dtype=float))
-    zinv2 = zinv * zinv
-    h = np.ones(zinv.shape, dtype=complex)
-    for b0, b1, b2, a0, a1, a2 in sos:
-        h *= (b0 + b1 * zinv + b2 * zinv2) / (a0 + a1 * zinv + a2 * zinv2)
-    return h
+    """Response of second-order sections at frequencies f (Hz) (:func:`scipy.signal.freqz_sos`)."""
+    f = np.asarray(f, dtype=float)
+    if f.size == 0:
+        return np.zeros(f.shape, dtype=complex)
+    _, h = signal.freqz_sos(sos, worN=f.reshape(-1), fs=fs)
+    return np.asarray(h, dtype=complex).reshape(f.shape)
 
 
 def fir_response(h: np.ndarray, f: np.ndarray, fs: float) -> np.ndarray:

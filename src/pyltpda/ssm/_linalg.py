@@ -16,40 +16,16 @@ __all__ = ["DISCRETIZE_METHODS", "discretize", "freqresp", "output_psd"]
 DISCRETIZE_METHODS = ("internal", "zoh", "foh", "tustin")
 
 
-_PADE13 = (64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
-           129060195264000.0, 10559470521600.0, 670442572800.0, 33522128640.0, 1323241920.0,
-           40840800.0, 960960.0, 16380.0, 182.0, 1.0)
-_THETA13 = 5.371920351148152
-
-
 def expm(A: np.ndarray) -> np.ndarray:
-    """Matrix exponential: scaling and squaring with the [13/13] Padé approximant (Higham 2005).
+    """Matrix exponential (:func:`scipy.linalg.expm`: scaling and squaring, Padé, Al-Mohy & Higham).
 
-    Plain numpy products and one solve: unlike :func:`scipy.linalg.expm` it
-    never hands small matrices to a multi-threaded BLAS kernel, which on a
-    busy machine costs milliseconds per call (re-evaluating a model
-    thousands of times in a fit calls this every time).
+    Refuses non-finite entries with a ParameterError rather than returning NaNs.
     """
-    n = A.shape[0]
-    if n == 0:
+    if A.shape[0] == 0:
         return np.zeros((0, 0))
-    norm = float(np.max(np.sum(np.abs(A), axis=0)))
-    if not np.isfinite(norm):
+    if not np.all(np.isfinite(A)):
         raise ParameterError("expm: the matrix has non-finite entries")
-    s = max(0, int(np.ceil(np.log2(norm / _THETA13)))) if norm > _THETA13 else 0
-    X = A / (2.0 ** s) if s else A
-    b = _PADE13
-    eye = np.eye(n)
-    X2 = X @ X
-    X4 = X2 @ X2
-    X6 = X4 @ X2
-    U = X @ (X6 @ (b[13] * X6 + b[11] * X4 + b[9] * X2) + b[7] * X6 + b[5] * X4 + b[3] * X2
-             + b[1] * eye)
-    V = X6 @ (b[12] * X6 + b[10] * X4 + b[8] * X2) + b[6] * X6 + b[4] * X4 + b[2] * X2 + b[0] * eye
-    R = np.linalg.solve(V - U, V + U)
-    for _ in range(s):
-        R = R @ R
-    return R
+    return np.asarray(linalg.expm(A))
 
 
 def _zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
