@@ -190,6 +190,13 @@ CALLS: dict[str, Callable[[], C]] = {
     "ssm_to_miir": lambda: ((obj("dssm"),), {"inputs": ["CMD.F"]}),
     "ssm_to_pzmodel": lambda: ((obj("ssm"),), {"inputs": ["CMD.F"]}),
     "ssm_to_rational": lambda: ((obj("ssm"),), {"inputs": ["CMD.F"]}),
+    "as_type": lambda: ((ts(),), {"type_name": "TimeSeries"}),
+    "lpf_dg_asd": lambda: ((lt.TimeSeries.randn(fs=10, nsecs=2000, seed=1, yunits="m s^-2"),), {}),
+    "lpf_ifo2acc": lambda: ((lt.TimeSeries(np.zeros(200), fs=10, yunits="m"),
+                             lt.TimeSeries(np.zeros(200), fs=10, yunits="m")), {}),
+    "lpf_injection": lambda: (("x12",), {"gaps": 100.0}),
+    "lpf_requirement": lambda: (("LPF", [3e-3]), {}),
+    "lpf_tf_bode": lambda: (("GUIDANCE.ifo_x12", "DELAY_IFO.x12"), {"f": [1e-2, 1e-1]}),
     **{f"mfir_{k}": (lambda k=k: ((), {"ntaps": 11, "fs": 10.0,
                                        "fc": [1.0, 2.0] if k.startswith("band") else 1.0}))
        for k in ("lowpass", "highpass", "bandpass", "bandreject")},
