@@ -19,6 +19,7 @@ nav:
   - Models and filters: models_filters.md
   - State-space models: ssm.md
   - LISA Pathfinder models: lpf.md
+  - Coming from LTPDA: ltpda.md
   - References: references.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
