@@ -190,6 +190,8 @@ CALLS: dict[str, Callable[[], C]] = {
     "ssm_to_miir": lambda: ((obj("dssm"),), {"inputs": ["CMD.F"]}),
     "ssm_to_pzmodel": lambda: ((obj("ssm"),), {"inputs": ["CMD.F"]}),
     "ssm_to_rational": lambda: ((obj("ssm"),), {"inputs": ["CMD.F"]}),
+    "import_ltpda": lambda: ((), {"kind": "CData", "data": {"y": np.array([1.0, 2.0]), "yunits": "m"},
+                                  "ltpda": {"class": "ao", "history": []}, "source": {"file": "-"}}),
     "as_type": lambda: ((ts(),), {"type_name": "TimeSeries"}),
     "lpf_dg_asd": lambda: ((lt.TimeSeries.randn(fs=10, nsecs=2000, seed=1, yunits="m s^-2"),), {}),
     "lpf_ifo2acc": lambda: ((lt.TimeSeries(np.zeros(200), fs=10, yunits="m"),

@@ -121,7 +121,7 @@ def diff(ts: Any, *, order: int = 1, method: str = "3point", m: float | None = N
     """
     check_series(ts, "diff", (TimeSeries, XYData))
     order = as_int(order, "order", minimum=0, maximum=2, opname="diff")
-    m = as_float(m, "m", opname="diff")
+    m = None if m is None else as_float(m, "m", opname="diff")
     allowed = {0: ("fps",), 1: ("2point", "3point", "5point", "fps"), 2: ("3point", "5point", "fps")}[order]
     if method not in allowed:
         raise ParameterError(f"diff: method={method!r} must be one of {allowed} for order={order}")
