@@ -13,7 +13,7 @@ Unit("m")
 
 from pyltpda import errors
 from pyltpda._version import __version__
-from pyltpda.history import History, describe, operation, operations, rebuild
+from pyltpda.history import History, Verification, describe, operation, operations, rebuild, verify
 from pyltpda.io import export_hdf5, export_text, import_hdf5, import_text, load, load_all, save
 from pyltpda.objects import CData, FrequencySeries, LTPDAObject, TimeSeries, XYData
 from pyltpda.objects.constructors import as_type
@@ -26,6 +26,7 @@ __all__ = [
     "History",
     "LTPDAObject",
     "TimeSeries",
+    "Verification",
     "XYData",
     "__version__",
     "as_type",
@@ -44,6 +45,7 @@ __all__ = [
     "parse_unit",
     "rebuild",
     "save",
+    "verify",
 ]
 
 # Each area adds its public names below, in its own section:

@@ -51,15 +51,14 @@ def _rebuild(args: argparse.Namespace) -> int:
 
     status = 0
     for i, obj in enumerate(lt.load_all(args.file)):
-        rebuilt = lt.rebuild(obj)
-        diffs = rebuilt.differences(obj)
-        if diffs:
+        v = lt.verify(obj, rtol=args.rtol)
+        if not v.within_tolerance:
             status = 1
             print(f"object {i} ({obj.name!r}): DIFFERS")
-            for d in diffs:
+            for d in v.differences:
                 print(f"  {d}")
         else:
-            print(f"object {i} ({obj.name!r}): equal")
+            print(f"object {i} ({obj.name!r}): {v}")
     return status
 
 
@@ -96,8 +95,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--index", type=int, default=0)
     p.add_argument("-o", "--output")
     p.set_defaults(func=_script)
-    p = sub.add_parser("rebuild", help="rebuild the objects of a file; report equal or the differences")
-    p.add_argument("file")
+    p = sub.add_parser("rebuild", help="rebuild the objects of a file and report which reproducibility "
+                       "guarantee held: bit-identical, equal within tolerance, or where they differ")
+    p.add_argument("file", help="a pyltpda file (.lt)")
+    p.add_argument("--rtol", type=float, default=1e-9,
+                   help="tolerance relative to each array's largest value, for results made on "
+                        "another machine (default 1e-9)")
     p.set_defaults(func=_rebuild)
     p = sub.add_parser("demo", help="run the demonstration analysis")
     p.add_argument("--output", default="demo-output")

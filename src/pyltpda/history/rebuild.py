@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gc
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 from pyltpda.errors import HistoryError
@@ -11,7 +12,13 @@ from pyltpda.history.encoding import decode, is_pyltpda_object
 from pyltpda.history.node import Node, topological
 from pyltpda.history.registry import Operation, check_node
 
-__all__ = ["rebuild"]
+__all__ = ["CROSS_MACHINE_RTOL", "Verification", "rebuild", "verify"]
+
+#: Tolerance of the reproducibility guarantee across machines, relative to each array's largest
+#: magnitude: compiled kernels vectorise sums and fuse multiply-adds as the CPU allows, so another
+#: CPU (or compile target) may round differently (measured: LPSD ~1e-15, long simulations
+#: ~1e-12).  On one machine and build the guarantee is exact.
+CROSS_MACHINE_RTOL = 1e-9
 
 
 def _progress(total: int, enabled: bool | None) -> Any:
@@ -152,3 +159,83 @@ def _resolve_changes(nodes: list[Node], ops: Mapping[str, Operation],
                 raise HistoryError("changes: objects cannot be substituted as parameter values")
             out.setdefault(node.id, {}).update(encoded)
     return out
+
+
+@dataclass(frozen=True)
+class Verification:
+    """The outcome of :func:`verify`: which reproducibility guarantee held.
+
+    Attributes
+    ----------
+    rebuilt : pyltpda object
+        The result of re-running the history.
+    identical : bool
+        Bit-identical data, units and metadata (the guarantee on one machine and build).
+    within_tolerance : bool
+        Equal within ``rtol``/``atol`` (the guarantee across machines).
+    max_abs, max_rel : float
+        The largest absolute difference, and the largest relative to each array's largest
+        magnitude.
+    rtol, atol : float
+        The tolerances used.
+    differences : tuple of str
+        Where the objects differ (empty when identical).
+    """
+
+    rebuilt: Any
+    identical: bool
+    within_tolerance: bool
+    max_abs: float
+    max_rel: float
+    rtol: float
+    atol: float
+    differences: tuple[str, ...]
+
+    def __bool__(self) -> bool:
+        return self.within_tolerance
+
+    def __str__(self) -> str:
+        if self.identical:
+            return "bit-identical"
+        if self.within_tolerance:
+            return (f"equal within rtol={self.rtol:g} of the largest value (not bit-identical: "
+                    f"largest difference {self.max_abs:.3g}, relative {self.max_rel:.3g})")
+        return "DIFFERS: " + "; ".join(self.differences)
+
+
+def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> Verification:
+    """Rebuild ``obj`` from its history and report which reproducibility guarantee held.
+
+    On the machine and build that made ``obj`` the rebuild is bit-identical whatever the thread
+    count, scheduling or numba cache state; on another machine it is equal within ``rtol`` of
+    each array's largest magnitude (``docs/design.md``, "Reproducibility").
+
+    Parameters
+    ----------
+    obj : pyltpda object
+        The object to verify (it carries its history).
+    rtol : float
+        Relative tolerance of the cross-machine guarantee (default :data:`CROSS_MACHINE_RTOL`).
+    atol : float
+        Absolute tolerance, in each array's units.
+
+    Returns
+    -------
+    Verification
+        ``.identical``, ``.within_tolerance``, the largest differences and the rebuilt object;
+        ``str()`` of it is a one-line summary, ``bool()`` is ``within_tolerance``.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> x = lt.TimeSeries.randn(fs=10, nsecs=100, seed=1).lpsd()
+    >>> print(lt.verify(x))
+    bit-identical
+    """
+    rebuilt = rebuild(obj)
+    diffs = tuple(rebuilt.differences(obj))
+    if not diffs:
+        return Verification(rebuilt, True, True, 0.0, 0.0, rtol, atol, ())
+    max_abs, max_rel = rebuilt.max_difference(obj)
+    return Verification(rebuilt, False, bool(rebuilt.allclose(obj, rtol=rtol, atol=atol)), max_abs,
+                        max_rel, rtol, atol, diffs)

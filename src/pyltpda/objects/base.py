@@ -237,6 +237,81 @@ class LTPDAObject(LTPDAObjectMethods):
         """True when the data, units and metadata are identical (see :meth:`differences`)."""
         return not self.differences(other)
 
+    def max_difference(self, other: Any) -> tuple[float, float]:
+        """(largest absolute, largest relative) difference of the arrays of two objects.
+
+        The relative difference of an array is ``max|a − b| / max(max|a|, max|b|)``: relative to
+        the array's largest magnitude, so that values near a zero crossing do not dominate.
+        Arrays in only one object, or of other shapes, give ``(inf, inf)``; NaN equals NaN.
+        """
+        _, arr_a = self._state()
+        _, arr_b = other._state()
+        worst_abs = worst_rel = 0.0
+        for key in set(arr_a) | set(arr_b):
+            a, b = arr_a.get(key), arr_b.get(key)
+            if a is None or b is None or a.shape != b.shape:
+                return float("inf"), float("inf")
+            if a.size == 0 or a.dtype.kind not in "fc" and b.dtype.kind not in "fc":
+                if not np.array_equal(a, b):
+                    return float("inf"), float("inf")
+                continue
+            both_nan = np.isnan(a) & np.isnan(b)
+            if np.any(np.isnan(a) != np.isnan(b)):
+                return float("inf"), float("inf")
+            d = np.where(both_nan, 0.0, np.abs(np.asarray(a) - np.asarray(b)))
+            dmax = float(np.max(d)) if d.size else 0.0
+            scale = float(max(np.nanmax(np.abs(a), initial=0.0), np.nanmax(np.abs(b), initial=0.0)))
+            worst_abs = max(worst_abs, dmax)
+            worst_rel = max(worst_rel, dmax / scale if scale > 0 else (0.0 if dmax == 0 else float("inf")))
+        return worst_abs, worst_rel
+
+    def allclose(self, other: Any, *, rtol: float = 1e-9, atol: float = 0.0) -> bool:
+        """True when ``other`` has the same type, metadata and units, and arrays within tolerance.
+
+        Each array may differ by ``atol + rtol · max|value|`` (its largest magnitude): the
+        comparison pyltpda's reproducibility guarantee uses across machines, where results agree
+        to rounding but not bit for bit (``docs/design.md``, "Reproducibility").
+
+        Parameters
+        ----------
+        other : pyltpda object
+            The object to compare with.
+        rtol : float
+            Tolerance relative to each array's largest magnitude.
+        atol : float
+            Absolute tolerance, in the array's units.
+
+        Examples
+        --------
+        >>> import pyltpda as lt
+        >>> a = lt.TimeSeries([1.0, 2.0], fs=1.0, yunits="m")
+        >>> a.allclose(a * (1 + 1e-12)), a.allclose(a * 1.01)
+        (True, False)
+        """
+        if type(other) is not type(self):
+            return False
+        meta_a, _ = self._state()
+        meta_b, _ = other._state()
+        if any(_json_differs(meta_a.get(k), meta_b.get(k)) for k in set(meta_a) | set(meta_b)):
+            return False
+        _, arr_a = self._state()
+        _, arr_b = other._state()
+        for key in set(arr_a) | set(arr_b):
+            a, b = arr_a.get(key), arr_b.get(key)
+            if a is None or b is None or a.shape != b.shape:
+                return False
+            if a.dtype.kind not in "fc" or b.dtype.kind not in "fc":
+                if not np.array_equal(a, b):
+                    return False
+                continue
+            if np.any(np.isnan(a) != np.isnan(b)):
+                return False
+            ok = ~np.isnan(a)
+            scale = float(np.max(np.abs(a[ok]), initial=0.0))
+            if np.any(np.abs(a[ok] - b[ok]) > atol + rtol * scale):
+                return False
+        return True
+
     __hash__ = object.__hash__
 
     def _repr_html_(self) -> str:

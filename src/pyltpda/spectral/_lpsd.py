@@ -33,13 +33,15 @@ import math
 import numba
 import numpy as np
 
+from pyltpda._numba import FASTMATH
+
 __all__ = ["KIND_CODES", "Plan", "lpsd_sums", "plan_ltpda", "plan_paper", "segment_starts"]
 
 KIND_CODES = {"cosine": 0, "welch": 1, "bartlett": 2, "kaiser": 3}
 
 _BLOCK = 1024
 _FULL_MAX = 32768  # segments up to this length keep their whole window-phasor table (512 KiB)
-_FAST = {"nsz", "contract", "reassoc"}
+_FAST = set(FASTMATH)  # see pyltpda._numba: nothing else keeps cold and warm processes equal
 
 
 class Plan:
@@ -158,7 +160,7 @@ def segment_starts(K: int, shift: float) -> np.ndarray:
     return np.floor(np.cumsum(steps) + 0.5).astype(np.int64)
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=_FAST)
 def _i0(v: float) -> float:  # pragma: no cover - compiled
     # power series of the modified Bessel function I0: all terms positive, exact to rounding
     q = 0.25 * v * v
@@ -192,15 +194,10 @@ def _seg(data, nb, cr, ci, pt, nq, order, mu, mom_row):  # pragma: no cover - co
     """Σ c·d over one stretch of a segment (d = data − mu), adding the moments Σ P_q d to mom_row."""
     sr = 0.0
     si = 0.0
-    if order == 0:
-        s0 = 0.0
-        for j in range(nb):
-            d = data[j] - mu
-            sr += cr[j] * d
-            si += ci[j] * d
-            s0 += d
-        mom_row[0] += s0
-    elif order < 0:
+    if order <= 0:
+        # order 0: the data are centred on their global mean and the segment mean is removed
+        # afterwards (y = Σ c x' − μ' Σ c, μ' set in the moment row by _bin): two multiply-adds
+        # per sample
         for j in range(nb):
             d = data[j]
             sr += cr[j] * d
@@ -219,24 +216,20 @@ def _seg(data, nb, cr, ci, pt, nq, order, mu, mom_row):  # pragma: no cover - co
 
 
 @numba.njit(cache=True, fastmath=_FAST, inline="always")
-def _seg2(xs, ys, nb, cr, ci, mu, mv):  # pragma: no cover - compiled
-    """Both series at once, order 0 (one pass over c)."""
+def _seg2(xs, ys, nb, cr, ci):  # pragma: no cover - compiled
+    """Both (centred) series at once, order 0: one pass over c."""
     sr = 0.0
     si = 0.0
-    s0 = 0.0
     tr = 0.0
     ti = 0.0
-    t0 = 0.0
     for j in range(nb):
-        d = xs[j] - mu
-        e = ys[j] - mv
+        d = xs[j]
+        e = ys[j]
         sr += cr[j] * d
         si += ci[j] * d
-        s0 += d
         tr += cr[j] * e
         ti += ci[j] * e
-        t0 += e
-    return sr, si, s0, tr, ti, t0
+    return sr, si, tr, ti
 
 
 @numba.njit(cache=True, fastmath=_FAST)
@@ -251,9 +244,16 @@ def _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, starts, kind, coeffs, a
     full = full_max >= L
     mux = np.zeros(K)
     muy = np.zeros(K)
+    mom_x = np.zeros((K, nq1))
+    mom_y = np.zeros((K, nq1))
     for k in range(K):
         s = starts[k]
-        if order >= 0:
+        if order == 0:
+            # centred data: the segment's sum is L μ' (μ' its mean), removed after the sums
+            mom_x[k, 0] = cs_x[s + L] - cs_x[s]
+            if two:
+                mom_y[k, 0] = cs_y[s + L] - cs_y[s]
+        elif order >= 1:
             # the prefix sums are of x - mean(x): add the mean back, so that d = x - mu is small
             # (without it d carried the whole offset and Σ c d - b Σ c cancelled catastrophically)
             mux[k] = (cs_x[s + L] - cs_x[s]) / L + mean_x
@@ -263,8 +263,6 @@ def _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, starts, kind, coeffs, a
     acc_xi = np.zeros(K)
     acc_yr = np.zeros(K)
     acc_yi = np.zeros(K)
-    mom_x = np.zeros((K, nq1))
-    mom_y = np.zeros((K, nq1))
     gram = np.zeros((nq1, nq1))
     cp_r = np.zeros(nq1)
     cp_i = np.zeros(nq1)
@@ -375,14 +373,11 @@ def _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, starts, kind, coeffs, a
         for k in range(K):
             base = starts[k] + n0
             if two and order == 0:
-                sr, si, s0, tr, ti, t0s = _seg2(x[base:base + nb], y[base:base + nb], nb, cr, ci,
-                                                mux[k], muy[k])
+                sr, si, tr, ti = _seg2(x[base:base + nb], y[base:base + nb], nb, cr, ci)
                 acc_xr[k] += sr
                 acc_xi[k] += si
-                mom_x[k, 0] += s0
                 acc_yr[k] += tr
                 acc_yi[k] += ti
-                mom_y[k, 0] += t0s
                 continue
             sr, si = _seg(x[base:base + nb], nb, cr, ci, pt, nq, order, mux[k], mom_x[k])
             acc_xr[k] += sr
@@ -395,14 +390,11 @@ def _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, starts, kind, coeffs, a
         for k in range(K):
             base = starts[k]
             if two and order == 0:
-                sr, si, s0, tr, ti, t0s = _seg2(x[base:base + L], y[base:base + L], L, cr_all, ci_all,
-                                                mux[k], muy[k])
+                sr, si, tr, ti = _seg2(x[base:base + L], y[base:base + L], L, cr_all, ci_all)
                 acc_xr[k] = sr
                 acc_xi[k] = si
-                mom_x[k, 0] = s0
                 acc_yr[k] = tr
                 acc_yi[k] = ti
-                mom_y[k, 0] = t0s
                 continue
             sr, si = _seg(x[base:base + L], L, cr_all, ci_all, pt_all, nq, order, mux[k], mom_x[k])
             acc_xr[k] = sr
@@ -543,6 +535,12 @@ def lpsd_sums(x: np.ndarray, y: np.ndarray | None, plan: Plan, *, kind: str, coe
     cs_y = (_prefix(yy) if order >= 0 else np.zeros(1)) if two else cs_x
     mean_x = float(x.mean()) if order >= 0 else 0.0  # the offset _prefix removed
     mean_y = (float(yy.mean()) if order >= 0 else 0.0) if two else mean_x
+    if order == 0:
+        # order 0 sums the centred data (the offset removed before any product, so no
+        # cancellation); the kernel then needs no subtraction per sample
+        x = x - mean_x
+        yy = yy - mean_y if two else x
+        mean_x = mean_y = 0.0
     nbins = len(plan)
     out = np.zeros((nbins, 9))
     cost = plan.K * plan.L.astype(np.float64) + plan.L

@@ -26,9 +26,11 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from pyltpda._numba import FASTMATH
+
 __all__ = ["simulate_arrays", "simulate_loop"]
 
-_FAST = {"nsz", "arcp", "contract", "reassoc"}
+_FAST = set(FASTMATH)  # see pyltpda._numba: nothing else keeps cold and warm processes equal
 
 
 @numba.njit(cache=True, fastmath=_FAST)
