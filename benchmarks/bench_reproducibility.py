@@ -22,10 +22,10 @@ from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-import numpy as np  # noqa: E402
+import numpy as np
+from _util import report
 
-import pyltpda  # noqa: E402
-from _util import report  # noqa: E402
+import pyltpda
 
 ROOT = Path(pyltpda.__file__).parent
 
@@ -66,7 +66,7 @@ def bench_lpsd() -> None:
     x = np.random.default_rng(1).standard_normal(2**20)
     w = Window("BH92", 8)
     plan = new.plan_paper(x.size, 10.0, kdes=100, jdes=1000, kmin=2, lmin=0, olap=w.rov)
-    args = dict(kind=w.kind, coeffs=w.coefficients, alpha=0.0, order=0)
+    args = {"kind": w.kind, "coeffs": w.coefficients, "alpha": 0.0, "order": 0}
     t = _cpu_times({"stable": lambda: new.lpsd_sums(x, None, plan, **args),
                     "previous": lambda: old.lpsd_sums(x, None, plan, **args)})
     report("lpsd_kernel_stable_flags_vs_previous", t["stable"] / t["previous"], "<= 1.05",

@@ -96,7 +96,7 @@ def test_only_the_stable_fast_math_flags_are_used():
     """``nsz`` with ``reassoc`` made cold and warm processes disagree (see pyltpda._numba)."""
     from pyltpda._numba import FASTMATH
 
-    assert FASTMATH == {"contract", "reassoc"}
+    assert {"contract", "reassoc"} == FASTMATH
     root = Path(lt.__file__).parent
     for path in root.rglob("*.py"):
         text = path.read_text()

@@ -251,9 +251,11 @@ class LTPDAObject(LTPDAObjectMethods):
             a, b = arr_a.get(key), arr_b.get(key)
             if a is None or b is None or a.shape != b.shape:
                 return float("inf"), float("inf")
-            if a.size == 0 or a.dtype.kind not in "fc" and b.dtype.kind not in "fc":
+            if a.dtype.kind not in "fc" or b.dtype.kind not in "fc":
                 if not np.array_equal(a, b):
                     return float("inf"), float("inf")
+                continue
+            if a.size == 0:
                 continue
             both_nan = np.isnan(a) & np.isnan(b)
             if np.any(np.isnan(a) != np.isnan(b)):
