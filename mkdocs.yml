@@ -3,6 +3,29 @@ site_description: Analysis of data from precision experiments, with replayable h
 docs_dir: docs
 theme:
   name: readthedocs
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: numpy
+            docstring_options:
+              # classes document their constructor (__new__) parameters, which griffe does not
+              # match to a signature; the registry-driven test checks every operation's parameters
+              warn_unknown_params: false
+              warn_missing_types: false
+            show_source: false
+            show_root_heading: false
+            show_root_toc_entry: false
+            members_order: source
+            filters: ["!^_"]
+            show_signature_annotations: true
+            separate_signature: true
+            merge_init_into_class: true
+            show_if_no_docstring: false
+            heading_level: 2
 markdown_extensions:
   - toc:
       permalink: true
@@ -23,4 +46,21 @@ nav:
   - References: references.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
+  - API reference:
+      - api/index.md
+      - Objects: api/objects.md
+      - History and rebuild: api/history.md
+      - Files: api/io.md
+      - Preprocessing: api/preprocessing.md
+      - Spectral estimation: api/spectral.md
+      - Transfer-function models: api/models.md
+      - Digital filters: api/filters.md
+      - Fitting and parameter estimation: api/fitting.md
+      - State-space models: api/ssm.md
+      - LISA Pathfinder: api/lpf.md
+      - Repositories: api/repository.md
+      - Validation: api/validation.md
+      - Errors and warnings: api/errors.md
+      - Testing helpers: api/testing.md
+      - Plotting: api/plot.md
   - Design: design.md

@@ -26,3 +26,17 @@ def test_catalogue_is_current():
     path = DOCS / "catalogue.md"
     assert path.exists(), "run `make catalogue`"
     assert path.read_text() == catalogue_markdown(), "docs/catalogue.md is stale: run `make catalogue`"
+
+
+def test_manual_and_api_reference_build_strictly(tmp_path):
+    """`make docs` builds the manual with its API reference (mkdocstrings) with --strict."""
+    import subprocess
+    import sys
+
+    root = DOCS.parent
+    out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir",
+                          str(tmp_path / "site"), "--config-file", str(root / "mkdocs.yml")],
+                         capture_output=True, text=True, check=False, cwd=root, timeout=900)
+    assert out.returncode == 0, out.stderr[-4000:]
+    page = (tmp_path / "site" / "api" / "spectral" / "index.html").read_text()
+    assert "lpsd" in page and "Parameters" in page

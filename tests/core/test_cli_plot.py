@@ -22,7 +22,7 @@ def test_info_script_rebuild(tmp_path, capsys):
     script = capsys.readouterr().out
     assert "import pyltpda as lt" in script and "result = v3" in script
     assert main(["rebuild", str(p)]) == 0
-    assert "equal" in capsys.readouterr().out
+    assert "bit-identical" in capsys.readouterr().out
 
 
 def test_rebuild_reports_difference(tmp_path, capsys):

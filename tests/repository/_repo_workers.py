@@ -32,8 +32,12 @@ def writer(url: str, worker: int, count: int, out_path: str) -> None:
         fh.write("\n".join(lines) + "\n")
 
 
-def doomed(url: str, ack_path: str, seed: int, ready: Any) -> None:
-    """Submit forever, appending each acknowledged uuid to ``ack_path`` (until killed)."""
+def doomed(url: str, ack_path: str, seed: int, ready: Any, acked: Any = None) -> None:
+    """Submit forever, appending each acknowledged uuid to ``ack_path`` (until killed).
+
+    ``ready`` is set once the repository is open, ``acked`` once the first submit is acknowledged
+    (so that the test can kill mid-submit *after* an acknowledgement, whatever the machine's load).
+    """
     import numpy as np
 
     import pyltpda as lt
@@ -51,6 +55,8 @@ def doomed(url: str, ack_path: str, seed: int, ready: Any) -> None:
         objs.append((objs[0] * 2.0).set_name(f"s{seed}-{i}-derived"))
         res = repo.submit(objs, **INFO)
         os.write(fd, ("".join(f"{u}\n" for u in res.uuids)).encode())
+        if i == 0 and acked is not None:
+            acked.set()
         i += 1
 
 

@@ -68,11 +68,14 @@ def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
     ack = tmp_path / "acks.txt"
     killed = 0
     for k in range(kills):
-        ready = ctx.Event()
-        p = ctx.Process(target=_repo_workers.doomed, args=(repo_url, str(ack), k, ready))
+        ready, first_ack = ctx.Event(), ctx.Event()
+        p = ctx.Process(target=_repo_workers.doomed, args=(repo_url, str(ack), k, ready, first_ack))
         p.start()
-        if k % 5:  # most kills once the repository is open (mid-submit), some while it opens
-            assert ready.wait(timeout=60)
+        if k % 5:
+            # most kills after the child's first acknowledged submit, at a random point of a
+            # later one (the child signals; no reliance on how fast a loaded machine runs it)
+            assert ready.wait(timeout=120) and first_ack.wait(timeout=300)
+        # else: killed while it opens the repository or during its first submit
         time.sleep(float(rng.uniform(0.0, 0.25)))
         assert p.is_alive(), f"child {k} died on its own (exit code {p.exitcode})"
         os.kill(p.pid, signal.SIGKILL)
@@ -81,7 +84,7 @@ def test_kill_minus_nine_while_submitting(repo_url, backend, tmp_path):
         killed += 1
     assert killed >= kills
     acked = [u for u in ack.read_text().splitlines() if u] if ack.exists() else []
-    assert len(acked) > kills // 2  # children got submits acknowledged before being killed
+    assert len(acked) >= 2 * (kills - kills // 5)  # ≥ 1 acknowledged submit (≥ 2 objects) per waited child
     if backend == "sqlite":
         db = sqlite3.connect(sa.engine.make_url(repo_url).database)
         assert db.execute("PRAGMA integrity_check").fetchall() == [("ok",)]

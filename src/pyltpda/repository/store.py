@@ -122,6 +122,8 @@ class Repository:
         password comes from the server's authentication, a pg service file or
         ``PGPASSWORD`` — pyltpda stores none).
 
+    Notes
+    -----
     The database must have been created with ``pyltpda repo init URL``
     (or :meth:`Repository.init`); migrations never run on connect.
 

@@ -66,7 +66,7 @@ class Plan:
 
 def plan_paper(n: int, fs: float, *, kdes: int, jdes: int, kmin: int, lmin: int, olap: float,
                fmin: float | None = None, fmax: float | None = None) -> Plan:
-    """Tröbs & Heinzel's planner (REFERENCES.md): log-spaced f_j, resolution from Kdes/Kmin.
+    """Tröbs & Heinzel's planner (docs/references.md, *LPSD*): log-spaced f_j, resolution from Kdes/Kmin.
 
     Default band: ``fmin`` = the frequency of bin 1 with the longest segment
     that still allows ``kmin`` averages, ``fmax = fs/2``.

@@ -8,7 +8,7 @@ which is what fitting needs.  The LISA Pathfinder blocks and closed loops
 (:mod:`pyltpda.lpf`) register here with :func:`register_ssm_model` and
 :func:`register_ssm_variants`.
 
-Definitions follow LTPDA (see REFERENCES.md).
+Definitions follow LTPDA (docs/references.md, *Built-in state-space models*).
 """
 
 from __future__ import annotations
