@@ -129,6 +129,8 @@ class Repository:
         password comes from the server's authentication, a pg service file or
         ``PGPASSWORD`` — pyltpda stores none).
 
+    Notes
+    -----
     An SQLite repository that does not exist yet (the embedded default, or a
     new ``sqlite:///`` file) is created on first use.  A PostgreSQL database
     must have been initialised with ``pyltpda repo init URL`` (which also
