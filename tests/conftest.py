@@ -1,8 +1,12 @@
 """Shared test set-up: headless plotting, hypothesis profile."""
 
 import os
+import sys
+from pathlib import Path
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# helpers shared by test modules in every directory (tests/_shared.py ...)
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from hypothesis import settings
 

@@ -40,14 +40,16 @@ def assert_allclose(actual: Any, expected: Any, *, rtol: float = 1e-7, atol: flo
         np.testing.assert_allclose(actual.dy, expected.dy, rtol=rtol, atol=atol, err_msg="dy differs")
 
 
-def assert_replays(obj: Any, tmp_path: Any, *, script: bool = True, repository: bool = True,
+def assert_replays(obj: Any, tmp_path: Any, *, script: bool | str = True, repository: bool = True,
                    changes: Any = None) -> None:
     """Assert that ``obj`` replays in every way pyltpda offers, bit for bit.
 
     1. ``pyltpda.rebuild(obj)`` equals ``obj``;
     2. a native file round trip equals ``obj``, and the loaded object rebuilds equal;
     3. with ``script=True``, ``obj.history.to_script()`` run in a fresh Python process (a new
-       interpreter, cold caches) saves an object equal to ``obj``;
+       interpreter, cold caches) saves an object equal to ``obj``; with ``script="in-process"``
+       the script runs in this interpreter (fast: for loops over many cases) and its ``result``
+       equals ``obj``;
     4. with ``repository=True``, a fresh SQLite repository in ``tmp_path`` returns an equal
        object, which rebuilds equal.
 
@@ -60,8 +62,9 @@ def assert_replays(obj: Any, tmp_path: Any, *, script: bool = True, repository: 
         The result to check (it must carry a history).
     tmp_path : path-like
         A scratch directory (pytest's ``tmp_path``).
-    script : bool
-        Also run the script round trip (about a second: a new interpreter imports pyltpda).
+    script : bool or "in-process"
+        Also run the script round trip: ``True`` in a new interpreter (about a second: it imports
+        pyltpda), ``"in-process"`` in this one (milliseconds), ``False`` not at all.
     repository : bool
         Also run the repository round trip.
     changes : mapping, optional
@@ -80,6 +83,8 @@ def assert_replays(obj: Any, tmp_path: Any, *, script: bool = True, repository: 
 
     import pyltpda as lt
 
+    if script not in (True, False, "in-process"):
+        raise ValueError(f"{script=} must be True, False or 'in-process'")
     tmp = Path(tmp_path)
     assert_equal(lt.rebuild(obj), obj)
     path = tmp / "replay.lt"
@@ -87,7 +92,11 @@ def assert_replays(obj: Any, tmp_path: Any, *, script: bool = True, repository: 
     loaded = lt.load(path)
     assert_equal(loaded, obj)
     assert_equal(lt.rebuild(loaded), obj)
-    if script:
+    if script == "in-process":
+        namespace: dict[str, Any] = {"__name__": "pyltpda_replay"}
+        exec(compile(obj.history.to_script(), "<rebuild script>", "exec"), namespace)  # generated here
+        assert_equal(namespace["result"], obj)
+    elif script is True:
         script_path, out = tmp / "replay_script.py", tmp / "replay_script.lt"
         script_path.write_text(obj.history.to_script())
         run = subprocess.run([sys.executable, str(script_path), str(out)], capture_output=True,

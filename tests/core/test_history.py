@@ -1,3 +1,4 @@
+import hashlib
 import json
 import subprocess
 import sys
@@ -10,6 +11,7 @@ from hypothesis import strategies as st
 import pyltpda as lt
 from pyltpda.errors import HistoryError, ParameterError
 from pyltpda.history.node import Node, topological
+from pyltpda.history.node import array_sha256 as _array_sha
 
 
 def test_node_ids_are_content_hashes_shared_subhistories():
@@ -32,12 +34,37 @@ def test_node_records_provenance():
     assert node.time.endswith("+00:00")
 
 
+def _sha256_of(array: np.ndarray) -> str:
+    """The documented canonical encoding, written out independently: SHA-256 of
+    ``"<dtype.str>|<shape>|"`` followed by the C-ordered bytes."""
+    arr = np.ascontiguousarray(array)
+    return hashlib.sha256(f"{arr.dtype.str}|{arr.shape}|".encode() + arr.tobytes(order="C")).hexdigest()
+
+
 def test_constructor_arrays_kept_by_hash():
     y = np.arange(10.0)
     a = lt.TimeSeries(y, fs=1.0)
     refs = list(a.history.node.arrays())
-    assert len(refs) == 1 and len(refs[0].sha) == 64
+    assert len(refs) == 1
     np.testing.assert_array_equal(refs[0].array, y)
+    assert refs[0].sha == _sha256_of(y)
+    # the node id is the SHA-256 of the canonical JSON of (op, output, params, parents, version)
+    node = a.history.node
+    content = {"op": node.op, "output": node.output, "params": json.loads(node.params_json()),
+               "parents": [], "version": node.version}
+    text = json.dumps(content, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    assert node.id == hashlib.sha256(text.encode()).hexdigest()
+    # a 1-ulp change of one sample changes the array hash and the node id
+    y2 = y.copy()
+    y2[7] = np.nextafter(y2[7], np.inf)
+    b = lt.TimeSeries(y2, fs=1.0)
+    assert b.history.node.arrays()[0].sha == _sha256_of(y2) != refs[0].sha
+    assert b.history.node.id != node.id and not b.equals(a)
+    # dtype, shape and memory order enter the hash: same bytes, other dtype or shape hash differently
+    assert _array_sha(y.view(np.int64)) != _array_sha(y)
+    assert _array_sha(y.reshape(2, 5)) != _array_sha(y)
+    m = np.arange(6.0).reshape(2, 3)
+    assert _array_sha(np.asfortranarray(m)) == _array_sha(m) == _sha256_of(m)
 
 
 def test_steps_dot_and_str():
@@ -210,8 +237,14 @@ def test_property_rebuild_equals_for_random_chains(chain):
 
 
 def test_steps_are_json():
-    b = lt.TimeSeries(np.arange(3.0), fs=1.0, t0="2021-01-01T00:00:00") * complex(1, 2)
-    json.dumps([s.params for s in b.history.steps()])
+    """steps() parameters are plain JSON: arrays by their hash, parents by index, complex tagged."""
+    y = np.arange(3.0)
+    b = lt.TimeSeries(y, fs=1.0, t0="2021-01-01T00:00:00") * complex(1, 2)
+    steps = json.loads(json.dumps([s.params for s in b.history.steps()], allow_nan=False))
+    assert steps[0] == {"y": {"__array__": _sha256_of(y)}, "fs": 1.0, "x": None,
+                        "t0": "2021-01-01T00:00:00", "toffset": 0.0, "yunits": "", "name": "",
+                        "description": "", "dy": None}
+    assert steps[1] == {"a": {"__parent__": 0}, "b": {"__complex__": [1.0, 2.0]}}
 
 
 def test_many_outputs_share_their_parameters(tmp_path):

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import csv
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,7 +19,6 @@ import pyltpda as lt
 from pyltpda.errors import ParameterError
 from pyltpda.spectral.welch import plan_welch
 
-ROOT = Path(__file__).resolve().parents[2]
 FS = 10.0
 
 
@@ -225,10 +223,9 @@ def test_lpsd_plan_and_ltpda_core_first_segment(pair):
 
 
 def test_window_flatness_matches_the_reference_table():
-    ref = next((p for p in (ROOT.parent / "shared", ROOT.parent.parent / "shared")
-                if (p / "reference" / "windows.csv").exists()), None)
-    assert ref is not None, "../shared/reference/windows.csv not found next to the repository"
-    rows = list(csv.DictReader((ref / "reference" / "windows.csv").read_text().splitlines()))
+    from _shared import shared_file
+
+    rows = list(csv.DictReader(shared_file("reference/windows.csv").read_text().splitlines()))
     for r in rows:
         w = lt.Window(r["name"], 1000)
         assert w.flatness == pytest.approx(float(r["flatness_db"]), abs=6e-5), r["name"]

@@ -1,9 +1,10 @@
 """Matrix: every preprocessing operation × every object kind.
 
 Where an operation applies, its result is a new immutable object of the right kind whose history
-ends in the operation, rebuilds bit for bit (also after a file round trip and with a changed
-parameter) and prints as a script that rebuilds it; the inputs are untouched.  Where it does not
-apply, it raises one of pyltpda's errors (never an AttributeError, IndexError or numpy error).
+ends in the operation, replays bit for bit (rebuild, file, script) and, rebuilt with a
+changed parameter, gives a different result (the change is used); the inputs are untouched.  Where
+it does not apply, it raises one of pyltpda's errors (never an AttributeError, IndexError or numpy
+error) whose message names the operation and why the object is refused.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import pytest
 import pyltpda as lt
 from pyltpda.errors import PyltpdaError
 from pyltpda.io.native import read_bytes, write_bytes
+from pyltpda.testing import assert_replays
 
 T0 = "2017-09-14T09:50:45"
 
@@ -31,7 +33,7 @@ def _kinds() -> dict[str, Any]:
         "even_nan": lt.TimeSeries(np.where(np.arange(n) == 20, np.nan, y), fs=4.0, t0=T0, yunits="m", name="nan"),
         "uneven": lt.TimeSeries(np.cos(x_uneven), x=x_uneven, t0=T0, yunits="V", name="uneven"),
         "complex": lt.TimeSeries(np.exp(1j * t), fs=4.0, t0=T0, yunits="m", name="complex"),
-        "fs": lt.FrequencySeries(1.0 + t, f=t, yunits="m^2 Hz^-1", fs=8.0, enbw=0.25, navs=3, name="psd"),
+        "fs": lt.FrequencySeries(1.0 + t + 0.5 * np.sin(2.1 * t), f=t, yunits="m^2 Hz^-1", fs=8.0, enbw=0.25, navs=3, name="psd"),
         "xy": lt.XYData(y, x=t - 3.0, xunits="K", yunits="A", name="xy"),
         "cdata": lt.CData(np.arange(6.0).reshape(2, 3), yunits="kg", name="c"),
         "cscalar": lt.CData(2.0, yunits="kg", dy=0.1, name="k"),
@@ -45,14 +47,15 @@ def _x(obj: Any) -> np.ndarray:
     """The x axis, or a stand-in for objects that have none (the call must then refuse them)."""
     return np.asarray(getattr(obj, "x", [0.0, 1.0]), dtype=float)
 
-# operation: (call, parameter change for rebuild or None)
+# operation: (call, parameter change for rebuild or None); a change must alter the result of every
+# kind the operation applies to, except the kinds listed in UNCHANGEABLE.
 OPS: dict[str, tuple[Any, Any]] = {
     "detrend": (lambda o: lt.detrend(o, order=2), {"order": 1}),
     "diff": (lambda o: lt.diff(o, method="3point"), {"method": "2point"}),
     "integrate": (lambda o: lt.integrate(o, method="cumulative"), {"initial": 1.0}),
     "smoother": (lambda o: lt.smoother(o, width=5), {"width": 3}),
-    "spikecleaning": (lambda o: lt.spikecleaning(o, seed=1), {"kspike": 2.0}),
-    "gapfilling": (lambda o: lt.gapfilling(o), {"method": "spline"}),
+    "spikecleaning": (lambda o: lt.spikecleaning(o, seed=1), {"kspike": 1.0}),
+    "gapfilling": (lambda o: lt.gapfilling(o), {"gaps": [[2.0, 3.0]], "method": "spline"}),
     "timeaverage": (lambda o: lt.timeaverage(o, start=_x(o)[0], duration=2.0, repetitions=3), {"repetitions": 2}),
     "bin_data": (lambda o: lt.bin_data(o, resolution=2.0, scale="lin"), {"resolution": 4.0}),
     "offset": (lambda o: lt.offset(o, 1.5), {"value": 2.5}),
@@ -70,7 +73,8 @@ OPS: dict[str, tuple[Any, Any]] = {
     "select": (lambda o: lt.select(o, [0, 3, 4, 9]), {"indices": [1, 2]}),
     "pad": (lambda o: lt.pad(o, before=2, after=3), {"mode": "edge"}),
     "zeropad": (lambda o: lt.zeropad(o), {"factor": 3.0}),
-    "removeval": (lambda o: lt.removeval(o, values=[float(np.reshape(o.y, -1)[-1].real)]), {"nan": False}),
+    "removeval": (lambda o: lt.removeval(o, values=[float(np.reshape(o.y, -1)[-1].real)]),
+                  lambda o: {"values": [float(np.reshape(o.y, -1)[0].real)]}),
     "find": (lambda o: lt.find(o, "abs(y) >= 0.5"), {"condition": "n < 5"}),
     "sort": (lambda o: lt.sort(o), None),
     "timeshift": (lambda o: lt.timeshift(o, 5.0), {"offset": -1.0}),
@@ -111,6 +115,24 @@ APPLIES = {
 }
 CASES = [(op, kind) for op in OPS for kind in KINDS]
 
+# (op, kind): why no parameter change can alter the result there.
+UNCHANGEABLE = {
+    **{("interpmissing", k): "nothing is missing: the result is the input" for k in
+       ("even", "uneven", "complex", "fs", "xy")},
+    ("find", "cscalar"): "a scalar is either kept whole or refused ('no sample is left')",
+}
+
+
+def _refusal_reason(op: str, obj: Any) -> str:
+    """A regular expression for why ``op`` refuses ``obj`` (the message must say it)."""
+    if obj.name == "nan":
+        return r"contains nan at index 20"
+    if op == "spikecleaning" and obj.name == "complex":
+        return r"real data"
+    if op == "removeval":
+        return rf"no sample of {obj.name!r} is left"
+    return rf"got {type(obj).__name__}|evenly sampled"
+
 
 def test_every_preprocessing_operation_is_in_the_matrix():
     assert set(lt.operations("preprocessing")["preprocessing"]) <= set(OPS) | {"common_interval", "Timespan",
@@ -126,12 +148,14 @@ def _frozen(obj: Any) -> None:
 
 
 @pytest.mark.parametrize(("op", "kind"), CASES)
-def test_operation_on_kind(op, kind):
+def test_operation_on_kind(op, kind, tmp_path):
     obj = KINDS[kind]
     before = read_bytes(write_bytes(obj))[0]
     call, change = OPS[op]
     if kind not in APPLIES[op]:
-        with pytest.raises(PyltpdaError):
+        # join and consolidate call split/resample first: the refusal comes from there
+        called = {"join": "split", "consolidate": "resample", "pre_dsmean": "dsmean"}.get(op, op)
+        with pytest.raises(PyltpdaError, match=rf"^{called}: .*({_refusal_reason(op, obj)})"):
             call(obj)
         return
     out = call(obj)
@@ -141,18 +165,14 @@ def test_operation_on_kind(op, kind):
     assert out.history.node.op == op or (op == "split" and out.history.node.output == 1)
     # inputs untouched
     assert obj.equals(before), obj.differences(before)
-    # rebuild, directly and after a file round trip
-    assert lt.rebuild(out).equals(out), lt.rebuild(out).differences(out)
-    assert lt.rebuild(read_bytes(write_bytes(out))[0]).equals(out)
-    # the script rebuilds it
-    ns: dict = {"__name__": "script"}
-    exec(compile(out.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(out), ns["result"].differences(out)
-    if change is not None:
-        changed = lt.rebuild(out, changes={op: change})
-        assert isinstance(changed, type(out))
-        direct = lt.rebuild(out)
-        assert direct.equals(out)
+    if (op, kind) in UNCHANGEABLE:
+        np.testing.assert_array_equal(out.y, obj.y)
+        change = None
+    elif callable(change):
+        change = change(obj)
+    # rebuild, file and in-process script round trips; a changed parameter matters
+    assert_replays(out, tmp_path, script="in-process", repository=False,
+                   changes=None if change is None else {op: change})
 
 
 @pytest.mark.parametrize("op", sorted(set(OPS) - {"join", "consolidate"}))

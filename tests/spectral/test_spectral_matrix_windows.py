@@ -8,7 +8,6 @@ and with pyltpda's own ``Window`` properties.
 
 import csv
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,9 +19,10 @@ from scipy.special import i0
 import pyltpda as lt
 from pyltpda.errors import ParameterError
 
-CSV = Path("/work/shared/reference/windows.csv")
-if not CSV.exists():  # pragma: no cover - the packaged copy is the same table
-    CSV = Path(lt.__file__).parent / "spectral" / "windows.csv"
+from _shared import shared_file
+
+# the published table (Heinzel, Rüdiger & Schilling 2002) in ../shared, not the package's copy
+CSV = shared_file("reference/windows.csv")
 ROWS = {r["name"]: r for r in csv.DictReader(CSV.read_text().splitlines())}
 NAMES = list(ROWS)
 N = 1000
@@ -238,3 +238,16 @@ def test_bad_window_name(name):
 def test_kaiser_unknown_parameter():
     with pytest.raises(ParameterError, match="beta"):
         lt.Window("Kaiser", 8, psll=100, beta=3)
+
+
+def test_the_package_offers_exactly_the_published_windows():
+    # the package's own table (src/pyltpda/spectral/windows.csv) must not drift from the published one
+    assert set(lt.windows()) - {"Kaiser"} == set(ROWS)
+    from importlib import resources
+
+    text = resources.files("pyltpda.spectral").joinpath("windows.csv").read_text()
+    packaged = {r["name"]: r for r in csv.DictReader(text.splitlines())}
+    assert packaged == ROWS
+    for name, row in ROWS.items():  # and the figures the package reports are the published ones
+        w = lt.Window(name, N)
+        assert w.rov == pytest.approx(float(row["rov_percent"]), abs=1e-12), name

@@ -449,11 +449,11 @@ def zeropad(ts: TimeSeries, *, factor: float | None = 2.0, n: int | None = None,
     return _pad(ts, b, a, "constant", 0.0)
 
 
-def _keep(obj: Any, mask: np.ndarray) -> Any:
+def _keep(obj: Any, mask: np.ndarray, opname: str) -> Any:
     if mask.all():
         return obj._replace()
     if not mask.any():
-        raise ParameterError(f"no sample of {obj.name!r} is left")
+        raise ParameterError(f"{opname}: no sample of {obj.name!r} is left")
     if isinstance(obj, CData):
         y = obj.y.reshape(-1)[mask]
         dy = None if obj.dy is None else obj.dy.reshape(-1)[mask]
@@ -484,7 +484,7 @@ def removeval(obj: Any, *, values: Any = (), nan: bool = True, inf: bool = True)
         bad |= np.isinf(y)
     for v in np.atleast_1d(np.asarray(values, dtype=np.result_type(y.dtype, np.float64))):
         bad |= y == v
-    return _keep(obj, ~bad)
+    return _keep(obj, ~bad, "removeval")
 
 
 @operation("find", category="preprocessing", methods=(*_SERIES, CData))
@@ -516,7 +516,7 @@ def find(obj: Any, condition: str) -> Any:
     if mask.dtype != bool:
         raise ParameterError(f"find: condition={condition!r} must be a comparison (true/false per sample)")
     mask = np.broadcast_to(mask, y.shape)
-    return _keep(obj, mask)
+    return _keep(obj, mask, "find")
 
 
 @operation("sort", category="preprocessing", methods=(XYData, CData, FrequencySeries, TimeSeries))
