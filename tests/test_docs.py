@@ -1,16 +1,38 @@
-"""The user manual and tutorials under docs/ are executed: every ```python block, in order, per file."""
+"""The README, user manual and tutorials are executed: every ```python block, in order, per file."""
 
+import ast
 import re
 from pathlib import Path
 
 import pytest
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
-FILES = sorted(p for p in DOCS.rglob("*.md") if "```python" in p.read_text())
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+FILES = [ROOT / "README.md"] + sorted(p for p in DOCS.rglob("*.md") if "```python" in p.read_text())
 _BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 
 
-@pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(DOCS)) for p in FILES])
+def test_readme_has_a_python_block():
+    assert _BLOCK.findall((ROOT / "README.md").read_text()), "README.md lost its ```python example"
+
+
+def _raises(stmts) -> bool:
+    return any(isinstance(s, ast.Raise | ast.Assert) for s in stmts)
+
+
+@pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(ROOT)) for p in FILES])
+def test_documented_errors_are_asserted(path):
+    """A documented ``try: ... except SomeError`` must fail when the error is not raised:
+    an ``else: raise AssertionError(...)`` (or an assert/raise there), or a handler that re-raises."""
+    for i, block in enumerate(_BLOCK.findall(path.read_text())):
+        for node in ast.walk(ast.parse(block)):
+            if isinstance(node, ast.Try) and node.handlers:
+                assert _raises(node.orelse) or all(_raises(h.body) for h in node.handlers), (
+                    f"{path.name}[block {i}] line {node.lineno}: the try block passes when nothing "
+                    "is raised (add `else: raise AssertionError(...)`)")
+
+
+@pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(ROOT)) for p in FILES])
 def test_doc_code_blocks_run(path, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("PYLTPDA_REPOSITORY", str(tmp_path / "repository.db"))

@@ -12,6 +12,28 @@ import pyltpda
 MODULES = sorted(m.name for m in pkgutil.walk_packages(pyltpda.__path__, "pyltpda.")
                  if not m.name.split(".")[-1].startswith("__"))
 
+# Public modules allowed to have no docstring example (packages that only re-export, the command
+# line, the demos, modules of classes documented elsewhere).  Private modules (a dotted part starting
+# with "_") are implementation and exempt.  Every other module must have at least one example: a
+# module whose examples the finder does not see would otherwise pass with nothing run.
+NO_EXAMPLES = frozenset({
+    "pyltpda.catalogue", "pyltpda.cli", "pyltpda.cli.main", "pyltpda.errors", "pyltpda.filters",
+    "pyltpda.fitting", "pyltpda.history", "pyltpda.history.encoding", "pyltpda.history.node",
+    "pyltpda.history.script", "pyltpda.history.stored", "pyltpda.lpf.blocks", "pyltpda.models",
+    "pyltpda.noise", "pyltpda.objects", "pyltpda.objects.data", "pyltpda.plot",
+    "pyltpda.plot.history", "pyltpda.preprocessing", "pyltpda.repository.blobs",
+    "pyltpda.repository.cli", "pyltpda.repository.engine", "pyltpda.repository.fsck",
+    "pyltpda.repository.metadata", "pyltpda.repository.query", "pyltpda.repository.schema",
+    "pyltpda.repository.seals", "pyltpda.spectral", "pyltpda.ssm", "pyltpda.ssm.builtin",
+    "pyltpda.demos", "pyltpda.demos.core", "pyltpda.demos.filters", "pyltpda.demos.fitting",
+    "pyltpda.demos.lpf", "pyltpda.demos.noise", "pyltpda.demos.preprocessing",
+    "pyltpda.demos.repository", "pyltpda.demos.spectral", "pyltpda.demos.ssm",
+})
+
+
+def _private(name: str) -> bool:
+    return any(part.startswith("_") for part in name.split("."))
+
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name, tmp_path, monkeypatch):
@@ -29,6 +51,8 @@ def test_docstring_examples(name, tmp_path, monkeypatch):
         np.set_printoptions(**old)
     result = runner.summarize(verbose=False)
     assert result.failed == 0, f"{result.failed} docstring example(s) failed in {name}"
+    if not (_private(name) or name in NO_EXAMPLES):
+        assert result.attempted > 0, f"{name} has no docstring example (add one, or list it in NO_EXAMPLES)"
 
 
 def test_public_api_contract_names():

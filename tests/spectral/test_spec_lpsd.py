@@ -1,4 +1,4 @@
-"""LPSD family against an independent plain-numpy implementation, and reference cases 2, 3, 4, 5, 7."""
+"""LPSD family against the independent plain-numpy reference (tests/_lpsd_reference.py), and reference cases 2, 3, 4, 5, 7."""
 
 import math
 
@@ -6,75 +6,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.special import i0
 
 import pyltpda as lt
+from _lpsd_reference import check_against, ref_plan, ref_window, spec, wid
 from pyltpda.errors import ParameterError, XAxisError
 
 FS = 10.0
 BH92 = (0.35875, -0.48829, 0.14128, -0.01168)
-
-
-# ---------------------------------------------------------------------------------------------
-# An independent, deliberately plain reference: Tröbs & Heinzel (2006) as written in REFERENCES.md
-def ref_plan(n, fs, kdes, jdes, kmin, olap):
-    xi = olap / 100
-    r_avg = fs / n * (1 + (1 - xi) * (kdes - 1))
-    r_min = fs / n * (1 + (1 - xi) * (kmin - 1))
-    fmin, fmax = r_min, fs / 2  # pyltpda's default band: bin 1 of the longest segment
-    g = math.log(fmax) - math.log(fmin)
-    bins = []
-    for j in range(jdes):
-        f = fmin * math.exp(j * g / (jdes - 1))
-        r1 = f * (math.exp(g / (jdes - 1)) - 1)
-        if r1 >= r_avg:
-            r2 = r1
-        elif math.sqrt(r_avg * r1) > r_min:
-            r2 = math.sqrt(r_avg * r1)
-        else:
-            r2 = r_min
-        L = min(round(fs / r2), n)
-        r = fs / L
-        D = round((1 - xi) * L)
-        K = math.floor((n - L) / D + 1)
-        bins.append((f, r, f / r, L, D, K))
-    return bins
-
-
-def ref_window(name, L, psll=None):
-    j = np.arange(L)
-    if name == "BH92":
-        return sum(c * np.cos(k * 2 * np.pi * j / L) for k, c in enumerate(BH92))
-    if name == "Welch":
-        return 1 - (2 * j / L - 1) ** 2
-    if name == "Kaiser":
-        alpha = -0.0821377 + 4.71469 * (psll / 100) - 0.493285 * (psll / 100) ** 2 + 0.0889732 * (psll / 100) ** 3
-        return i0(np.pi * alpha * np.sqrt(1 - (2 * j / L - 1) ** 2)) / i0(np.pi * alpha)
-    raise AssertionError(name)
-
-
-def ref_lpsd(x, y, fs, *, kdes, jdes, kmin, olap, order, win, psll=None):
-    out = []
-    for f, r, m, L, D, K in ref_plan(len(x), fs, kdes, jdes, kmin, olap):
-        w = ref_window(win, L, psll)
-        e = np.exp(-2j * np.pi * m * np.arange(L) / L)
-        pxx, pxy = [], []
-        for k in range(K):
-            a = np.array(x[k * D:k * D + L], dtype=float)
-            b = np.array(y[k * D:k * D + L], dtype=float)
-            if order >= 0:
-                t = np.linspace(-1, 1, L)
-                a = a - np.polynomial.polynomial.polyval(t, np.polynomial.polynomial.polyfit(t, a, order))
-                b = b - np.polynomial.polynomial.polyval(t, np.polynomial.polynomial.polyfit(t, b, order))
-            ya, yb = np.sum(w * a * e), np.sum(w * b * e)
-            pxx.append(abs(ya) ** 2)
-            pxy.append(np.conj(ya) * yb)
-        s2 = np.sum(w * w)
-        psd = 2 * np.mean(pxx) / (fs * s2)
-        sd = 2 * np.std(pxx, ddof=1) / np.sqrt(K) / (fs * s2) if K > 1 else psd
-        out.append((f, r, m, L, K, psd, sd, 2 * np.mean(pxy) / (fs * s2)))
-    return out
-# ---------------------------------------------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
@@ -85,24 +23,20 @@ def small():
     return lt.TimeSeries(x, fs=FS, yunits="m", name="x"), lt.TimeSeries(y, fs=FS, yunits="V", name="y")
 
 
-@pytest.mark.parametrize("win,psll", [("BH92", None), ("Welch", None), ("Kaiser", 130.0)])
+@pytest.mark.parametrize("w", ["BH92", "Welch", ("Kaiser", 130.0)], ids=wid)
 @pytest.mark.parametrize("order", [-1, 0, 1, 2])
-def test_matches_plain_reference(small, win, psll, order):
+def test_matches_plain_reference(small, w, order):
+    # the suite's one LPSD reference (tests/_lpsd_reference.py)
     x, y = small
-    spec = win if psll is None else {"name": win, "psll": psll}
-    olap = 50.0
-    s = x.lpsd(kdes=20, jdes=30, kmin=2, win=spec, olap=olap, order=order)
-    c = x.lcpsd(y, kdes=20, jdes=30, kmin=2, win=spec, olap=olap, order=order)
-    ref = ref_lpsd(x.y, y.y, FS, kdes=20, jdes=30, kmin=2, olap=olap, order=order, win=win, psll=psll)
-    f, r, m, L, K, p, sd, cx = (np.array(v) for v in zip(*ref, strict=True))
-    np.testing.assert_allclose(s.f, f, rtol=1e-14)
-    np.testing.assert_array_equal(s.procinfo["L"], L)
-    np.testing.assert_array_equal(s.navs, K)
-    np.testing.assert_allclose(s.procinfo["r"], r, rtol=1e-14)
-    np.testing.assert_allclose(s.procinfo["m"], m, rtol=1e-13)
-    np.testing.assert_allclose(s.y, p, rtol=1e-9)
-    np.testing.assert_allclose(s.dy, sd, rtol=1e-7)
-    np.testing.assert_allclose(c.y, cx, rtol=1e-8, atol=1e-10 * np.abs(cx).max())
+    kw = {"kdes": 20, "jdes": 30, "kmin": 2, "win": spec(w), "olap": 50.0, "order": order}
+    s = x.lpsd(**kw)
+    c = x.lcpsd(y, **kw)
+    bins = ref_plan(len(x), FS, kdes=20, jdes=30, kmin=2, lmin=0, olap=50.0)
+    L = np.array([b[1] for b in bins])
+    np.testing.assert_array_equal(s.navs, [len(b[2]) for b in bins])
+    np.testing.assert_allclose(s.procinfo["r"], FS / L, rtol=1e-14)
+    np.testing.assert_allclose(s.procinfo["m"], [b[0] for b in bins] / (FS / L), rtol=1e-13)
+    check_against(s, c, bins, x, y, w, order)
 
 
 @pytest.fixture(scope="module")

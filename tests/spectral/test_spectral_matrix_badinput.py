@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import pyltpda as lt
+from _lpsd_reference import check_against, ref_plan
 from pyltpda.errors import ParameterError, XAxisError
 
 FS = 4.0
@@ -171,8 +172,13 @@ def test_empty_band(xy, est, kw, match):
 
 @pytest.mark.parametrize("kw", [{"fmin": 2.0, "jdes": 1}, {"kmin": 200, "jdes": 5}, {"fmax": 0.02, "jdes": 3}])
 def test_narrow_but_valid_bands(xy, kw):
-    s = xy[0].lpsd(**kw)
-    assert len(s) == kw["jdes"] and np.all(s.f <= FS / 2) and np.all(np.isfinite(s.y))
+    # bins, segment lengths and values against the suite's LPSD reference (tests/_lpsd_reference.py)
+    x = xy[0]
+    s = x.lpsd(**kw)
+    assert len(s) == kw["jdes"] and np.all(s.f <= FS / 2)
+    plan = {"kdes": 100, "kmin": 2, "lmin": 0, "olap": lt.Window("BH92", 8).rov, **kw}
+    bins = ref_plan(len(x), FS, **plan)
+    check_against(s, None, bins, x, x, "BH92", 0)
 
 
 @pytest.mark.parametrize("est", list(ALL))

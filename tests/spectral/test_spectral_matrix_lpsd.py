@@ -1,9 +1,9 @@
 """LPSD-family matrix against an independent, vectorised plain-numpy reference.
 
-The reference plans the bins as Tröbs & Heinzel (2006) write them (REFERENCES.md)
-— or takes LTPDA's plan from the result's procinfo, whose layout other tests
-check — builds the windows itself, detrends each segment with ``np.linalg.lstsq``
-and evaluates a single-frequency DFT per bin.
+The reference (tests/_lpsd_reference.py) plans the bins as Tröbs & Heinzel (2006)
+write them — or takes LTPDA's plan from the result's procinfo, whose layout other
+tests check — builds the windows itself, detrends each segment with
+``np.linalg.lstsq`` and evaluates a single-frequency DFT per bin.
 """
 
 import math
@@ -13,93 +13,12 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from scipy.special import i0
 
 import pyltpda as lt
+from _lpsd_reference import WINDOWS, check_against, ref_bin, ref_plan, ref_window, rov, spec, wid
 from pyltpda.spectral._lpsd import lpsd_sums, plan_paper
-from pyltpda.spectral.windows import _table
 
 FS = 4.0
-COS = {name: row["coefficients"] for name, row in _table().items()}
-ROV = {name: row["rov"] for name, row in _table().items()}
-WINDOWS = ["BH92", "Hanning", "HFT95", "Rectangular", "Bartlett", "Welch", "Nuttall4c", "SFT5F", "FTHP",
-           ("Kaiser", 100.0), ("Kaiser", 200.0)]
-
-
-def wid(w):
-    return f"Kaiser{w[1]:g}" if isinstance(w, tuple) else w
-
-
-def spec(w):
-    return {"name": "Kaiser", "psll": w[1]} if isinstance(w, tuple) else w
-
-
-def kaiser_alpha(psll):
-    x = psll / 100
-    return -0.0821377 + 4.71469 * x - 0.493285 * x**2 + 0.0889732 * x**3
-
-
-def rov(w):
-    if isinstance(w, tuple):
-        a = kaiser_alpha(w[1])
-        return 100 - 1 / (0.0061076 + 0.00912223 * a - 0.000925946 * a**2 + 4.42204e-05 * a**3)
-    return ROV[w]
-
-
-def ref_window(w, L):
-    j = np.arange(L)
-    t = 2 * j / L - 1
-    if isinstance(w, tuple):
-        a = kaiser_alpha(w[1])
-        return i0(np.pi * a * np.sqrt(np.maximum(0, 1 - t**2))) / i0(np.pi * a)
-    if w == "Rectangular":
-        return np.ones(L)
-    if w == "Welch":
-        return 1 - t**2
-    if w == "Bartlett":
-        return 1 - np.abs(t)
-    return sum(c * np.cos(k * 2 * np.pi * j / L) for k, c in enumerate(COS[w]))
-
-
-def ref_plan(n, fs, *, kdes, jdes, kmin, lmin, olap, fmin=None, fmax=None):
-    xi = olap / 100
-    r_avg = fs / n * (1 + (1 - xi) * (kdes - 1))
-    r_min = fs / n * (1 + (1 - xi) * (kmin - 1))
-    fmin = r_min if fmin is None else fmin
-    fmax = fs / 2 if fmax is None else fmax
-    g = math.log(fmax) - math.log(fmin)
-    out = []
-    for j in range(jdes):
-        f = fmin * math.exp(j * g / (jdes - 1))
-        r1 = f * (math.exp(g / (jdes - 1)) - 1)
-        r2 = r1 if r1 >= r_avg else (math.sqrt(r_avg * r1) if math.sqrt(r_avg * r1) > r_min else r_min)
-        L = min(max(round(fs / r2), lmin, 1), n)
-        D = max(round((1 - xi) * L), 1)
-        K = (n - L) // D + 1
-        out.append((f, L, np.arange(K) * D))
-    return out
-
-
-def ref_bin(x, y, fs, f, L, starts, w, order, scale="PSD"):
-    """One bin: (auto, cross, dy of auto) from segments starting at ``starts``."""
-    win = ref_window(w, L)
-    m = f / (fs / L)
-    e = win * np.exp(-2j * np.pi * m * np.arange(L) / L)
-    idx = starts[:, None] + np.arange(L)
-    out = []
-    for d in (x, y):
-        segs = d[idx]
-        if order >= 0:
-            v = np.vander(np.linspace(-1, 1, L), order + 1)
-            coef, *_ = np.linalg.lstsq(v, segs.T, rcond=None)
-            segs = segs - (v @ coef).T
-        out.append(segs @ e)
-    a, b = out
-    norm = 2 / (fs * np.sum(win**2)) if scale == "PSD" else 2 / np.sum(win) ** 2
-    pxx = np.abs(a) ** 2
-    K = len(starts)
-    sd = np.std(pxx, ddof=1) / math.sqrt(K) if K > 1 else pxx.mean()
-    return pxx.mean() * norm, np.mean(np.conj(a) * b) * norm, sd * norm, np.mean(np.abs(b) ** 2) * norm
 
 
 @pytest.fixture(scope="module")
@@ -110,14 +29,6 @@ def data():
     x = np.cumsum(rng.standard_normal(n)) * 0.05 + rng.standard_normal(n) + 3.0 + 0.01 * t
     y = 0.7 * np.roll(x, 2) + rng.standard_normal(n) - 2.0
     return lt.TimeSeries(x, fs=FS, yunits="m", name="x"), lt.TimeSeries(y, fs=FS, yunits="N", name="y")
-
-
-def check_against(s, c, bins, x, y, w, order, scale="PSD"):
-    ref = [ref_bin(x.y, y.y, FS, f, L, starts, w, order, scale) for f, L, starts in bins]
-    p, cx, sd, _ = (np.array(v) for v in zip(*ref, strict=True))
-    np.testing.assert_allclose(s.y, p, rtol=1e-8, atol=1e-12 * p.max())
-    np.testing.assert_allclose(s.dy, sd, rtol=1e-6, atol=1e-10 * p.max())
-    np.testing.assert_allclose(c.y, cx, rtol=1e-7, atol=1e-9 * np.abs(cx).max())
 
 
 @pytest.mark.parametrize("w", WINDOWS, ids=wid)

@@ -17,9 +17,8 @@ from hypothesis import strategies as st
 from scipy.special import i0
 
 import pyltpda as lt
-from pyltpda.errors import ParameterError
-
 from _shared import shared_file
+from pyltpda.errors import ParameterError
 
 # the published table (Heinzel, Rüdiger & Schilling 2002) in ../shared, not the package's copy
 CSV = shared_file("reference/windows.csv")
