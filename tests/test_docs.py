@@ -8,7 +8,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-FILES = [ROOT / "README.md"] + sorted(p for p in DOCS.rglob("*.md") if "```python" in p.read_text())
+FILES = [ROOT / "README.md", *sorted(p for p in DOCS.rglob("*.md") if "```python" in p.read_text())]
 _BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 
 
