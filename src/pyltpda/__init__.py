@@ -129,3 +129,19 @@ __all__ += ["SSM", "Block", "Port", "assemble", "ssm", "ssm_model", "ssm_models"
 from pyltpda.repository import Repository
 
 __all__ += ["Repository"]
+
+# --- noise generation and whitening (issue 13) ---
+from pyltpda import noise
+from pyltpda.noise import (
+    build_whitener1d,
+    firwhiten,
+    noisegen,
+    noisegen1d,
+    noisegen1d_filter,
+    noisegen2d,
+    whiten1d,
+    whiten2d,
+)
+
+__all__ += ["build_whitener1d", "firwhiten", "noise", "noisegen", "noisegen1d", "noisegen1d_filter",
+            "noisegen2d", "whiten1d", "whiten2d"]
