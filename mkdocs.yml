@@ -18,6 +18,7 @@ nav:
   - Spectral estimation: spectral.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
+  - Noise generation and whitening: noise.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
   - Design: design.md

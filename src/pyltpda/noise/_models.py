@@ -313,7 +313,7 @@ def design(specs: list[list[Spectrum | None]], fs: float, *, f_low: float, min_o
         for s in row:
             h.update(s.key() if s is not None else b"-")
     key = h.digest()
-    max_nfft = _factor.MAX_NFFT if len(specs) == 1 else _factor.MAX_NFFT // 4
+    max_nfft = _factor.MAX_NFFT if len(specs) == 1 else _factor.MAX_NFFT // 16
     return _design_cached(key, _Ref(specs, key), float(fs), float(f_low), int(min_order), int(max_order),
                           float(fittol), int(n_iter), max_nfft)
 

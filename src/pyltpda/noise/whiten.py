@@ -127,7 +127,7 @@ def build_whitener1d(model: Any, *, fs: float, min_order: int = 1, max_order: in
 def _estimate_model(ts: TimeSeries, estimator: str, navs: int, max_order: int) -> tuple[ParFrac, dict[str, Any]]:
     """A smooth PSD model of the data: the estimated ASD's minimum-phase form fitted in s at low order."""
     if estimator == "lpsd":
-        est = get_operation("lpsd").func(ts, jdes=300)
+        est = get_operation("lpsd").func(ts, jdes=150)
         rel = 1.0 / np.sqrt(np.asarray(est.navs, dtype=float))
     else:
         est = get_operation("psd").func(ts, navs=navs)
@@ -237,9 +237,9 @@ def whiten1d(ts: TimeSeries, model: Any = None, *, estimator: str = "lpsd", navs
 
 
 def _estimate_matrix(a: TimeSeries, b: TimeSeries) -> list[list[Any]]:
-    s11 = get_operation("lpsd").func(a, jdes=200)
-    s22 = get_operation("lpsd").func(b, jdes=200)
-    s12 = get_operation("lcpsd").func(a, b, jdes=200)
+    s11 = get_operation("lpsd").func(a, jdes=100)
+    s22 = get_operation("lpsd").func(b, jdes=100)
+    s12 = get_operation("lcpsd").func(a, b, jdes=100)
     return [[s11, s12], [None, s22]]
 
 
