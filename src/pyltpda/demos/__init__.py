@@ -20,6 +20,7 @@ PARTS = [
     "spectral",
     "filters",
     "ssm",
+    "noise",
     "repository",
 ]
 
