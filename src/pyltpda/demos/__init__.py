@@ -21,6 +21,7 @@ PARTS = [
     "filters",
     "ssm",
     "noise",
+    "lpf",
     "repository",
 ]
 
