@@ -2,7 +2,7 @@
 
 * noisegen1d of 10⁷ samples with a 10-pole filter vs standard_normal(10⁷) + sosfilt with the same
   filter (goal <= 2);
-* Franklin (lt.noise.from_pzmodel) of 10⁷ samples of a 6-pole model vs the same baseline (goal <= 3);
+* Franklin (lt.TimeSeries.from_pzmodel) of 10⁷ samples of a 6-pole model vs the same baseline (goal <= 3);
 * designing the filter of the LPF-like displacement noise (seconds, goal < 2).
 """
 

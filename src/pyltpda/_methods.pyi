@@ -920,6 +920,13 @@ class TimeSeriesMethods:
         """
 
     @staticmethod
+    def from_pzmodel(model: Any, *, fs: float, nsecs: float, seed: int | None = ..., t0: Any = ..., state: Any = ..., name: str = ...) -> TimeSeries:
+        """Stationary coloured noise from a pole-zero model (Franklin's method), from its first sample.
+
+        Recorded operation ``from_pzmodel``; see :func:`pyltpda.describe`.
+        """
+
+    @staticmethod
     def from_text_content(content: Any, *, columns: Any = ..., fs: float | None = ..., delimiter: str | None = ..., comments: str = ..., skiprows: int = ..., t0: Any = ..., yunits: Any = ..., name: str = ...) -> Any:
         """Time series from the bytes of a text/CSV file.
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import pyltpda as lt
-from pyltpda.errors import ParameterError, ParameterTypeError
+from pyltpda import validation
+from pyltpda.errors import ParameterError, ParameterTypeError, SizeLimitError
 
 F = np.linspace(0, 5, 101)
 GOOD = lt.FrequencySeries(np.full(F.size, 0.2), f=F, yunits="V^2 Hz^-1")
@@ -12,12 +13,12 @@ GOOD = lt.FrequencySeries(np.full(F.size, 0.2), f=F, yunits="V^2 Hz^-1")
 
 def test_franklin_needs_more_poles_than_zeros():
     with pytest.raises(ParameterError, match="1 zeros and 1 poles"):
-        lt.noise.from_pzmodel(lt.PZModel(poles=[1.0], zeros=[2.0]), fs=10, nsecs=10, seed=1)
+        lt.TimeSeries.from_pzmodel(lt.PZModel(poles=[1.0], zeros=[2.0]), fs=10, nsecs=10, seed=1)
 
 
 def test_franklin_unstable_pole():
     with pytest.raises(ParameterError, match="outside the open left half plane"):
-        lt.noise.from_pzmodel(lt.PZModel(poles=[-1.0]), fs=10, nsecs=10, seed=1)
+        lt.TimeSeries.from_pzmodel(lt.PZModel(poles=[-1.0]), fs=10, nsecs=10, seed=1)
 
 
 @pytest.mark.parametrize("value, what", [(-1.0, "negative at f="), (np.nan, "not finite at f=")])
@@ -46,11 +47,14 @@ def test_model_must_cover_fs_half_and_low_end():
     assert len(x) == 100
 
 
-def test_too_long_for_memory():
-    with pytest.raises(ParameterError, match=r"nsecs=1e\+?15.* GiB|nsecs=1000000000000000.0 .* GiB"):
+def test_too_long_refused_before_allocating():
+    with pytest.raises(SizeLimitError, match=r"noisegen1d: nsecs=1e\+?15.* samples|nsecs=1000000000000000.0 .* samples"):
         lt.noisegen1d(GOOD, fs=10, nsecs=1e15, seed=1)
-    with pytest.raises(ParameterError, match="nsecs="):
-        lt.noise.from_pzmodel(lt.PZModel(poles=[1.0]), fs=10, nsecs=1e15, seed=1)
+    with pytest.raises(SizeLimitError, match="from_pzmodel: nsecs="):
+        lt.TimeSeries.from_pzmodel(lt.PZModel(poles=[1.0]), fs=10, nsecs=1e15, seed=1)
+    # the limit counts every channel, and follows pyltpda.validation.limits
+    with validation.limits(max_samples=150), pytest.raises(SizeLimitError, match=r"2 channels"):
+        lt.noisegen2d(GOOD, None, GOOD, fs=10, nsecs=10, seed=1)
 
 
 def test_other_parameters():
@@ -63,7 +67,7 @@ def test_other_parameters():
     with pytest.raises(ParameterError, match="max_order"):
         lt.noisegen1d_filter(GOOD, fs=10, max_order=0)
     with pytest.raises(ParameterError, match="state"):
-        lt.noise.from_pzmodel(lt.PZModel(poles=[1.0]), fs=10, nsecs=10, seed=1, state={"y": [1, 2]})
+        lt.TimeSeries.from_pzmodel(lt.PZModel(poles=[1.0]), fs=10, nsecs=10, seed=1, state={"y": [1, 2]})
     x = lt.TimeSeries.randn(fs=10, nsecs=10, seed=1)
     zero = lt.FrequencySeries(np.where(F > 1, 0.2, 0.0), f=F)
     with pytest.raises(ParameterError, match="zero at f=0 Hz"):

@@ -17,6 +17,7 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.noise import _franklin
+from pyltpda.testing import assert_replays
 
 FS = 10.0
 
@@ -61,7 +62,7 @@ CASE1 = lt.PZModel(gain=1e-12, poles=[1e-3, (0.1, 2.0)], zeros=[1e-2], ounits="m
 
 @pytest.fixture(scope="module")
 def case1_series():
-    return lt.noise.from_pzmodel(CASE1, fs=FS, nsecs=2**20 / FS, seed=11)
+    return lt.TimeSeries.from_pzmodel(CASE1, fs=FS, nsecs=2**20 / FS, seed=11)
 
 
 def test_case1_franklin_level(case1_series):
@@ -302,18 +303,23 @@ def test_case6_simulate_coloured_force():
 
 # -- case 7: reproducibility and independence --------------------------------------------------------------
 
-@pytest.mark.parametrize("make", [
-    lambda seed: lt.noise.from_pzmodel(CASE1, fs=FS, nsecs=1000, seed=seed),
-    lambda seed: lt.noisegen1d(CASE2, fs=FS, nsecs=1000, seed=seed),
-    lambda seed: lt.noisegen2d(*case3_models(), fs=FS, nsecs=1000, seed=seed)[1],
-    lambda seed: lt.TimeSeries.randn(fs=FS, nsecs=1000, seed=seed + 100).noisegen1d(CASE2, seed=seed),
+@pytest.mark.parametrize(("make", "step"), [
+    (lambda seed: lt.TimeSeries.from_pzmodel(CASE1, fs=FS, nsecs=1000, seed=seed), "from_pzmodel"),
+    (lambda seed: lt.noisegen1d(CASE2, fs=FS, nsecs=1000, seed=seed), "noisegen1d"),
+    (lambda seed: lt.noisegen2d(*case3_models(), fs=FS, nsecs=1000, seed=seed)[1], "noisegen2d"),
+    (lambda seed: lt.TimeSeries.randn(fs=FS, nsecs=1000, seed=seed + 100).noisegen1d(CASE2, seed=seed),
+     "noisegen1d_white"),
 ], ids=["franklin", "noisegen1d", "noisegen2d", "white.noisegen1d"])
-def test_case7_seeds(make):
+def test_case7_seeds(make, step, tmp_path):
     a, b, c = make(1), make(1), make(2)
     assert np.array_equal(a.y, b.y)
-    assert lt.rebuild(a).equals(a)
+    # rebuild, file, repository and (for the constructor and the method spellings) a script run in a
+    # fresh process give the same bits; the recorded seed is the one that matters
+    assert_replays(a, tmp_path, script=step in ("from_pzmodel", "noisegen1d_white"),
+                   changes={step: {"seed": 2}})
     assert not np.array_equal(a.y, c.y)
-    # independent series: the sample correlation of N samples scatters by 1/sqrt(N_eff); the series are
-    # coloured, so use the first differences' correlation bound loosely at 4/sqrt(N/10)
+    # independent series: the sample correlation of N independent samples scatters by 1/sqrt(N);
+    # the series are coloured (correlated over ~10 samples at most after differencing), so the
+    # first differences' correlation is bounded loosely at 4/sqrt(N/10)
     r = np.corrcoef(np.diff(a.y), np.diff(c.y))[0, 1]
     assert abs(r) < 4 / np.sqrt(len(a) / 10)

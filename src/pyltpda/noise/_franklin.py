@@ -109,7 +109,7 @@ def continuous_realisation(z: np.ndarray, p: np.ndarray, k: float) -> tuple[np.n
     for num, den in _sections(np.asarray(z, complex), np.asarray(p, complex)):
         w0 = abs(den[-1]) ** (1.0 / (den.size - 1))
         s0 = 1j * (w0 if w0 > 0 else 1.0)
-        g = abs(np.polyval(num, s0) / np.polyval(den, s0))
+        g = float(abs(np.polyval(num, s0) / np.polyval(den, s0)))
         if not np.isfinite(g) or g == 0:
             g = 1.0
         a, b, c, d = _section_ss(num / g, den)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import os
 from collections.abc import Sequence
 from typing import Any
 
@@ -23,6 +22,7 @@ from pyltpda.noise import _design, _factor
 from pyltpda.noise._system import NoiseSystem
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.units import DIMENSIONLESS, format_unit
+from pyltpda.validation import as_float, check_size
 
 __all__ = ["Spectrum", "check_fs", "check_length", "design", "spectrum", "spectrum_matrix"]
 
@@ -69,6 +69,7 @@ class Spectrum:
     def f_low(self, fs: float) -> float:
         """The finest frequency scale of the model (lowest positive frequency or root)."""
         if self.f is not None:
+            assert self.y is not None
             pos = (self.f > 0) & (self.f <= fs / 2)
             fp, yp = self.f[pos], self.y[pos]
             if fp.size < 2:
@@ -88,6 +89,7 @@ class Spectrum:
     def key(self) -> bytes:
         h = hashlib.sha256(self.kind.encode())
         if self.f is not None:
+            assert self.y is not None
             h.update(np.ascontiguousarray(self.f).tobytes())
             h.update(np.ascontiguousarray(self.y).tobytes())
         else:
@@ -104,6 +106,7 @@ class Spectrum:
             h = self.model._response(f)  # type: ignore[union-attr]
             return np.abs(h) ** 2 if self.kind == "auto" else h
         fp, yp = self.f, self.y
+        assert yp is not None
         if self.kind == "auto":
             pos = fp > 0
             lf = np.log(np.maximum(yp[pos], yp.max() * PSD_FLOOR if yp.max() > 0 else 1e-300))
@@ -152,8 +155,11 @@ def spectrum(model: Any, where: str = "model", kind: str = "auto") -> Spectrum:
                              "whose |·|² is the PSD")
 
 
-def spectrum_matrix(entries: Sequence[Sequence[Any]], where: str = "csd") -> list[list[Spectrum | None]]:
-    """Check an N×N matrix of models: autos on the diagonal, cross terms above (below: None or conj)."""
+def spectrum_matrix(entries: Sequence[Sequence[Any]], where: str = "csd",
+                    labels: dict[tuple[int, int], str] | None = None) -> list[list[Spectrum | None]]:
+    """Check an N×N matrix of models: autos on the diagonal, cross terms above (below: None or conj).
+
+    ``labels`` names entries in messages (default ``where[i][j]``)."""
     try:
         n = len(entries)
         rows = [list(r) for r in entries]
@@ -166,7 +172,7 @@ def spectrum_matrix(entries: Sequence[Sequence[Any]], where: str = "csd") -> lis
     for i in range(n):
         for j in range(n):
             e = rows[i][j]
-            w = f"{where}[{i}][{j}]"
+            w = (labels or {}).get((i, j), f"{where}[{i}][{j}]")
             if i == j:
                 out[i][j] = spectrum(e, w, "auto")
             elif i < j:
@@ -180,46 +186,19 @@ def spectrum_matrix(entries: Sequence[Sequence[Any]], where: str = "csd") -> lis
     return out
 
 
-def check_fs(fs: Any, where: str = "fs") -> float:
-    try:
-        v = float(fs)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{where}={fs!r} must be a sampling frequency in Hz") from None
-    if not np.isfinite(v) or v <= 0:
-        raise ParameterError(f"{where}={fs!r} must be a positive finite sampling frequency in Hz")
-    return v
+def check_fs(fs: Any, opname: str, where: str = "fs") -> float:
+    """A positive finite sampling frequency in Hz (a Quantity is converted)."""
+    return as_float(fs, where, minimum=0, low="exclusive", unit=u.Hz, opname=opname)
 
 
-def _available_memory() -> int:
-    try:
-        with open("/proc/meminfo") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):
-        return 1 << 34
-
-
-def check_length(fs: float, nsecs: Any, nchannels: int = 1) -> int:
-    """The number of samples of ``nsecs`` at ``fs`` (whole, positive, fits in memory)."""
-    try:
-        t = float(nsecs)
-    except (TypeError, ValueError):
-        raise ParameterError(f"nsecs={nsecs!r} must be a duration in seconds") from None
-    if not np.isfinite(t) or t <= 0:
-        raise ParameterError(f"nsecs={nsecs!r} must be a positive finite duration in seconds")
+def check_length(fs: float, nsecs: Any, opname: str, nchannels: int = 1) -> int:
+    """The number of samples of ``nsecs`` at ``fs`` (whole, positive, within the size limit)."""
+    t = as_float(nsecs, "nsecs", minimum=0, low="exclusive", unit=u.s, opname=opname)
     n = fs * t
     if abs(n - round(n)) > 1e-9 * max(n, 1.0):
-        raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} Hz = {n!r} is not a whole number of samples")
-    need = 8 * round(n) * nchannels * 2
-    avail = _available_memory()
-    if need > avail:
-        raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} Hz = {round(n)} samples need {need / 2**30:.3g} GiB, "
-                             f"more than the {avail / 2**30:.3g} GiB of memory available")
+        raise ParameterError(f"{opname}: nsecs={nsecs!r} × fs={fs!r} Hz = {n!r} is not a whole number of samples")
+    what = f"nsecs={nsecs!r} × fs={fs!r} Hz" + (f" × {nchannels} channels" if nchannels > 1 else "")
+    check_size(round(n) * nchannels, what, opname=opname)
     return round(n)
 
 
@@ -252,10 +231,11 @@ def _matrix_on(specs: list[list[Spectrum | None]], f: np.ndarray) -> np.ndarray:
             if s is None:
                 continue
             # interpolate the coherency (linear in log f), then scale by the autos on the grid
-            fp = s.f
+            fp, sy = s.f, s.y
+            assert fp is not None and sy is not None
             si = specs[i][i].values(fp)  # type: ignore[union-attr]
             sj = specs[j][j].values(fp)  # type: ignore[union-attr]
-            gam = s.y / np.sqrt(np.maximum(si * sj, 1e-300))
+            gam = sy / np.sqrt(np.maximum(si * sj, 1e-300))
             lfp = np.log(np.maximum(fp, fp[fp > 0].min() if np.any(fp > 0) else 1e-300))
             lf = np.log(np.maximum(f, 1e-300))
             g = np.interp(lf, lfp, gam.real) + 1j * np.interp(lf, lfp, gam.imag)
@@ -351,11 +331,11 @@ def _design_impl(specs: list[list[Spectrum | None]], fs: float, f_low: float, mi
     reflected = 0
     if n == 1:
         c = cols[0]
-        res, d, reflected = _design.min_phase_zeros(c["poles"], c["residues"][0], float(c["direct"][0]), fi,
-                                                    psi[idx, 0, 0], fs)
-        if d < 0:
-            res, d = -res, -d
-        c["residues"], c["direct"] = res[None, :], np.array([d])
+        res, d0, reflected = _design.min_phase_zeros(c["poles"], c["residues"][0], float(c["direct"][0]), fi,
+                                                     psi[idx, 0, 0], fs)
+        if d0 < 0:
+            res, d0 = -res, -d0
+        c["residues"], c["direct"] = res[None, :], np.array([d0])
     system = _design.modal_system(cols)
     Hf = system.response(fi, fs)
     Mf = Hf @ np.conj(np.swapaxes(Hf, 1, 2))

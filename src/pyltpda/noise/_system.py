@@ -59,12 +59,13 @@ class NoiseSystem:
     B: np.ndarray
     C: np.ndarray
     D: np.ndarray
-    P: np.ndarray = field(default=None)  # type: ignore[assignment]
+    #: stationary state covariance; computed from A and B when not given (empty)
+    P: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def __post_init__(self) -> None:
         for name in ("A", "B", "C", "D"):
             object.__setattr__(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.float64))
-        if self.P is None:
+        if self.P.shape != self.A.shape:
             object.__setattr__(self, "P", stationary_cov(self.A, self.B @ self.B.T))
         object.__setattr__(self, "_tri", _kernels.tridiagonal(self.A))
         object.__setattr__(self, "_T0", psd_factor(self.P))

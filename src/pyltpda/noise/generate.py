@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from astropy.time import Time
 
+from pyltpda import validation
 from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.filters.bank import FilterBank
 from pyltpda.fitting.vectfit import sections
@@ -28,66 +29,63 @@ from pyltpda.models.base import TransferModel
 from pyltpda.noise import _franklin, _models
 from pyltpda.objects.timeseries import TimeSeries, as_time
 from pyltpda.units import DIMENSIONLESS
+from pyltpda.validation import as_bool, as_float, as_int
 
 __all__ = ["from_pzmodel", "noisegen", "noisegen1d", "noisegen1d_filter", "noisegen1d_white", "noisegen2d"]
 
 
-def _check_seed(seed: Any) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ParameterError(f"seed={seed!r} must be a non-negative integer")
-    return int(seed)
+def _check_name(name: Any, opname: str) -> str:
+    if not isinstance(name, str):
+        raise ParameterTypeError(f"{opname}: name={name!r} must be a str")
+    return name
 
 
-def _check_order_args(min_order: Any, max_order: Any, fittol: Any) -> tuple[int, int, float]:
-    for name, v in (("min_order", min_order), ("max_order", max_order)):
-        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
-            raise ParameterError(f"{name}={v!r} must be an integer >= 1")
-    if max_order < min_order:
-        raise ParameterError(f"max_order={max_order!r} must be >= min_order={min_order!r}")
-    if max_order > 60:
-        raise ParameterError(f"max_order={max_order!r} is too high (at most 60)")
-    try:
-        tol = float(fittol)
-    except (TypeError, ValueError):
-        raise ParameterError(f"fittol={fittol!r} must be a positive number") from None
-    if not np.isfinite(tol) or tol <= 0:
-        raise ParameterError(f"fittol={fittol!r} must be a positive number")
-    return int(min_order), int(max_order), tol
+def _check_seed(seed: Any, opname: str) -> int:
+    return as_int(seed, "seed", minimum=0, opname=opname)
+
+
+def _check_order_args(min_order: Any, max_order: Any, fittol: Any, opname: str) -> tuple[int, int, float]:
+    lo = as_int(min_order, "min_order", minimum=1, maximum=60, opname=opname)
+    hi = as_int(max_order, "max_order", minimum=1, maximum=60, opname=opname)
+    if hi < lo:
+        raise ParameterError(f"{opname}: max_order={max_order!r} must be >= min_order={min_order!r}")
+    tol = as_float(fittol, "fittol", minimum=0, low="exclusive", opname=opname)
+    return lo, hi, tol
 
 
 # -- Franklin ---------------------------------------------------------------------------------------------
 
-def _franklin_zpk(model: Any) -> tuple[np.ndarray, np.ndarray, float]:
+def _franklin_zpk(model: Any, opname: str) -> tuple[np.ndarray, np.ndarray, float]:
     if not isinstance(model, TransferModel):
-        raise ParameterTypeError(f"model is a {type(model).__name__}; give a PZModel or Rational")
+        raise ParameterTypeError(f"{opname}: model is a {type(model).__name__}; give a PZModel or Rational")
     z, p, k = model.zpk()
     if len(p) <= len(z):
-        raise ParameterError(f"model has {len(z)} zeros and {len(p)} poles: the Franklin generator needs more "
+        raise ParameterError(f"{opname}: model has {len(z)} zeros and {len(p)} poles: the Franklin generator needs more "
                              "poles than zeros (a process of finite variance)")
     bad = p[p.real >= 0]
     if bad.size:
-        raise ParameterError(f"model has a pole at s={complex(bad[0]):.6g} rad/s (f={abs(bad[0]) / (2 * np.pi):.6g} "
+        raise ParameterError(f"{opname}: model has a pole at s={complex(bad[0]):.6g} rad/s (f={abs(bad[0]) / (2 * np.pi):.6g} "
                              "Hz) outside the open left half plane: the process would not be stationary")
     if k == 0 or not np.isfinite(k):
-        raise ParameterError(f"model has gain k={k!r}; it must be finite and non-zero")
+        raise ParameterError(f"{opname}: model has gain k={k!r}; it must be finite and non-zero")
     return z, p, float(k)
 
 
 def _continuation(state: Any, n: int) -> tuple[np.ndarray, int, Time | None, float]:
     if not isinstance(state, Mapping) or "y" not in state or "sample" not in state:
-        raise ParameterError("state must be the procinfo['state'] of an earlier from_pzmodel series "
+        raise ParameterError("from_pzmodel: state must be the procinfo['state'] of an earlier series "
                              "(a dict with 'y' and 'sample')")
     y = np.asarray(state["y"], dtype=float).reshape(-1)
     if y.size != n or not np.all(np.isfinite(y)):
-        raise ParameterError(f"state['y'] has {y.size} values but the model's generator has {n} states")
+        raise ParameterError(f"from_pzmodel: state['y'] has {y.size} values but the model's generator has {n} states")
     sample = state["sample"]
     if isinstance(sample, bool) or not isinstance(sample, int | np.integer) or sample < 0:
-        raise ParameterError(f"state['sample']={sample!r} must be a non-negative integer")
+        raise ParameterError(f"from_pzmodel: state['sample']={sample!r} must be a non-negative integer")
     t0 = state.get("t0")
     return y, int(sample), (as_time(t0, "state['t0']") if t0 is not None else None), float(state.get("toffset", 0.0))
 
 
-@operation("from_pzmodel", category="noise", script="function:lt.noise.from_pzmodel", random=True)
+@operation("from_pzmodel", category="noise", constructor_of=TimeSeries, random=True)
 def from_pzmodel(model: Any, *, fs: float, nsecs: float, seed: int | None = None, t0: Any = None,
                  state: Any = None, name: str = "") -> TimeSeries:
     """Stationary coloured noise from a pole-zero model (Franklin's method), from its first sample.
@@ -137,16 +135,18 @@ def from_pzmodel(model: Any, *, fs: float, nsecs: float, seed: int | None = None
     --------
     >>> import numpy as np, pyltpda as lt
     >>> m = lt.PZModel(gain=1e-9, poles=[0.01, (0.5, 2.0)], ounits="m")
-    >>> a = lt.noise.from_pzmodel(m, fs=10, nsecs=100, seed=3)
-    >>> b = lt.noise.from_pzmodel(m, fs=10, nsecs=100, seed=3, state=a.procinfo["state"])
-    >>> ab = lt.noise.from_pzmodel(m, fs=10, nsecs=200, seed=3)
+    >>> a = lt.TimeSeries.from_pzmodel(m, fs=10, nsecs=100, seed=3)
+    >>> b = lt.TimeSeries.from_pzmodel(m, fs=10, nsecs=100, seed=3, state=a.procinfo["state"])
+    >>> ab = lt.TimeSeries.from_pzmodel(m, fs=10, nsecs=200, seed=3)
     >>> bool(np.array_equal(np.concatenate([a.y, b.y]), ab.y)), a.yunits
     (True, Unit("m"))
     """
-    z, p, k = _franklin_zpk(model)
-    fs_v = _models.check_fs(fs)
-    n = _models.check_length(fs_v, nsecs)
-    seed_v = _check_seed(seed)
+    op = "from_pzmodel"
+    _check_name(name, op)
+    z, p, k = _franklin_zpk(model, op)
+    fs_v = _models.check_fs(fs, op)
+    n = _models.check_length(fs_v, nsecs, op)
+    seed_v = _check_seed(seed, op)
     d = _franklin.design(z, p, k, fs_v)
     system = d["system"]
     toffset = 0.0
@@ -170,11 +170,11 @@ def from_pzmodel(model: Any, *, fs: float, nsecs: float, seed: int | None = None
 
 # -- noisegen1d -------------------------------------------------------------------------------------------
 
-def _design1d(model: Any, fs: float, nsecs: float | None, extrapolate: bool, min_order: Any, max_order: Any,
-              fittol: Any) -> tuple[_models.Spectrum, dict[str, Any]]:
+def _design1d(model: Any, fs: float, nsecs: float | None, extrapolate: Any, min_order: Any, max_order: Any,
+              fittol: Any, opname: str) -> tuple[_models.Spectrum, dict[str, Any]]:
     spec = _models.spectrum(model, "model")
-    lo, hi, tol = _check_order_args(min_order, max_order, fittol)
-    _models.check_coverage(spec, fs, nsecs, bool(extrapolate))
+    lo, hi, tol = _check_order_args(min_order, max_order, fittol, opname)
+    _models.check_coverage(spec, fs, nsecs, as_bool(extrapolate, "extrapolate", opname=opname))
     return spec, _models.design([[spec]], fs, f_low=spec.f_low(fs), min_order=lo, max_order=hi, fittol=tol)
 
 
@@ -237,8 +237,9 @@ def noisegen1d_filter(model: Any, *, fs: float, min_order: int = 1, max_order: i
     >>> bool(np.allclose(ratio, 1, rtol=1e-2)), h.procinfo["max_error"] < 1e-2
     (True, True)
     """
-    fs_v = _models.check_fs(fs)
-    spec, d = _design1d(model, fs_v, None, extrapolate, min_order, max_order, fittol)
+    _check_name(name, "noisegen1d_filter")
+    fs_v = _models.check_fs(fs, "noisegen1d_filter")
+    spec, d = _design1d(model, fs_v, None, extrapolate, min_order, max_order, fittol, "noisegen1d_filter")
     info = _filter_info(d, fs_v)
     c = d["columns"][0]
     units = _series_units(spec)
@@ -297,10 +298,12 @@ def noisegen1d(model: Any, *, fs: float, nsecs: float, seed: int | None = None, 
     >>> x.yunits, len(x)
     (Unit("m"), 10000)
     """
-    fs_v = _models.check_fs(fs)
-    n = _models.check_length(fs_v, nsecs)
-    seed_v = _check_seed(seed)
-    spec, d = _design1d(model, fs_v, float(nsecs), extrapolate, min_order, max_order, fittol)
+    op = "noisegen1d"
+    _check_name(name, op)
+    fs_v = _models.check_fs(fs, op)
+    n = _models.check_length(fs_v, nsecs, op)
+    seed_v = _check_seed(seed, op)
+    spec, d = _design1d(model, fs_v, n / fs_v, extrapolate, min_order, max_order, fittol, op)
     y, _ = d["system"].generate(seed_v, n)
     info = _filter_info(d, fs_v)
     info["seed"] = seed_v
@@ -345,16 +348,15 @@ def noisegen1d_white(white: TimeSeries, model: Any, *, seed: int | None = None, 
     >>> x.yunits, len(x)
     (Unit("V"), 1000)
     """
-    if not isinstance(white, TimeSeries) or white.fs is None:
-        raise ParameterTypeError("noisegen1d: white must be an evenly sampled TimeSeries")
+    op = "noisegen1d_white"
+    validation.evenly_sampled(white, op, "white")
     if white.is_complex:
-        raise ParameterError("noisegen1d: white must be real")
+        raise ParameterError(f"{op}: white={white.name!r} must be real")
+    validation.finite_data(white, op, "white")
     x = np.asarray(white.y, dtype=float)
-    if not np.all(np.isfinite(x)):
-        raise ParameterError("noisegen1d: white contains non-finite values")
-    seed_v = _check_seed(seed)
-    fs_v = float(white.fs)
-    spec, d = _design1d(model, fs_v, len(white) / fs_v, extrapolate, min_order, max_order, fittol)
+    seed_v = _check_seed(seed, op)
+    fs_v = float(white.fs)  # type: ignore[arg-type]  # evenly sampled
+    spec, d = _design1d(model, fs_v, len(white) / fs_v, extrapolate, min_order, max_order, fittol, op)
     system = d["system"]
     y, sf = system.apply(x[:, None], system.initial_state(seed_v))
     info = _filter_info(d, fs_v)
@@ -369,14 +371,16 @@ def noisegen1d_white(white: TimeSeries, model: Any, *, seed: int | None = None, 
 
 # -- several channels -------------------------------------------------------------------------------------
 
-def _design_nd(csd: Any, fs: float, nsecs: float | None, extrapolate: bool, min_order: Any, max_order: Any,
-               fittol: Any, where: str) -> tuple[list[list[Any]], dict[str, Any]]:
-    specs = _models.spectrum_matrix(csd, where)
-    lo, hi, tol = _check_order_args(min_order, max_order, fittol)
+def _design_nd(csd: Any, fs: float, nsecs: float | None, extrapolate: Any, min_order: Any, max_order: Any,
+               fittol: Any, where: str, opname: str, labels: dict[tuple[int, int], str] | None = None
+               ) -> tuple[list[list[Any]], dict[str, Any]]:
+    specs = _models.spectrum_matrix(csd, where, labels)
+    lo, hi, tol = _check_order_args(min_order, max_order, fittol, opname)
+    ext = as_bool(extrapolate, "extrapolate", opname=opname)
     for row in specs:
         for s in row:
             if s is not None:
-                _models.check_coverage(s, fs, nsecs, bool(extrapolate))
+                _models.check_coverage(s, fs, nsecs, ext)
     _models.check_psd_matrix(specs, where)
     f_low = min(s.f_low(fs) for row in specs for s in row if s is not None)
     return specs, _models.design(specs, fs, f_low=f_low, min_order=lo, max_order=hi, fittol=tol)
@@ -437,21 +441,27 @@ def noisegen(csd: Any, *, fs: float, nsecs: float, seed: int | None = None, t0: 
     >>> a.yunits, len(b)
     (Unit("V"), 1000)
     """
-    fs_v = _models.check_fs(fs)
-    specs, d = _design_nd(csd, fs_v, float(nsecs) if nsecs is not None else None, extrapolate, min_order,
-                          max_order, fittol, "csd")
-    nch = len(specs)
-    n = _models.check_length(fs_v, nsecs, nch)
-    seed_v = _check_seed(seed)
-    if names is not None and (isinstance(names, str) or len(names) != nch):
-        raise ParameterError(f"names={names!r} must be a list of {nch} names")
+    return _noisegen(csd, fs, nsecs, seed, t0, extrapolate, min_order, max_order, fittol, names, "noisegen")
+
+
+def _noisegen(csd: Any, fs: Any, nsecs: Any, seed: Any, t0: Any, extrapolate: Any, min_order: Any,
+              max_order: Any, fittol: Any, names: Any, op: str,
+              labels: dict[tuple[int, int], str] | None = None) -> tuple[TimeSeries, ...]:
+    fs_v = _models.check_fs(fs, op)
+    nch = len(csd) if isinstance(csd, list | tuple) else 1
+    n = _models.check_length(fs_v, nsecs, op, nch)
+    seed_v = _check_seed(seed, op)
+    if names is not None and (isinstance(names, str) or not isinstance(names, list | tuple)
+                              or len(names) != nch or not all(isinstance(x, str) for x in names)):
+        raise ParameterError(f"{op}: names={names!r} must be a list of {nch} names")
+    specs, d = _design_nd(csd, fs_v, n / fs_v, extrapolate, min_order, max_order, fittol, "csd", op, labels)
     y, _ = d["system"].generate(seed_v, n)
     info = {"orders": d["orders"], "max_error": d["max_error"], "rms_error": d["rms_error"],
             "nfft": int(d["nfft"]), "factor_iterations": int(d["factor_iterations"]), "seed": seed_v}
     out = []
     for i in range(nch):
         spec = specs[i][i]
-        nm = names[i] if names is not None else f"noisegen[{i}]"
+        nm = names[i] if names is not None else f"{op}[{i}]"
         out.append(TimeSeries._build(np.ascontiguousarray(y[:, i]), fs=fs_v, t0=t0, yunits=_series_units(spec),
                                      name=str(nm), procinfo=info, copy=False))
     return tuple(out)
@@ -495,7 +505,6 @@ def noisegen2d(psd11: Any, csd12: Any, psd22: Any, *, fs: float, nsecs: float, s
     >>> len(x1), len(x2)
     (500, 500)
     """
-    out = noisegen.__wrapped__([[psd11, csd12], [None, psd22]], fs=fs, nsecs=nsecs, seed=seed, t0=t0,
-                               extrapolate=extrapolate, min_order=min_order, max_order=max_order, fittol=fittol,
-                               names=["noisegen2d[0]", "noisegen2d[1]"])
+    out = _noisegen([[psd11, csd12], [None, psd22]], fs, nsecs, seed, t0, extrapolate, min_order, max_order,
+                    fittol, None, "noisegen2d", {(0, 0): "psd11", (0, 1): "csd12", (1, 1): "psd22"})
     return out[0], out[1]

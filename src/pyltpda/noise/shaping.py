@@ -21,6 +21,7 @@ from pyltpda.noise import _franklin, _models
 from pyltpda.noise.generate import _check_order_args, _franklin_zpk
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.units import DIMENSIONLESS, format_unit
+from pyltpda.validation import as_bool
 
 __all__ = ["coloured_inputs", "is_coloured", "realise", "shaping_ssm"]
 
@@ -64,16 +65,16 @@ def realise(model: Any, *, fs: float | None = None, min_order: int = 1, max_orde
         if spec.f is not None:
             raise ParameterError("a continuous realisation (fs=None) needs a transfer-function model; "
                                  "give fs for a FrequencySeries PSD")
-        z, p, k = _franklin_zpk(model)
+        z, p, k = _franklin_zpk(model, "realise")
         A, B, C = _franklin.continuous_realisation(z, p, k)
         import scipy.linalg as sla
 
         P = sla.solve_continuous_lyapunov(A, -0.5 * (B @ B.T))
         return {"A": A, "B": B, "C": C, "D": np.zeros((1, 1)), "P": (P + P.T) / 2, "timestep": 0.0,
                 "units": _models.series_unit(spec.unit, psd=False)}
-    fs_v = _models.check_fs(fs)
-    lo, hi, tol = _check_order_args(min_order, max_order, fittol)
-    _models.check_coverage(spec, fs_v, None, bool(extrapolate))
+    fs_v = _models.check_fs(fs, "realise")
+    lo, hi, tol = _check_order_args(min_order, max_order, fittol, "realise")
+    _models.check_coverage(spec, fs_v, None, as_bool(extrapolate, "extrapolate", opname="realise"))
     d = _models.design([[spec]], fs_v, f_low=spec.f_low(fs_v), min_order=lo, max_order=hi, fittol=tol)
     s = d["system"]
     return {"A": s.A.copy(), "B": s.B.copy(), "C": s.C.copy(), "D": s.D.copy(), "P": s.P.copy(),

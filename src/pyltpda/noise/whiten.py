@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
-from pyltpda.errors import ParameterError, ParameterTypeError
+from pyltpda import validation
+from pyltpda.errors import ParameterError
 from pyltpda.filters.bank import FilterBank
 from pyltpda.filters.mfir import MFIR
 from pyltpda.fitting.vectfit import sections
@@ -29,32 +30,32 @@ from pyltpda.history.registry import get_operation, operation
 from pyltpda.models.rational import ParFrac
 from pyltpda.noise import _factor, _models
 from pyltpda.noise._design import inverse_parts
-from pyltpda.noise.generate import _check_order_args, _design1d, _design_nd
+from pyltpda.noise.generate import _check_name, _check_order_args, _design1d, _design_nd
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.units import DIMENSIONLESS
+from pyltpda.validation import as_bool, as_int, one_of
 
 __all__ = ["build_whitener1d", "firwhiten", "whiten1d", "whiten2d"]
 
 ESTIMATORS = ("lpsd", "welch")
+INITIAL = ("stationary", "zero")
 
 
-def _check_ts(ts: Any, where: str) -> np.ndarray:
-    if not isinstance(ts, TimeSeries) or ts.fs is None:
-        raise ParameterTypeError(f"{where} must be an evenly sampled TimeSeries")
+def _check_ts(ts: Any, where: str, opname: str) -> tuple[np.ndarray, float]:
+    """The data of an evenly sampled, real, finite series of >= 16 samples, and its fs."""
+    validation.evenly_sampled(ts, opname, where)
     if ts.is_complex:
-        raise ParameterError(f"{where} must be real")
+        raise ParameterError(f"{opname}: {where}={ts.name!r} must be real")
+    validation.finite_data(ts, opname, where)
     x = np.asarray(ts.y, dtype=float)
-    if not np.all(np.isfinite(x)):
-        i = int(np.flatnonzero(~np.isfinite(x))[0])
-        raise ParameterError(f"{where} is not finite at sample {i}")
     if x.size < 16:
-        raise ParameterError(f"{where} has {x.size} samples; whitening needs at least 16")
-    return x
+        raise ParameterError(f"{opname}: {where}={ts.name!r} has {x.size} samples; whitening needs at least 16")
+    return x, float(ts.fs)
 
 
 def _positive(spec: _models.Spectrum, fs: float) -> None:
-    if spec.f is not None:
+    if spec.f is not None and spec.y is not None:
         keep = spec.f <= fs / 2
         if np.any(spec.y[keep] <= 0):
             i = int(np.flatnonzero(spec.y[keep] <= 0)[0])
@@ -117,14 +118,15 @@ def build_whitener1d(model: Any, *, fs: float, min_order: int = 1, max_order: in
     >>> bool(np.allclose(g, 1, atol=w.procinfo["max_error"])), w.iunits
     (True, Unit("m"))
     """
-    fs_v = _models.check_fs(fs)
-    spec, d = _design1d(model, fs_v, None, extrapolate, min_order, max_order, fittol)
+    _check_name(name, "build_whitener1d")
+    fs_v = _models.check_fs(fs, "build_whitener1d")
+    spec, d = _design1d(model, fs_v, None, extrapolate, min_order, max_order, fittol, "build_whitener1d")
     _positive(spec, fs_v)
     units = _models.series_unit(spec.unit, psd=spec.f is not None)
     return _whitener_bank(d, fs_v, units, name or f"build_whitener1d({getattr(model, 'name', '')})")
 
 
-def _estimate_model(ts: TimeSeries, estimator: str, navs: int, max_order: int) -> tuple[ParFrac, dict[str, Any]]:
+def _estimate_model(ts: TimeSeries, fs: float, estimator: str, navs: int, max_order: int) -> tuple[ParFrac, dict[str, Any]]:
     """A smooth PSD model of the data: the estimated ASD's minimum-phase form fitted in s at low order."""
     if estimator == "lpsd":
         est = get_operation("lpsd").func(ts, jdes=150)
@@ -136,7 +138,6 @@ def _estimate_model(ts: TimeSeries, estimator: str, navs: int, max_order: int) -
     S = np.asarray(est.y, dtype=float)
     keep = (f > 0) & (S > 0)
     f, S, rel = f[keep], S[keep], rel[keep]
-    fs = float(ts.fs)
     # minimum phase of the (interpolated) estimate on a uniform grid
     spec = _models.Spectrum("auto", "estimate", f=f, y=S, unit=est.yunits)
     nfft = _factor.grid_size(fs, float(f[0]), oversample=2.0, max_nfft=1 << 20)
@@ -211,19 +212,18 @@ def whiten1d(ts: TimeSeries, model: Any = None, *, estimator: str = "lpsd", navs
     >>> w.yunits, bool(abs(np.var(w.y) - 1) < 0.05)
     (Unit(dimensionless), True)
     """
-    x = _check_ts(ts, "ts")
-    fs = float(ts.fs)
-    if initial not in ("stationary", "zero"):
-        raise ParameterError(f"initial={initial!r} must be 'stationary' or 'zero'")
+    op = "whiten1d"
+    x, fs = _check_ts(ts, "ts", op)
+    initial = one_of(initial, "initial", INITIAL, opname=op)
+    estimator = one_of(estimator, "estimator", ESTIMATORS, opname=op)
+    navs = as_int(navs, "navs", minimum=1, opname=op)
+    model_order = as_int(model_order, "model_order", minimum=1, maximum=60, opname=op)
+    _check_order_args(min_order, max_order, fittol, op)
+    as_bool(extrapolate, "extrapolate", opname=op)
     info: dict[str, Any] = {}
     if model is None:
-        if estimator not in ESTIMATORS:
-            raise ParameterError(f"estimator={estimator!r} must be one of {ESTIMATORS}")
-        if isinstance(model_order, bool) or not isinstance(model_order, int | np.integer) or model_order < 1:
-            raise ParameterError(f"model_order={model_order!r} must be an integer >= 1")
-        model, info = _estimate_model(ts, estimator, int(navs), int(model_order))
-    _check_order_args(min_order, max_order, fittol)
-    spec, d = _design1d(model, fs, len(x) / fs, extrapolate, min_order, max_order, fittol)
+        model, info = _estimate_model(ts, fs, estimator, navs, model_order)
+    spec, d = _design1d(model, fs, len(x) / fs, extrapolate, min_order, max_order, fittol, "whiten1d")
     _positive(spec, fs)
     system = d["system"]
     w, k = system.whiten(x[:, None], stationary=initial == "stationary")
@@ -287,26 +287,27 @@ def whiten2d(a: TimeSeries, b: TimeSeries, psd11: Any = None, csd12: Any = None,
     >>> bool(abs(np.corrcoef(w1.y, w2.y)[0, 1]) < 0.1)
     True
     """
-    xa = _check_ts(a, "a")
-    xb = _check_ts(b, "b")
-    if abs(a.fs - b.fs) > 1e-9 * a.fs or xa.size != xb.size:
-        raise ParameterError(f"a and b must have the same fs and length (fs {a.fs!r}, {b.fs!r}; "
-                             f"{xa.size}, {xb.size} samples)")
-    if initial not in ("stationary", "zero"):
-        raise ParameterError(f"initial={initial!r} must be 'stationary' or 'zero'")
-    fs = float(a.fs)
+    xa, fs = _check_ts(a, "a", "whiten2d")
+    xb, _ = _check_ts(b, "b", "whiten2d")
+    validation.aligned(a, b, "whiten2d", names=("a", "b"))
+    initial = one_of(initial, "initial", INITIAL, opname="whiten2d")
+    _check_order_args(min_order, max_order, fittol, "whiten2d")
+    as_bool(extrapolate, "extrapolate", opname="whiten2d")
     given = [m is not None for m in (psd11, psd22)]
     if any(given) and not all(given):
-        raise ParameterError("give both psd11 and psd22 (and csd12), or none to estimate them")
+        missing = "psd22" if given[0] else "psd11"
+        raise ParameterError(f"whiten2d: {missing}=None: give both psd11 and psd22 (and csd12), or none to "
+                             "estimate them")
     if all(given):
         csd = [[psd11, csd12], [None, psd22]]
         est = False
     else:
         if csd12 is not None:
-            raise ParameterError("csd12 without psd11 and psd22: give all three, or none")
+            raise ParameterError("whiten2d: csd12 without psd11 and psd22: give all three, or none")
         csd = _estimate_matrix(a, b)
         est = True
-    specs, d = _design_nd(csd, fs, len(xa) / fs, extrapolate or est, min_order, max_order, fittol, "csd")
+    specs, d = _design_nd(csd, fs, len(xa) / fs, extrapolate or est, min_order, max_order, fittol, "csd",
+                          "whiten2d", {(0, 0): "psd11", (0, 1): "csd12", (1, 1): "psd22"})
     for i in range(2):
         _positive(specs[i][i], fs)
     w, k = d["system"].whiten(np.stack([xa, xb], axis=1), stationary=initial == "stationary")
@@ -353,26 +354,31 @@ def firwhiten(ts: TimeSeries, *, ntaps: int = 1001, nfft: int | None = None, bw:
     --------
     >>> import numpy as np, pyltpda as lt
     >>> m = lt.PZModel(gain=1e-3, poles=[0.2], ounits="V")
-    >>> x = lt.noise.from_pzmodel(m, fs=10, nsecs=2000, seed=1)
+    >>> x = lt.TimeSeries.from_pzmodel(m, fs=10, nsecs=2000, seed=1)
     >>> w = x.firwhiten(ntaps=201)
     >>> bool(abs(np.var(w.y[500:-500]) - 1) < 0.1)
     True
     """
-    x = _check_ts(ts, "ts")
-    if isinstance(ntaps, bool) or not isinstance(ntaps, int | np.integer) or ntaps < 3 or ntaps % 2 == 0:
-        raise ParameterError(f"ntaps={ntaps!r} must be an odd integer >= 3")
+    op = "firwhiten"
+    x, fs = _check_ts(ts, "ts", op)
+    ntaps = as_int(ntaps, "ntaps", minimum=3, opname=op)
+    if ntaps % 2 == 0:
+        raise ParameterError(f"{op}: ntaps={ntaps!r} must be odd")
     if ntaps > x.size:
-        raise ParameterError(f"ntaps={ntaps!r} is longer than the series ({x.size} samples)")
-    if isinstance(bw, bool) or not isinstance(bw, int | np.integer) or bw < 1:
-        raise ParameterError(f"bw={bw!r} must be an integer >= 1")
-    fs = float(ts.fs)
-    est = get_operation("psd").func(ts, nfft=nfft) if nfft is not None else get_operation("psd").func(ts, navs=navs)
+        raise ParameterError(f"{op}: ntaps={ntaps!r} is longer than the series ({x.size} samples)")
+    bw = as_int(bw, "bw", minimum=1, opname=op)
+    if nfft is not None:
+        nfft = as_int(nfft, "nfft", minimum=2, maximum=x.size, opname=op)
+        est = get_operation("psd").func(ts, nfft=nfft)
+    else:
+        navs = as_int(navs, "navs", minimum=1, opname=op)
+        est = get_operation("psd").func(ts, navs=navs)
     if bw > len(est):
-        raise ParameterError(f"bw={bw!r} is wider than the spectrum ({len(est)} bins)")
+        raise ParameterError(f"{op}: bw={bw!r} is wider than the spectrum ({len(est)} bins)")
     floor = get_operation("smoother").func(est, width=int(bw), method="median")
     s = np.asarray(floor.y, dtype=float)
     if np.any(s <= 0):
-        raise ParameterError("the smoothed PSD has zeros: the series is (partly) constant")
+        raise ParameterError(f"{op}: ts={ts.name!r}: the smoothed PSD has zeros (the series is partly constant)")
     gain = np.sqrt(2.0 / fs / s)
     resp = FrequencySeries._build(gain, f=np.asarray(est.f), fs=fs)
     fir = MFIR._build(h=_fir_taps(resp, int(ntaps), fs), fs=fs)
@@ -383,6 +389,4 @@ def firwhiten(ts: TimeSeries, *, ntaps: int = 1001, nfft: int | None = None, bw:
 
 
 def _fir_taps(resp: FrequencySeries, ntaps: int, fs: float) -> np.ndarray:
-    from pyltpda.filters.mfir import from_response
-
-    return np.asarray(from_response.__wrapped__(resp, ntaps=ntaps, fs=fs, linear_phase=True).h)
+    return np.asarray(get_operation("mfir_from_response").func(resp, ntaps=ntaps, fs=fs, linear_phase=True).h)
