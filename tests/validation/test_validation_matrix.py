@@ -395,9 +395,18 @@ _GAPS_FILE = Path(__file__).with_name("matrix_known_gaps.txt")
 KNOWN_GAPS = {line.strip() for line in _GAPS_FILE.read_text().splitlines() if line.strip()}
 
 
+#: Categories whose area has its own complete matrix (it asserts that every operation of the
+#: category and every parameter is in it), so they are not repeated here.
+OWN_MATRIX = {"noise": "tests/noise/test_noise_validation.py"}
+
+
+def _matrix_ops() -> dict[str, Any]:
+    return {n: op for n, op in registry().items() if op.category not in OWN_MATRIX}
+
+
 def _cases() -> list[Any]:
     cases = []
-    for opname, op in sorted(registry().items()):
+    for opname, op in sorted(_matrix_ops().items()):
         for pname, param in op.signature.parameters.items():
             if param.kind is inspect.Parameter.VAR_KEYWORD or (opname, pname) in PERMISSIVE \
                     or pname in PERMISSIVE:
@@ -426,7 +435,7 @@ def _call(opname: str, pname: str, value: Any) -> Any:
 
 
 def test_every_operation_has_a_valid_call():
-    missing = sorted(set(registry()) - set(CALLS))
+    missing = sorted(set(_matrix_ops()) - set(CALLS))
     assert not missing, f"add a valid call to CALLS for: {missing}"
 
 
