@@ -41,6 +41,7 @@ nav:
   - Spectral estimation: spectral.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
+  - Noise generation and whitening: noise.md
   - LISA Pathfinder models: lpf.md
   - Coming from LTPDA: ltpda.md
   - References: references.md

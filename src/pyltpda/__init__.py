@@ -145,6 +145,22 @@ if TYPE_CHECKING:
 
 __all__ += ["Repository"]
 
+# noise generation and whitening
+from pyltpda import noise
+from pyltpda.noise import (
+    build_whitener1d,
+    firwhiten,
+    noisegen,
+    noisegen1d,
+    noisegen1d_filter,
+    noisegen2d,
+    whiten1d,
+    whiten2d,
+)
+
+__all__ += ["build_whitener1d", "firwhiten", "noise", "noisegen", "noisegen1d", "noisegen1d_filter",
+            "noisegen2d", "whiten1d", "whiten2d"]
+
 
 def __getattr__(name: str) -> object:
     if name == "Repository":
