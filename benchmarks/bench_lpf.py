@@ -64,22 +64,36 @@ def bench_set_parameters_bode() -> None:
     f = np.logspace(-4, 0, 2000)
     ins, outs = ["GUIDANCE.ifo_x1", "GUIDANCE.ifo_x12"], ["DELAY_IFO.x1", "DELAY_IFO.x12"]
 
+    step = iter(range(10**9))
+
+    def values() -> dict[str, float]:
+        # a fit never asks twice for the same point: every call moves all five parameters
+        k = next(step)
+        return {name: v * (1 + 1e-6 * k) for name, v in FIT.items()}
+
     def ours():
-        return m.set_parameters(**FIT).bode(ins, outs, f=f)
+        return m.set_parameters(**values()).bode(ins, outs, f=f)
 
     def reassemble():
+        vals = values()
         blocks = []
         for b in LTP_BLOCKS:
             params = get_model_spec(b).parameters
-            blocks.append(lt.ssm_model(b, continuous=True, **{k: v for k, v in FIT.items() if k in params}))
+            blocks.append(lt.ssm_model(b, continuous=True, **{k: v for k, v in vals.items() if k in params}))
         return lt.assemble(*blocks).bode(ins, outs, f=f)
 
-    a, b = ours(), reassemble()
+    a = m.set_parameters(**FIT).bode(ins, outs, f=f)
+    blocks = [lt.ssm_model(b, continuous=True, **{k: v for k, v in FIT.items()
+                                                  if k in get_model_spec(b).parameters})
+              for b in LTP_BLOCKS]
+    b = lt.assemble(*blocks).bode(ins, outs, f=f)
     rel = max(float(np.max(np.abs(a[k].y - b[k].y) / np.abs(b[k].y))) for k in a)
-    times = interleaved({"ours": ours, "reassemble": reassemble}, repeat=5, warmup=1)
+    times = interleaved({"ours": ours, "reassemble": reassemble}, repeat=7, warmup=1)
+    t_set = median_time(lambda: m.set_parameters(**values()), repeat=7, warmup=1)
     report("lpf_set_parameters_bode_speedup_vs_reassembly", times["reassemble"] / times["ours"],
            ">= 20", f"set_parameters + bode {times['ours'] * 1e3:.1f} ms, re-assembly + bode "
-           f"{times['reassemble'] * 1e3:.1f} ms, 2000 frequencies, rel diff {rel:.1e}")
+           f"{times['reassemble'] * 1e3:.1f} ms (set_parameters alone {t_set * 1e3:.1f} ms), "
+           f"2000 frequencies, rel diff {rel:.1e}")
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ from pyltpda.lpf._params import PARAMETERS
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.preprocessing._kernels import stencil_derivative
+from pyltpda.validation import as_float, as_int
 
 __all__ = ["dg_asd", "ifo2acc"]
 
@@ -206,8 +207,7 @@ def ifo2acc(o1: TimeSeries, o12: TimeSeries, *, f_sc: TimeSeries | None = None,
     (Unit("m / s2"), True)
     """
     v = _values(params, _O2A_PARAMS + _CONTROLLER_PARAMS, "ifo2acc")
-    if not np.isfinite(m):
-        raise ParameterError(f"ifo2acc: m={m!r} must be finite")
+    m = as_float(m, "m", opname="ifo2acc")
     for k in ("DELAY_X1", "DELAY_X12", "FEEPS_TAU_X"):
         if v[k] < 0:
             raise ParameterError(f"ifo2acc: {k}={v[k]!r} must be a non-negative delay in s")
@@ -321,12 +321,10 @@ def dg_asd(a12: TimeSeries, *, nsigma: float = 1.0, fmax: float | None = None, b
     """
     if not isinstance(a12, TimeSeries) or a12.fs is None:
         raise ParameterTypeError("dg_asd: a12 must be an evenly sampled TimeSeries")
-    if isinstance(bins, bool) or not isinstance(bins, int | np.integer) or bins < 1:
-        raise ParameterError(f"dg_asd: bins={bins!r} must be a positive integer")
-    if not (0 < ratio < 1):
-        raise ParameterError(f"dg_asd: ratio={ratio!r} must be between 0 and 1")
-    if not (np.isfinite(nsigma) and nsigma > 0):
-        raise ParameterError(f"dg_asd: nsigma={nsigma!r} must be positive")
+    bins = as_int(bins, "bins", minimum=1, opname="dg_asd")
+    ratio = as_float(ratio, "ratio", minimum=0.0, maximum=1.0, low="exclusive", high="exclusive",
+                     opname="dg_asd")
+    nsigma = as_float(nsigma, "nsigma", minimum=0.0, low="exclusive", opname="dg_asd")
     y = np.asarray(a12.y, dtype=float)
     n = y.size
     fs = float(a12.fs)

@@ -10,6 +10,7 @@ from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries, as_time
+from pyltpda.validation import as_float, check_size, one_of
 
 __all__ = ["INJECTION_AMPLITUDES", "injection", "requirement"]
 
@@ -60,11 +61,13 @@ def injection(channel: str = "x1", *, fs: float = 10.0, gaps: float = 700.0, t0:
     >>> s.nsecs, s.yunits, round(float(abs(s.y).max()) * 1e6, 2)
     (9200.0, Unit("m"), 0.8)
     """
-    if channel not in INJECTION_AMPLITUDES:
-        raise ParameterError(f"injection: channel={channel!r} must be 'x1' or 'x12'")
-    for name, val in (("fs", fs), ("gaps", gaps), ("pre", pre), ("post", post)):
-        if not np.isfinite(val) or val < 0 or (name == "fs" and val <= 0):
-            raise ParameterError(f"injection: {name}={val!r} must be a {'positive' if name == 'fs' else 'non-negative'} number")
+    op = "injection"
+    channel = one_of(channel, "channel", ("x1", "x12"), opname=op)
+    fs = as_float(fs, "fs", minimum=0.0, low="exclusive", unit="Hz", opname=op)
+    gaps = as_float(gaps, "gaps", minimum=0.0, unit="s", opname=op)
+    pre = as_float(pre, "pre", minimum=0.0, unit="s", opname=op)
+    post = as_float(post, "post", minimum=0.0, unit="s", opname=op)
+    check_size(round((7 * BURST + 8 * gaps + pre + post) * fs), f"fs={fs!r} Hz x the duration", opname=op)
     nb = round(BURST * fs)
     if abs(nb - BURST * fs) > 1e-9 or nb < 2:
         raise ParameterError(f"injection: fs={fs!r} Hz must give a whole number of samples per burst")
@@ -124,7 +127,7 @@ def requirement(which: str = "LPF", f: Any = None, *, differential: bool = True)
     6e-14
     """
     arr = _freq_arg(f)
-    key = str(which).upper()
+    key = one_of(which, "which", ("LPF", "LISA"), opname="requirement")
     if key == "LPF":
         y = 3e-14 * (1 + (arr / 3e-3) ** 2)
         desc = "LPF requirement 3e-14 [1 + (f/3 mHz)^2] (1-30 mHz)"

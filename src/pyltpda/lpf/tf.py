@@ -29,6 +29,7 @@ from pyltpda.lpf import blocks as _b
 from pyltpda.lpf._params import PARAMETERS
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.ssm.blocks import port_list, resolve
+from pyltpda.validation import one_of
 
 __all__ = ["TFModel", "tf_bode", "tf_model"]
 
@@ -255,10 +256,8 @@ def tf_model(*, form: str = "exact", delay: str = "exact", **params: float) -> T
     >>> bool(abs(h.y[0] + 1) < 1e-3)           # at high loop gain the readout follows -guidance
     True
     """
-    if form not in _FORMS:
-        raise ParameterError(f"tf_model: form={form!r} must be one of {_FORMS}")
-    if delay not in _DELAYS:
-        raise ParameterError(f"tf_model: delay={delay!r} must be one of {_DELAYS}")
+    form = one_of(form, "form", _FORMS, opname="tf_model")
+    delay = one_of(delay, "delay", _DELAYS, opname="tf_model")
     return TFModel(_check_params(params), form, delay)
 
 

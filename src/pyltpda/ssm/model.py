@@ -92,6 +92,20 @@ def compose(op: str, models: Sequence[SSM], **kw: Any) -> tuple[dict[str, Any] |
     return recipe, tuple(fixed)
 
 
+# Re-evaluating a model (set_parameters, matrices) rebuilds only the builder models whose
+# parameters changed: built cores (immutable values) are kept by (builder, parameter values), and
+# discretised cores by the identity of the core they were made from (which the entry keeps alive).
+_CACHE_SIZE = 256
+_BUILT: dict[Any, _core.Core] = {}
+_DISCRETISED: dict[Any, tuple[_core.Core, _core.Core]] = {}
+
+
+def _remember(cache: dict[Any, Any], key: Any, value: Any) -> None:
+    if len(cache) >= _CACHE_SIZE:
+        cache.pop(next(iter(cache)))
+    cache[key] = value
+
+
 def replay(recipe: Mapping[str, Any], fixed: Sequence[_core.Core], values: Mapping[str, float]) -> _core.Core:
     """Evaluate a recipe with parameter ``values`` overriding the recorded ones."""
     from pyltpda.ssm.builtin import build_core
@@ -100,7 +114,12 @@ def replay(recipe: Mapping[str, Any], fixed: Sequence[_core.Core], values: Mappi
     if op == "builder":
         params = dict(recipe["params"])
         params.update({k: v for k, v in values.items() if k in params})
-        return build_core(recipe["name"], params)
+        key = (recipe["name"], tuple(params.items()))
+        core = _BUILT.get(key)
+        if core is None:
+            core = build_core(recipe["name"], params)
+            _remember(_BUILT, key, core)
+        return core
     if op == "fixed":
         return fixed[recipe["index"]]
     if op in ("assemble", "append", "series", "parallel"):
@@ -116,7 +135,13 @@ def replay(recipe: Mapping[str, Any], fixed: Sequence[_core.Core], values: Mappi
     if op == "select":
         return _core.select(child, recipe.get("inputs"), recipe.get("outputs"), recipe.get("states"))
     if op == "discretize":
-        return _core.discretize_core(child, recipe["dt"], recipe["method"], recipe["antialias"])
+        dkey = (id(child), recipe["dt"], recipe["method"], recipe["antialias"])
+        hit = _DISCRETISED.get(dkey)
+        if hit is not None and hit[0] is child:
+            return hit[1]
+        out = _core.discretize_core(child, recipe["dt"], recipe["method"], recipe["antialias"])
+        _remember(_DISCRETISED, dkey, (child, out))
+        return out
     if op == "minreal":
         return _core.minreal(child, recipe.get("tol", 0.0), recipe.get("method", "structural"))
     raise InvalidObjectError(f"unknown recipe step {op!r}")
