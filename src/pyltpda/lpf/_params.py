@@ -14,10 +14,10 @@ __all__ = ["LPF_FS", "NOISE_CONFIGURATIONS", "PARAMETERS", "TRUE_VALUES", "Param
 #: The DFACS rate (Hz): discrete models, controllers and the unit-variance noise inputs.
 LPF_FS = 10.0
 
-_S4 = "LTPDA ltp_parameters.m (DFACS External ICD), LPF.md §2.1"
-_S3 = "LTPDA training session 2, LPF.md §2.2/§2.4"
+_S4 = "LTPDA ltp_parameters.m (DFACS External ICD)"
+_S3 = "LTPDA training session 2"
 _STAND = "pyltpda stand-in (the flight value is not public)"
-_NOISE = "pyltpda noise configuration '2016' (tuned to Armano et al. 2016, LPF.md §4.4)"
+_NOISE = "pyltpda noise configuration '2016' (tuned to Armano et al. 2016)"
 
 
 @dataclass(frozen=True)
@@ -103,7 +103,7 @@ def defaults(names: list[str] | tuple[str, ...]) -> dict[str, tuple[float, str, 
     return {n: PARAMETERS[n].as_tuple() for n in names}
 
 
-#: The training's "true" values (LTPDA training topic 5.3, LPF.md §2.3).
+#: The training's "true" values (LTPDA training session 2, topic 5.3).
 TRUE_VALUES: dict[str, float] = {
     "FEEPS_XX": 0.82, "CAPACT_TM2_XX": 1.08, "IFO_X12X1": 4e-4,
     "EOM_TM1_STIFF_XX": 1.3e-6, "EOM_TM2_STIFF_XX": 1.9e-6,
@@ -125,7 +125,7 @@ NOISE_CONFIGURATIONS: dict[str, dict[str, float]] = {
              "DIST_TM_FZ": 1.5e-4, "DIST_TM_FP": 1e-5, "DIST_FEEPS_X": 1e-7,
              "DIST_CAPACT_TM1_X": 0.0, "DIST_CAPACT_TM2_X": 1.0e-15 * 1.96},
     # Armano et al., PRL 120, 061101 (2018) [R]: 1.74 fm s^-2 Hz^-1/2 above 2 mHz; the sub-mHz tail
-    # follows the 2024 whole-mission fit 1.1 fm s^-2 Hz^-1/2 x (1 mHz / f) (LPF.md §4.4).
+    # follows the 2024 whole-mission fit 1.1 fm s^-2 Hz^-1/2 x (1 mHz / f) (Armano et al., arXiv:2405.05207).
     "2018": {"DIST_IFO_READOUT_X1": 34.8e-15, "DIST_IFO_READOUT_X12": 34.8e-15,
              "DIST_TM1_X": _split(1.74e-15, 0.5e-15), "DIST_TM2_X": _split(1.74e-15, 0.5e-15),
              "DIST_TM_FZ": 1.1e-3 / 1.74, "DIST_TM_FP": 5e-6, "DIST_FEEPS_X": 1e-7,

@@ -9,7 +9,7 @@ displacements in m.  Conventions (pinned by tests):
 
 * stiffness: ``EOM_TMi_STIFF_XX = k_i`` > 0 is a destabilising spring: the force on TM i is
   +m_i k_i x_i (and −m_i k_i x_i on the spacecraft), i.e. ω_i² = −k_i in the equations of
-  LPF.md §1.1 and in ``ifo2acc``;
+  docs/references.md, *LISA Pathfinder: equations of motion along x* and in ``ifo2acc``;
 * guidance: the controllers act on ``DELAY_IFO + GUIDANCE``, so at high loop gain the
   readout follows −GUIDANCE;
 * commanded forces: ``DFACS.sc_x = Hdf (o1 + g1)`` is the force on the spacecraft,
@@ -128,7 +128,7 @@ register_ssm_model(
                "TM positions and velocities")],
     outputs=[_x("EOM", [_X_TM1, _X_TM2], "TM positions relative to the spacecraft")],
     parameters=defaults(_EOM_PARAMS),
-    description="three-body dynamics along x (TM1, TM2, spacecraft), LPF.md §1.1",
+    description="three-body dynamics along x (TM1, TM2, spacecraft), docs/references.md, *LISA Pathfinder: equations of motion along x*",
     variants=lambda **o: _block_variant("EOM", **o), hidden=False)
 
 

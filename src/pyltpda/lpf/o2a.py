@@ -7,7 +7,7 @@ estimator (Ferraioli, Hueller & Vitale 2009, m = 2/7)::
     a12 = ẍ12 + ω2² x12 + (ω2² − ω1²) x1 − Gsus F_x2 / m2          (Δg)
     a1  = ẍ1 + [ω1²(1 + m1/msc) + ω2² m2/msc] x1 + ω2² (m2/msc) x12 + (Gdf F_sc − Gsus F_x2)/msc
 
-(LPF.md §4.1).  a12 estimates f2/m2 − f1/m1 plus the sensing noise (M S⁻¹ on), a1 estimates
+(docs/references.md, *LISA Pathfinder: displacement to acceleration (Δg)*).  a12 estimates f2/m2 − f1/m1 plus the sensing noise (M S⁻¹ on), a1 estimates
 f1/m1 − f_sc/msc.
 """
 

@@ -15,7 +15,7 @@ from pyltpda.validation import as_float, check_size, one_of
 __all__ = ["INJECTION_AMPLITUDES", "injection", "requirement"]
 
 #: Burst amplitudes (m) of the reconstructed sine trains, read off the LTPDA training figures
-#: (LPF.md §2.6, approximate): burst k has frequency 2^(k-1) / 1200 s and lasts 1200 s.
+#: (LTPDA training session 2, topics 4.2 and 5.3; approximate): burst k has frequency 2^(k-1) / 1200 s and lasts 1200 s.
 INJECTION_AMPLITUDES: dict[str, tuple[float, ...]] = {
     "x1": (1.0e-6, 1.0e-6, 1.0e-6, 1.0e-6, 0.59e-6, 0.29e-6, 0.15e-6),
     "x12": (0.80e-6, 0.48e-6, 0.19e-6, 0.09e-6, 0.10e-6, 0.18e-6, 0.46e-6),

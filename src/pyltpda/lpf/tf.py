@@ -1,4 +1,4 @@
-"""The transfer-function form of the 1-D LTP closed loop (LPF.md §1.1–§1.2).
+"""The transfer-function form of the 1-D LTP closed loop (docs/references.md, *LISA Pathfinder: equations of motion along x* and *closed-loop transfer function*).
 
 Per frequency, with x = (x1, x12), o = (o1, o12) and generalised ω_i² → w_i(s) = −k_i + d_i s:
 
@@ -231,7 +231,7 @@ def tf_model(*, form: str = "exact", delay: str = "exact", **params: float) -> T
     Parameters
     ----------
     form : {"exact", "seed"}
-        ``"exact"``: the equations of motion of LPF.md §1.1 with the full
+        ``"exact"``: the equations of motion of docs/references.md, *LISA Pathfinder: equations of motion along x*, with the full
         control matrix; ``"seed"``: the seed paper's simplified form with a
         diagonal C (the reaction of TM2's actuation on the spacecraft dropped).
     delay : {"exact", "pade"}
