@@ -129,3 +129,9 @@ __all__ += ["SSM", "Block", "Port", "assemble", "ssm", "ssm_model", "ssm_models"
 from pyltpda.repository import Repository
 
 __all__ += ["Repository"]
+
+# --- fitting and parameter estimation (issue 14) ---
+from pyltpda import fitting
+from pyltpda.fitting import Pest, crb, fit_psd, linfit, lscov, mcmc, polyfit, sysid, xfit
+
+__all__ += ["Pest", "crb", "fit_psd", "fitting", "linfit", "lscov", "mcmc", "polyfit", "sysid", "xfit"]

@@ -19,7 +19,7 @@ from pyltpda.errors import ParameterError, ParameterTypeError, UnitsError, XAxis
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries, as_time
-from pyltpda.ssm import _linalg, _simkernel
+from pyltpda.ssm import _freqresp, _linalg, _simkernel
 from pyltpda.ssm.blocks import Block, port_list, resolve
 from pyltpda.ssm.model import SSM
 from pyltpda.units import DIMENSIONLESS, format_unit
@@ -353,7 +353,8 @@ def _freqs(model: SSM, f: Any) -> np.ndarray:
 
 
 def _response(model: SSM, in_idx: list[int], out_idx: list[int], f: np.ndarray) -> np.ndarray:
-    return _linalg.freqresp(model.A, model.B[:, in_idx], model.C[out_idx, :],
+    # the compiled Hessenberg kernel: equal to _linalg.freqresp to rounding, several times faster
+    return _freqresp.freqresp(model.A, model.B[:, in_idx], model.C[out_idx, :],
                             model.D[np.ix_(out_idx, in_idx)], f, model.timestep)
 
 

@@ -1,0 +1,199 @@
+"""Frequency-domain likelihoods of system-identification experiments (pure arrays, picklable).
+
+Notation: for each experiment, the DFTs of the (windowed) input and output
+series at the fit frequencies, ``S[k, i]`` and ``Y[k, a]``; the model's
+frequency response ``H(f_k; θ)``; the residual ``r_k = Y_k − H_k S_k``.
+
+*Whittle* likelihood (LTPDA's, exact for Gaussian stationary noise and
+independent bins)::
+
+    log L(θ) = −½ Σ_experiments Σ_k r_kᴴ Σ_k⁻¹ r_k
+
+with ``Σ_k = (fs Σw²/4) · S_n(f_k)ᵀ``, where S_n is the one-sided noise
+cross-spectral matrix of the outputs in pyltpda's convention
+``S_n[a, b] = cpsd(a, b) = 2⟨conj(X_a) X_b⟩ / (fs Σw²)`` and Σw² the window's
+sum of squares (N for no window).  ``Σ_k`` is half the covariance
+E[r rᴴ] of the DFT coefficients, so that −½ rᴴ Σ⁻¹ r is the exact complex
+Gaussian log-density; for no window Σ_k = (N/2)(fs/2) S_n: LTPDA's "spectra
+to variance" factor Nsamples·fs/2 with Nsamples the number of one-sided FFT
+frequencies N/2.  The transpose turns ⟨conj(X_a) X_b⟩ into E[X_a conj(X_b)].
+
+*Marginal* likelihood (noise marginalised over an unknown spectrum; Vitale
+et al., Phys. Rev. D 90, 042003 (2014))::
+
+    log L(θ) = −N_avs Σ_k log det P̂_r(f_k),   P̂_r = (1/N_avs) Σ_j r_j r_jᴴ
+
+over the DFTs of N_avs non-overlapping segments j of the residual.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pyltpda.errors import ParameterError
+from pyltpda.ssm import _freqresp
+
+__all__ = ["Experiment", "Problem", "SSMEvaluator"]
+
+
+class SSMEvaluator:
+    """H(f; θ) of a state-space model from its recipe (no object, no history; picklable)."""
+
+    def __init__(self, recipe: Any, fixed: Any, timestep: float, names: Sequence[str],
+                 in_idx: Sequence[int], out_idx: Sequence[int], base: dict[str, float]) -> None:
+        self.recipe = recipe
+        self.fixed = tuple(fixed)
+        self.timestep = float(timestep)
+        self.names = tuple(names)
+        self.in_idx = list(in_idx)
+        self.out_idx = list(out_idx)
+        self.base = dict(base)
+
+    def core(self, theta: np.ndarray) -> Any:
+        from pyltpda.ssm.model import replay
+
+        values = dict(self.base)
+        values.update(zip(self.names, (float(t) for t in theta), strict=True))
+        return replay(self.recipe, self.fixed, values)
+
+    def hessenberg(self, theta: np.ndarray, check_stable: bool = True
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """(Hq, Bq, Cq, D) at θ; None when the model is unstable or cannot be built there."""
+        try:
+            core = self.core(theta)
+        except (ParameterError, ValueError, ZeroDivisionError, FloatingPointError,
+                np.linalg.LinAlgError):
+            return None
+        A = core.A
+        if not np.all(np.isfinite(A)):
+            return None
+        if check_stable and not _freqresp.is_stable(A, self.timestep):
+            return None
+        B = core.B[:, self.in_idx]
+        C = core.C[self.out_idx, :]
+        D = core.D[np.ix_(self.out_idx, self.in_idx)]
+        H, Bq, Cq = _freqresp.hessenberg_form(A, B, C)
+        return H, Bq, Cq, np.ascontiguousarray(D)
+
+    def response(self, form: tuple[np.ndarray, ...], s: np.ndarray) -> np.ndarray:
+        H, Bq, Cq, D = form
+        return _freqresp.response(H, Bq, Cq, D, s)
+
+
+@dataclass
+class Experiment:
+    """One experiment in the frequency domain (arrays only)."""
+
+    grid: int                 # index of its frequency grid in Problem.grids
+    in_cols: np.ndarray       # columns of the evaluator's inputs used here
+    out_cols: np.ndarray      # rows of the evaluator's outputs used here
+    S: np.ndarray             # (nk, ni) input DFT  (whittle)  or (nseg, nk, ni) (marginal)
+    Y: np.ndarray             # (nk, no) output DFT (whittle)  or (nseg, nk, no)
+    Linv: np.ndarray | None = None  # (nk, no, no): Σ_k = L Lᴴ, whitening r̃ = L⁻¹ r
+
+
+@dataclass
+class Problem:
+    """Everything a likelihood evaluation needs (picklable: plain arrays and the evaluator)."""
+
+    evaluator: SSMEvaluator
+    grids: list[np.ndarray]   # s or z points of each distinct frequency grid
+    experiments: list[Experiment]
+    likelihood: str = "whittle"
+    navs: int = 1
+    nres: int = 0            # number of complex residuals (whittle)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self.evaluator.names
+
+    def responses(self, theta: np.ndarray, check_stable: bool = True) -> list[np.ndarray] | None:
+        form = self.evaluator.hessenberg(theta, check_stable)
+        if form is None:
+            return None
+        return [self.evaluator.response(form, s) for s in self.grids]
+
+    def whitened(self, theta: np.ndarray, check_stable: bool = True) -> np.ndarray | None:
+        """The whitened residuals r̃ of every experiment, concatenated (complex); None if unstable."""
+        Hs = self.responses(theta, check_stable)
+        if Hs is None:
+            return None
+        parts = []
+        for e in self.experiments:
+            H = Hs[e.grid][:, e.out_cols][:, :, e.in_cols]
+            r = e.Y - np.einsum("kai,ki->ka", H, e.S)
+            parts.append(np.einsum("kab,kb->ka", e.Linv, r).reshape(-1))
+        return np.concatenate(parts)
+
+    def raw_residuals(self, theta: np.ndarray, check_stable: bool = False) -> np.ndarray | None:
+        """The residuals o − H s of every segment and experiment (marginal likelihood), flat."""
+        Hs = self.responses(theta, check_stable)
+        if Hs is None:
+            return None
+        parts = []
+        for e in self.experiments:
+            H = Hs[e.grid][:, e.out_cols][:, :, e.in_cols]
+            parts.append((e.Y - np.einsum("kai,jki->jka", H, e.S)).reshape(-1))
+        return np.concatenate(parts)
+
+    def residual_vector(self, theta: np.ndarray, check_stable: bool = False) -> np.ndarray:
+        """Real vector [Re r̃, Im r̃] with ½‖·‖² = −log L (whittle); large where undefined.
+
+        For the marginal likelihood: the unwhitened segment residuals (for derivative steps only).
+        """
+        if self.likelihood != "whittle":
+            raw = self.raw_residuals(theta, check_stable)
+            if raw is None:
+                return np.full(2 * self.nres, 1e150)
+            return np.concatenate([raw.real, raw.imag])
+        w = self.whitened(theta, check_stable)
+        if w is None:
+            return np.full(2 * self.nres, 1e150)
+        return np.concatenate([w.real, w.imag])
+
+    def loglik(self, theta: np.ndarray) -> float:
+        """log L(θ) (up to a constant); −inf where the model is unstable or undefined."""
+        if self.likelihood == "whittle":
+            w = self.whitened(theta)
+            if w is None:
+                return -np.inf
+            val = -0.5 * float(np.vdot(w, w).real)
+            return val if np.isfinite(val) else -np.inf
+        Hs = self.responses(theta)
+        if Hs is None:
+            return -np.inf
+        total = 0.0
+        for e in self.experiments:
+            H = Hs[e.grid][:, e.out_cols][:, :, e.in_cols]
+            r = e.Y - np.einsum("kai,jki->jka", H, e.S)  # (nseg, nk, no)
+            P = np.einsum("jka,jkb->kab", r, r.conj()) / r.shape[0]
+            sign, logdet = np.linalg.slogdet(P)
+            if np.any(sign.real <= 0):
+                return -np.inf
+            total += -self.navs * float(np.sum(logdet))
+        return total if np.isfinite(total) else -np.inf
+
+
+def whitening(S: np.ndarray, f: np.ndarray, outputs: Sequence[str]) -> np.ndarray:
+    """L⁻¹ for every Σ_k = L Lᴴ (Cholesky); not positive definite: error naming the frequency."""
+    nk, n, _ = S.shape
+    herm = 0.5 * (S + np.conj(np.swapaxes(S, 1, 2)))
+    try:
+        L = np.linalg.cholesky(herm)
+    except np.linalg.LinAlgError:
+        for k in range(nk):
+            try:
+                np.linalg.cholesky(herm[k])
+            except np.linalg.LinAlgError:
+                w = np.linalg.eigvalsh(herm[k])
+                raise ParameterError(
+                    f"the noise cross-spectral matrix of {', '.join(outputs)} is not positive "
+                    f"definite at f={float(f[k])!r} Hz (eigenvalues {w.tolist()!r})") from None
+        raise  # pragma: no cover
+    eye = np.broadcast_to(np.eye(n), (nk, n, n))
+    return np.linalg.solve(L, eye)

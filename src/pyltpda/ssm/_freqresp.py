@@ -1,0 +1,227 @@
+"""Fast frequency responses of state-space models (pure arrays; numba).
+
+H(s_k) = C (s_k I − A)⁻¹ B + D at many points s_k (s = 2πif, or z = e^{2πif·dt}
+for discrete models) is the hot loop of every frequency-domain fit.  The
+state matrix is reduced once to upper Hessenberg form, A = Q Hq Qᵀ
+(:func:`scipy.linalg.hessenberg`), so that C (sI − A)⁻¹ B = (C Q)(sI − Hq)⁻¹(Qᵀ B).
+Each shifted Hessenberg matrix is then factorised by Gaussian elimination with
+partial pivoting between neighbouring rows (the only rows that can hold a
+non-zero below the diagonal): n²/2 complex operations per frequency, plus
+n²/2 per input column for the back substitution — against n³/3 for a dense
+solve.  The compiled kernel works on blocks of frequencies held as separate
+real and imaginary arrays, with the pivoting written branch-free, so that
+the innermost loops run over frequencies and vectorise.
+
+Laub, "Efficient multivariable frequency response computations",
+IEEE Trans. Autom. Control 26 (1981) 407 describes the Hessenberg method.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from scipy import linalg
+
+from pyltpda.errors import ParameterError
+
+__all__ = ["hessenberg_form", "is_stable", "freqresp", "response"]
+
+_FAST = {"nsz", "arcp", "contract", "reassoc"}
+_BLOCK = 32  # frequencies per block: the factors of one block stay in cache
+
+
+def hessenberg_form(A: np.ndarray, B: np.ndarray, C: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Hq, Qᵀ B, C Q) with A = Q Hq Qᵀ, Hq upper Hessenberg."""
+    A = np.asarray(A, dtype=np.float64)
+    if A.shape[0] == 0:
+        return A.copy(), np.asarray(B, dtype=np.float64), np.asarray(C, dtype=np.float64)
+    H, Q = linalg.hessenberg(A, calc_q=True, check_finite=False)
+    return (np.ascontiguousarray(H), np.ascontiguousarray(Q.T @ B),
+            np.ascontiguousarray(C @ Q))
+
+
+def points(f: np.ndarray, dt: float) -> np.ndarray:
+    """s = 2πif (continuous, dt = 0) or z = e^{2πif·dt} (discrete)."""
+    f = np.asarray(f, dtype=np.float64)
+    if dt == 0:
+        return 2j * np.pi * f
+    return np.exp(2j * np.pi * f * dt)
+
+
+def is_stable(A: np.ndarray, dt: float, margin: float = 0.0) -> bool:
+    """True when every eigenvalue of A is in the open left half plane (dt = 0) or unit disc."""
+    if A.shape[0] == 0:
+        return True
+    try:
+        lam = np.linalg.eigvals(A)
+    except np.linalg.LinAlgError:
+        return False
+    if not np.all(np.isfinite(lam)):
+        return False
+    if dt == 0:
+        return bool(np.max(lam.real) < -margin)
+    return bool(np.max(np.abs(lam)) < 1.0 - margin)
+
+
+@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _kernel(H, Bq, Cq, D, sr, si, out):  # pragma: no cover - compiled
+    n = H.shape[0]
+    m = Bq.shape[1]
+    p = Cq.shape[0]
+    nf = sr.shape[0]
+    blk = _BLOCK
+    Ur = np.empty((n, n, blk))
+    Ui = np.empty((n, n, blk))
+    Rr = np.empty((n, blk))
+    Ri = np.empty((n, blk))
+    Xr = np.empty((n, m, blk))
+    Xi = np.empty((n, m, blk))
+    xr = np.empty((m, blk))
+    xi = np.empty((m, blk))
+    sw = np.empty(blk)
+    lr = np.empty(blk)
+    li = np.empty(blk)
+    for k0 in range(0, nf, blk):
+        nb = min(blk, nf - k0)
+        # the running row starts as row 0 of (sI - H), the running right-hand side as row 0 of B
+        for j in range(n):
+            h = -H[0, j]
+            for b in range(nb):
+                Rr[j, b] = h
+                Ri[j, b] = 0.0
+        for b in range(nb):
+            Rr[0, b] += sr[k0 + b]
+            Ri[0, b] += si[k0 + b]
+        for c in range(m):
+            h = Bq[0, c]
+            for b in range(nb):
+                xr[c, b] = h
+                xi[c, b] = 0.0
+        for i in range(n - 1):
+            c0 = -H[i + 1, i]  # the sub-diagonal of sI - H: real, the same at every frequency
+            for b in range(nb):
+                ar = Rr[i, b]
+                ai = Ri[i, b]
+                s_ = 1.0 if c0 * c0 > ar * ar + ai * ai else 0.0  # pivot on the larger row
+                pr = ar + s_ * (c0 - ar)
+                pi_ = ai - s_ * ai
+                orr = c0 + s_ * (ar - c0)
+                oi = s_ * ai
+                den = pr * pr + pi_ * pi_
+                lr[b] = (orr * pr + oi * pi_) / den
+                li[b] = (oi * pr - orr * pi_) / den
+                sw[b] = s_
+                Ur[i, i, b] = pr
+                Ui[i, i, b] = pi_
+            for j in range(i + 1, n):
+                h = -H[i + 1, j]
+                if j == i + 1:
+                    for b in range(nb):
+                        vr = h + sr[k0 + b]
+                        vi = si[k0 + b]
+                        pr = Rr[j, b]
+                        pi_ = Ri[j, b]
+                        s_ = sw[b]
+                        ur = pr + s_ * (vr - pr)
+                        ui = pi_ + s_ * (vi - pi_)
+                        wr = vr + s_ * (pr - vr)
+                        wi = vi + s_ * (pi_ - vi)
+                        Ur[i, j, b] = ur
+                        Ui[i, j, b] = ui
+                        Rr[j, b] = wr - (lr[b] * ur - li[b] * ui)
+                        Ri[j, b] = wi - (lr[b] * ui + li[b] * ur)
+                else:
+                    for b in range(nb):
+                        pr = Rr[j, b]
+                        pi_ = Ri[j, b]
+                        s_ = sw[b]
+                        ur = pr + s_ * (h - pr)
+                        ui = pi_ - s_ * pi_
+                        wr = h + s_ * (pr - h)
+                        wi = s_ * pi_
+                        Ur[i, j, b] = ur
+                        Ui[i, j, b] = ui
+                        Rr[j, b] = wr - (lr[b] * ur - li[b] * ui)
+                        Ri[j, b] = wi - (lr[b] * ui + li[b] * ur)
+            for c in range(m):
+                h = Bq[i + 1, c]
+                for b in range(nb):
+                    pr = xr[c, b]
+                    pi_ = xi[c, b]
+                    s_ = sw[b]
+                    ur = pr + s_ * (h - pr)
+                    ui = pi_ - s_ * pi_
+                    wr = h + s_ * (pr - h)
+                    wi = s_ * pi_
+                    Xr[i, c, b] = ur
+                    Xi[i, c, b] = ui
+                    xr[c, b] = wr - (lr[b] * ur - li[b] * ui)
+                    xi[c, b] = wi - (lr[b] * ui + li[b] * ur)
+        for b in range(nb):
+            Ur[n - 1, n - 1, b] = Rr[n - 1, b]
+            Ui[n - 1, n - 1, b] = Ri[n - 1, b]
+        for c in range(m):
+            for b in range(nb):
+                Xr[n - 1, c, b] = xr[c, b]
+                Xi[n - 1, c, b] = xi[c, b]
+        # back substitution with the upper triangular factor, in place
+        for i in range(n - 1, -1, -1):
+            for c in range(m):
+                for q in range(i + 1, n):
+                    for b in range(nb):
+                        ur = Ur[i, q, b]
+                        ui = Ui[i, q, b]
+                        yr = Xr[q, c, b]
+                        yi = Xi[q, c, b]
+                        Xr[i, c, b] -= ur * yr - ui * yi
+                        Xi[i, c, b] -= ur * yi + ui * yr
+                for b in range(nb):
+                    ur = Ur[i, i, b]
+                    ui = Ui[i, i, b]
+                    den = ur * ur + ui * ui
+                    ar = Xr[i, c, b]
+                    ai = Xi[i, c, b]
+                    Xr[i, c, b] = (ar * ur + ai * ui) / den
+                    Xi[i, c, b] = (ai * ur - ar * ui) / den
+        for a in range(p):
+            for c in range(m):
+                for b in range(nb):
+                    accr = D[a, c]
+                    acci = 0.0
+                    for q in range(n):
+                        w = Cq[a, q]
+                        accr += w * Xr[q, c, b]
+                        acci += w * Xi[q, c, b]
+                    out[k0 + b, a, c] = complex(accr, acci)
+
+
+def response(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s: np.ndarray
+             ) -> np.ndarray:
+    """(len(s), p, m) responses Cq (s I − H)⁻¹ Bq + D of a Hessenberg form (no checks)."""
+    p, m = D.shape
+    out = np.empty((s.size, p, m), dtype=np.complex128)
+    if H.shape[0] == 0 or p == 0 or m == 0 or s.size == 0:
+        out[:] = D
+        return out
+    _kernel(H, np.ascontiguousarray(Bq, dtype=np.float64), np.ascontiguousarray(Cq, dtype=np.float64),
+            np.ascontiguousarray(D, dtype=np.float64), np.ascontiguousarray(s.real),
+            np.ascontiguousarray(s.imag), out)
+    return out
+
+
+def freqresp(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, f: np.ndarray,
+             dt: float = 0.0) -> np.ndarray:
+    """H[k] = C (s_k I − A)⁻¹ B + D, shape (len(f), p, m); s = 2πif or z = e^{2πif dt}.
+
+    A response that is infinite (a pole on the frequency axis) is a
+    :class:`~pyltpda.errors.ParameterError` naming the frequencies.
+    """
+    f = np.asarray(f, dtype=np.float64)
+    H, Bq, Cq = hessenberg_form(A, B, C)
+    out = response(H, Bq, Cq, np.asarray(D, dtype=np.float64), points(f, dt))
+    if not np.all(np.isfinite(out)):
+        bad = np.unique(np.nonzero(~np.isfinite(out))[0])
+        raise ParameterError(f"the response is infinite at f={[float(x) for x in f[bad[:3]]]!r} Hz "
+                             "(a pole on the frequency axis)")
+    return out
