@@ -18,6 +18,8 @@ nav:
   - Spectral estimation: spectral.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
+  - Fitting and parameter estimation: fitting.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
+  - References: references.md
   - Design: design.md

@@ -20,6 +20,7 @@ PARTS = [
     "spectral",
     "filters",
     "ssm",
+    "fitting",
     "repository",
 ]
 

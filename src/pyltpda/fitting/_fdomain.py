@@ -108,38 +108,71 @@ class Problem:
     nres: int = 0            # number of complex residuals (whittle)
     extra: dict[str, Any] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        # one matrix of input spectra per frequency grid, one column per experiment (per segment
+        # for the marginal likelihood): every experiment costs one right-hand side of the kernel
+        nin = len(self.evaluator.in_idx)
+        self._U: list[tuple[np.ndarray, np.ndarray]] = []
+        self._cols: list[tuple[int, int]] = [(0, 0)] * len(self.experiments)
+        for g, s in enumerate(self.grids):
+            blocks = []
+            start = 0
+            for k, e in enumerate(self.experiments):
+                if e.grid != g:
+                    continue
+                if self.likelihood == "whittle":
+                    Ue = np.zeros((s.size, nin, 1), dtype=np.complex128)
+                    Ue[:, e.in_cols, 0] = e.S
+                else:
+                    nseg = e.S.shape[0]
+                    Ue = np.zeros((s.size, nin, nseg), dtype=np.complex128)
+                    Ue[:, e.in_cols, :] = np.transpose(e.S, (1, 2, 0))
+                blocks.append(Ue)
+                self._cols[k] = (start, Ue.shape[2])
+                start += Ue.shape[2]
+            U = np.concatenate(blocks, axis=2) if blocks else np.zeros((s.size, nin, 0), complex)
+            U = np.transpose(U, (1, 2, 0))  # (inputs, columns, frequencies) for the kernel
+            self._U.append((np.ascontiguousarray(U.real), np.ascontiguousarray(U.imag)))
+
     @property
     def names(self) -> tuple[str, ...]:
         return self.evaluator.names
 
     def responses(self, theta: np.ndarray, check_stable: bool = True) -> list[np.ndarray] | None:
+        """The model's output spectra H·U on every grid (nk, outputs, columns); None if unstable."""
         form = self.evaluator.hessenberg(theta, check_stable)
         if form is None:
             return None
-        return [self.evaluator.response(form, s) for s in self.grids]
+        H, Bq, Cq, D = form
+        return [_freqresp.response_to(H, Bq, Cq, D, s, Ur, Ui)
+                for s, (Ur, Ui) in zip(self.grids, self._U, strict=True)]
+
+    def _model_outputs(self, Ys: list[np.ndarray], k: int) -> np.ndarray:
+        e = self.experiments[k]
+        start, count = self._cols[k]
+        out = Ys[e.grid][:, e.out_cols, start:start + count]
+        if self.likelihood == "whittle":
+            return out[:, :, 0]
+        return np.transpose(out, (2, 0, 1))  # (nseg, nk, no)
 
     def whitened(self, theta: np.ndarray, check_stable: bool = True) -> np.ndarray | None:
         """The whitened residuals r̃ of every experiment, concatenated (complex); None if unstable."""
-        Hs = self.responses(theta, check_stable)
-        if Hs is None:
+        Ys = self.responses(theta, check_stable)
+        if Ys is None:
             return None
         parts = []
-        for e in self.experiments:
-            H = Hs[e.grid][:, e.out_cols][:, :, e.in_cols]
-            r = e.Y - np.einsum("kai,ki->ka", H, e.S)
+        for k, e in enumerate(self.experiments):
+            r = e.Y - self._model_outputs(Ys, k)
             parts.append(np.einsum("kab,kb->ka", e.Linv, r).reshape(-1))
         return np.concatenate(parts)
 
     def raw_residuals(self, theta: np.ndarray, check_stable: bool = False) -> np.ndarray | None:
         """The residuals o − H s of every segment and experiment (marginal likelihood), flat."""
-        Hs = self.responses(theta, check_stable)
-        if Hs is None:
+        Ys = self.responses(theta, check_stable)
+        if Ys is None:
             return None
-        parts = []
-        for e in self.experiments:
-            H = Hs[e.grid][:, e.out_cols][:, :, e.in_cols]
-            parts.append((e.Y - np.einsum("kai,jki->jka", H, e.S)).reshape(-1))
-        return np.concatenate(parts)
+        return np.concatenate([(e.Y - self._model_outputs(Ys, k)).reshape(-1)
+                               for k, e in enumerate(self.experiments)])
 
     def residual_vector(self, theta: np.ndarray, check_stable: bool = False) -> np.ndarray:
         """Real vector [Re r̃, Im r̃] with ½‖·‖² = −log L (whittle); large where undefined.
@@ -164,13 +197,12 @@ class Problem:
                 return -np.inf
             val = -0.5 * float(np.vdot(w, w).real)
             return val if np.isfinite(val) else -np.inf
-        Hs = self.responses(theta)
-        if Hs is None:
+        Ys = self.responses(theta)
+        if Ys is None:
             return -np.inf
         total = 0.0
-        for e in self.experiments:
-            H = Hs[e.grid][:, e.out_cols][:, :, e.in_cols]
-            r = e.Y - np.einsum("kai,jki->jka", H, e.S)  # (nseg, nk, no)
+        for k, e in enumerate(self.experiments):
+            r = e.Y - self._model_outputs(Ys, k)  # (nseg, nk, no)
             P = np.einsum("jka,jkb->kab", r, r.conj()) / r.shape[0]
             sign, logdet = np.linalg.slogdet(P)
             if np.any(sign.real <= 0):

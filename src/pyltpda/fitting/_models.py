@@ -32,9 +32,8 @@ _FUNCTIONS: dict[str, FitFunction] = {}
 
 def suggest(name: str, known: Sequence[str]) -> str:
     """"; closest: a, b" (or "") for an unknown name."""
-    close = difflib.get_close_matches(name, list(known), n=3, cutoff=0.3)
-    if not close:
-        close = [k for k in known if k.lower() == name.lower()]
+    close = [k for k in known if k.lower() == name.lower()]
+    close += [k for k in difflib.get_close_matches(name, list(known), n=3, cutoff=0.3) if k not in close]
     return f"; closest: {', '.join(close)}" if close else ""
 
 

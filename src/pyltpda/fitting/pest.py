@@ -298,10 +298,9 @@ class Pest(LTPDAObject):
         try:
             return self._names.index(name)
         except ValueError:
-            import difflib
+            from pyltpda.fitting._models import suggest
 
-            close = difflib.get_close_matches(name, self._names, n=3, cutoff=0.3)
-            hint = f"; closest: {', '.join(close)}" if close else ""
+            hint = suggest(name, self._names)
             raise ParameterError(f"no parameter {name!r}{hint} (parameters: "
                                  f"{', '.join(self._names)})") from None
 

@@ -24,10 +24,10 @@ from scipy import linalg
 
 from pyltpda.errors import ParameterError
 
-__all__ = ["hessenberg_form", "is_stable", "freqresp", "response"]
+__all__ = ["freqresp", "hessenberg_form", "is_stable", "points", "response", "response_to"]
 
 _FAST = {"nsz", "arcp", "contract", "reassoc"}
-_BLOCK = 32  # frequencies per block: the factors of one block stay in cache
+_BLOCK = 64  # frequencies per block: the factors of one block stay in cache
 
 
 def hessenberg_form(A: np.ndarray, B: np.ndarray, C: np.ndarray
@@ -65,9 +65,10 @@ def is_stable(A: np.ndarray, dt: float, margin: float = 0.0) -> bool:
 
 
 @numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
-def _kernel(H, Bq, Cq, D, sr, si, out):  # pragma: no cover - compiled
+def _kernel(H, Gr, Gi, Cq, sr, si, out):  # pragma: no cover - compiled
+    # right-hand sides G[:, c, k] (complex, per frequency); out[k, a, c] = (Cq X)[a, c]
     n = H.shape[0]
-    m = Bq.shape[1]
+    m = Gr.shape[1]
     p = Cq.shape[0]
     nf = sr.shape[0]
     blk = _BLOCK
@@ -94,10 +95,9 @@ def _kernel(H, Bq, Cq, D, sr, si, out):  # pragma: no cover - compiled
             Rr[0, b] += sr[k0 + b]
             Ri[0, b] += si[k0 + b]
         for c in range(m):
-            h = Bq[0, c]
             for b in range(nb):
-                xr[c, b] = h
-                xi[c, b] = 0.0
+                xr[c, b] = Gr[0, c, k0 + b]
+                xi[c, b] = Gi[0, c, k0 + b]
         for i in range(n - 1):
             c0 = -H[i + 1, i]  # the sub-diagonal of sI - H: real, the same at every frequency
             for b in range(nb):
@@ -145,15 +145,16 @@ def _kernel(H, Bq, Cq, D, sr, si, out):  # pragma: no cover - compiled
                         Rr[j, b] = wr - (lr[b] * ur - li[b] * ui)
                         Ri[j, b] = wi - (lr[b] * ui + li[b] * ur)
             for c in range(m):
-                h = Bq[i + 1, c]
                 for b in range(nb):
+                    hr = Gr[i + 1, c, k0 + b]
+                    hi = Gi[i + 1, c, k0 + b]
                     pr = xr[c, b]
                     pi_ = xi[c, b]
                     s_ = sw[b]
-                    ur = pr + s_ * (h - pr)
-                    ui = pi_ - s_ * pi_
-                    wr = h + s_ * (pr - h)
-                    wi = s_ * pi_
+                    ur = pr + s_ * (hr - pr)
+                    ui = pi_ + s_ * (hi - pi_)
+                    wr = hr + s_ * (pr - hr)
+                    wi = hi + s_ * (pi_ - hi)
                     Xr[i, c, b] = ur
                     Xi[i, c, b] = ui
                     xr[c, b] = wr - (lr[b] * ur - li[b] * ui)
@@ -167,8 +168,8 @@ def _kernel(H, Bq, Cq, D, sr, si, out):  # pragma: no cover - compiled
                 Xi[n - 1, c, b] = xi[c, b]
         # back substitution with the upper triangular factor, in place
         for i in range(n - 1, -1, -1):
-            for c in range(m):
-                for q in range(i + 1, n):
+            for q in range(i + 1, n):  # each row of U read once for every right-hand side
+                for c in range(m):
                     for b in range(nb):
                         ur = Ur[i, q, b]
                         ui = Ui[i, q, b]
@@ -176,6 +177,7 @@ def _kernel(H, Bq, Cq, D, sr, si, out):  # pragma: no cover - compiled
                         yi = Xi[q, c, b]
                         Xr[i, c, b] -= ur * yr - ui * yi
                         Xi[i, c, b] -= ur * yi + ui * yr
+            for c in range(m):
                 for b in range(nb):
                     ur = Ur[i, i, b]
                     ui = Ui[i, i, b]
@@ -187,7 +189,7 @@ def _kernel(H, Bq, Cq, D, sr, si, out):  # pragma: no cover - compiled
         for a in range(p):
             for c in range(m):
                 for b in range(nb):
-                    accr = D[a, c]
+                    accr = 0.0
                     acci = 0.0
                     for q in range(n):
                         w = Cq[a, q]
@@ -204,9 +206,40 @@ def response(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s: np
     if H.shape[0] == 0 or p == 0 or m == 0 or s.size == 0:
         out[:] = D
         return out
-    _kernel(H, np.ascontiguousarray(Bq, dtype=np.float64), np.ascontiguousarray(Cq, dtype=np.float64),
-            np.ascontiguousarray(D, dtype=np.float64), np.ascontiguousarray(s.real),
+    n = H.shape[0]
+    Gr = np.broadcast_to(np.asarray(Bq, dtype=np.float64)[:, :, None], (n, m, s.size))
+    Gi = np.broadcast_to(np.zeros((1, 1, 1)), (n, m, s.size))
+    _kernel(H, Gr, Gi, np.ascontiguousarray(Cq, dtype=np.float64), np.ascontiguousarray(s.real),
             np.ascontiguousarray(s.imag), out)
+    out += D
+    return out
+
+
+def response_to(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s: np.ndarray,
+                Ur: np.ndarray, Ui: np.ndarray) -> np.ndarray:
+    """(len(s), p, r): the responses H(s_k) U_k to given input spectra U = Ur + i·Ui.
+
+    ``Ur``, ``Ui`` have shape (m, r, len(s)) (inputs, columns, frequencies): one
+    right-hand side per column of U instead of one per input, so an experiment
+    injecting on several inputs costs one back substitution.
+    """
+    p, m = D.shape
+    r = Ur.shape[1]
+    nf = s.size
+    n = H.shape[0]
+    out = np.empty((nf, p, r), dtype=np.complex128)
+    if n == 0 or p == 0 or r == 0 or nf == 0:
+        out[:] = 0.0
+    else:
+        B = np.asarray(Bq, dtype=np.float64)
+        Gr = (B @ Ur.reshape(m, r * nf)).reshape(n, r, nf)
+        Gi = (B @ Ui.reshape(m, r * nf)).reshape(n, r, nf)
+        _kernel(H, Gr, Gi, np.ascontiguousarray(Cq, dtype=np.float64), np.ascontiguousarray(s.real),
+                np.ascontiguousarray(s.imag), out)
+    if np.any(D):
+        Dr = (D @ Ur.reshape(m, r * nf)).reshape(p, r, nf)
+        Di = (D @ Ui.reshape(m, r * nf)).reshape(p, r, nf)
+        out += np.transpose(Dr + 1j * Di, (2, 0, 1))
     return out
 
 
