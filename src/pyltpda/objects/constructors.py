@@ -12,18 +12,20 @@ from __future__ import annotations
 import io
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 from scipy import signal as _signal
 
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
-from pyltpda.objects.base import LTPDAObject, readonly
+from pyltpda.objects.base import LTPDAObject, object_types, readonly
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import split_quantity
 from pyltpda.objects.expression import evaluate
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
+from pyltpda.validation import as_float, check_size, one_of
 
 __all__ = ["cdata", "frequencyseries", "timeseries", "xydata"]
 
@@ -116,28 +118,25 @@ def cdata(y: Any, **kw: Any) -> CData:
 
 # -- generators ------------------------------------------------------------------------------
 
-def _nsamples(fs: Any, nsecs: Any) -> int:
-    try:
-        fs_f, nsecs_f = float(fs), float(nsecs)
-    except (TypeError, ValueError):
-        raise ParameterError(f"fs={fs!r} and nsecs={nsecs!r} must be numbers") from None
-    if not np.isfinite(fs_f) or fs_f <= 0:
-        raise ParameterError(f"fs={fs!r} must be a positive frequency in Hz")
-    if not np.isfinite(nsecs_f) or nsecs_f <= 0:
-        raise ParameterError(f"nsecs={nsecs!r} must be a positive duration in seconds")
+def _nsamples(fs: Any, nsecs: Any, opname: str | None = None) -> int:
+    fs_f = as_float(fs, "fs", minimum=0, low="exclusive", unit=u.Hz, opname=opname)
+    nsecs_f = as_float(nsecs, "nsecs", minimum=0, low="exclusive", unit=u.s, opname=opname)
     n = fs_f * nsecs_f
     if abs(n - round(n)) > 1e-9 * max(n, 1.0):
         raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} = {n!r} is not a whole number of samples")
-    if round(n) > 2**34:
-        raise ParameterError(f"nsecs={nsecs!r} × fs={fs!r} gives {round(n)} samples, too many")
-    return round(n)
+    return check_size(round(n), f"nsecs={nsecs!r} × fs={fs!r}", opname=opname)
 
 
-def _grid(fs: float, nsecs: float) -> np.ndarray:
-    return np.arange(_nsamples(fs, nsecs), dtype=np.float64) / float(fs)
+def _fs(fs: Any, opname: str) -> float:
+    return as_float(fs, "fs", minimum=0, low="exclusive", unit=u.Hz, opname=opname)
 
 
-@operation("from_expression", category="constructors", script="function:lt.TimeSeries.from_expression")
+def _grid(fs: Any, nsecs: Any, opname: str | None = None) -> np.ndarray:
+    n = _nsamples(fs, nsecs, opname)
+    return np.arange(n, dtype=np.float64) / as_float(fs, "fs", unit=u.Hz)
+
+
+@operation("from_expression", category="constructors", constructor_of=TimeSeries)
 def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None, yunits: Any = "",
                     name: str = "", description: str = "") -> TimeSeries:
     """A time series from a safe expression of ``t`` (seconds from t0).
@@ -153,17 +152,17 @@ def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None,
     >>> len(ts), ts.yunits
     (10000, Unit("m"))
     """
-    t = _grid(fs, nsecs)
+    t = _grid(fs, nsecs, "from_expression")
     value = evaluate(expression, {"t": t})
     try:
         y = np.broadcast_to(np.asarray(value), t.shape)
     except ValueError:
         raise ParameterError(f"expression={expression!r} does not give one value per sample") from None
-    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or expression,
-                             description=description)
+    return TimeSeries._build(y, fs=_fs(fs, "from_expression"), t0=t0, yunits=yunits,
+                             name=name or expression, description=description)
 
 
-@operation("zeros", category="constructors", script="function:lt.TimeSeries.zeros")
+@operation("zeros", category="constructors", constructor_of=TimeSeries)
 def zeros(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A time series of zeros.
 
@@ -173,10 +172,11 @@ def zeros(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: st
     >>> lt.TimeSeries.zeros(fs=1, nsecs=3).y
     array([0., 0., 0.])
     """
-    return TimeSeries._build(np.zeros(_nsamples(fs, nsecs)), fs=fs, t0=t0, yunits=yunits, name=name)
+    n = _nsamples(fs, nsecs, "zeros")
+    return TimeSeries._build(np.zeros(n), fs=_fs(fs, "zeros"), t0=t0, yunits=yunits, name=name)
 
 
-@operation("ones", category="constructors", script="function:lt.TimeSeries.ones")
+@operation("ones", category="constructors", constructor_of=TimeSeries)
 def ones(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A time series of ones.
 
@@ -186,10 +186,11 @@ def ones(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str
     >>> lt.TimeSeries.ones(fs=2, nsecs=1).y
     array([1., 1.])
     """
-    return TimeSeries._build(np.ones(_nsamples(fs, nsecs)), fs=fs, t0=t0, yunits=yunits, name=name)
+    n = _nsamples(fs, nsecs, "ones")
+    return TimeSeries._build(np.ones(n), fs=_fs(fs, "ones"), t0=t0, yunits=yunits, name=name)
 
 
-@operation("sine", category="constructors", script="function:lt.TimeSeries.sine")
+@operation("sine", category="constructors", constructor_of=TimeSeries)
 def sine(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, phase: float = 0.0,
          t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """``amplitude * sin(2π f t + phase)`` (phase in radians).
@@ -201,14 +202,15 @@ def sine(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, phase: fl
     >>> ts.y.round(12) + 0.0
     array([ 0.,  1.,  0., -1.])
     """
-    if not np.isfinite(f) or f < 0:
-        raise ParameterError(f"f={f!r} must be a non-negative frequency")
-    t = _grid(fs, nsecs)
-    return TimeSeries._build(amplitude * np.sin(2 * np.pi * f * t + phase), fs=fs, t0=t0,
+    f = as_float(f, "f", minimum=0, unit=u.Hz, opname="sine")
+    amplitude = as_float(amplitude, "amplitude", opname="sine")
+    phase = as_float(phase, "phase", unit=u.rad, opname="sine")
+    t = _grid(fs, nsecs, "sine")
+    return TimeSeries._build(amplitude * np.sin(2 * np.pi * f * t + phase), fs=_fs(fs, "sine"), t0=t0,
                              yunits=yunits, name=name or f"sine({f:g} Hz)")
 
 
-@operation("randn", category="constructors", script="function:lt.TimeSeries.randn", random=True)
+@operation("randn", category="constructors", constructor_of=TimeSeries, random=True)
 def randn(*, fs: float, nsecs: float, sigma: float = 1.0, mean: float = 0.0, seed: int | None = None,
           t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """Gaussian white noise with standard deviation ``sigma``, from a seeded generator.
@@ -223,17 +225,18 @@ def randn(*, fs: float, nsecs: float, sigma: float = 1.0, mean: float = 0.0, see
     >>> bool((a.y == b.y).all())
     True
     """
-    if not np.isfinite(sigma) or sigma < 0:
-        raise ParameterError(f"sigma={sigma!r} must be non-negative")
+    sigma = as_float(sigma, "sigma", minimum=0, opname="randn")
+    mean = as_float(mean, "mean", opname="randn")
+    n = _nsamples(fs, nsecs, "randn")
     rng = np.random.default_rng(seed)
-    y = rng.standard_normal(_nsamples(fs, nsecs))
+    y = rng.standard_normal(n)
     y *= sigma
     if mean:
         y += mean
-    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "randn")
+    return TimeSeries._build(y, fs=_fs(fs, "randn"), t0=t0, yunits=yunits, name=name or "randn")
 
 
-@operation("chirp", category="constructors", script="function:lt.TimeSeries.chirp")
+@operation("chirp", category="constructors", constructor_of=TimeSeries)
 def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = None,
           method: str = "linear", amplitude: float = 1.0, t0: Any = None, yunits: Any = "",
           name: str = "") -> TimeSeries:
@@ -248,15 +251,21 @@ def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = N
     >>> float(lt.TimeSeries.chirp(fs=100, nsecs=1, f0=1, f1=10).y[0])
     1.0
     """
-    if method not in ("linear", "quadratic", "logarithmic", "hyperbolic"):
-        raise ParameterError(f"method={method!r} must be linear, quadratic, logarithmic or hyperbolic")
-    t = _grid(fs, nsecs)
-    end = float(t1) if t1 is not None else float(nsecs)
+    method = one_of(method, "method", ("linear", "quadratic", "logarithmic", "hyperbolic"),
+                    opname="chirp")
+    f0 = as_float(f0, "f0", unit=u.Hz, opname="chirp")
+    f1 = as_float(f1, "f1", unit=u.Hz, opname="chirp")
+    amplitude = as_float(amplitude, "amplitude", opname="chirp")
+    t = _grid(fs, nsecs, "chirp")
+    end = (as_float(t1, "t1", minimum=0, low="exclusive", unit=u.s, opname="chirp") if t1 is not None
+           else as_float(nsecs, "nsecs", unit=u.s))
+    if method in ("logarithmic", "hyperbolic") and (f0 <= 0 or f1 <= 0):
+        raise ParameterError(f"chirp: method={method!r} needs f0 > 0 and f1 > 0 (got f0={f0!r}, f1={f1!r})")
     y = amplitude * _signal.chirp(t, f0=f0, t1=end, f1=f1, method=method)
-    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "chirp")
+    return TimeSeries._build(y, fs=_fs(fs, "chirp"), t0=t0, yunits=yunits, name=name or "chirp")
 
 
-@operation("square", category="constructors", script="function:lt.TimeSeries.square")
+@operation("square", category="constructors", constructor_of=TimeSeries)
 def square(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, duty: float = 0.5,
            t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A square wave of frequency ``f`` between ±amplitude with duty cycle ``duty``.
@@ -267,11 +276,12 @@ def square(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, duty: f
     >>> lt.TimeSeries.square(fs=4, nsecs=1, f=1).y
     array([ 1.,  1., -1., -1.])
     """
-    if not 0 <= duty <= 1:
-        raise ParameterError(f"duty={duty!r} must be within [0, 1]")
-    t = _grid(fs, nsecs)
+    duty = as_float(duty, "duty", minimum=0, maximum=1, opname="square")
+    f = as_float(f, "f", minimum=0, unit=u.Hz, opname="square")
+    amplitude = as_float(amplitude, "amplitude", opname="square")
+    t = _grid(fs, nsecs, "square")
     y = amplitude * _signal.square(2 * np.pi * f * t, duty=duty)
-    return TimeSeries._build(y, fs=fs, t0=t0, yunits=yunits, name=name or "square")
+    return TimeSeries._build(y, fs=_fs(fs, "square"), t0=t0, yunits=yunits, name=name or "square")
 
 
 # -- text files ------------------------------------------------------------------------------
@@ -279,7 +289,8 @@ def square(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, duty: f
 _MAX_TEXT_BYTES = 2**31
 
 
-@operation("from_text", category="constructors", script="function:lt.TimeSeries.from_text_content")
+@operation("from_text", category="constructors", constructor_of=TimeSeries,
+           method_name="from_text_content")
 def from_text_content(content: Any, *, columns: Any = (0, 1), fs: float | None = None,
                       delimiter: str | None = None, comments: str = "#", skiprows: int = 0,
                       t0: Any = None, yunits: Any = "", name: str = "") -> Any:
@@ -351,7 +362,49 @@ def set_description(obj: Any, description: str) -> Any:
     return obj._replace(description=str(description))
 
 
-for _name, _func in [("from_expression", from_expression), ("zeros", zeros), ("ones", ones),
-                     ("sine", sine), ("randn", randn), ("chirp", chirp), ("square", square),
-                     ("from_text", from_text), ("from_text_content", from_text_content)]:
-    setattr(TimeSeries, _name, staticmethod(_func))
+@operation("as_type", category="constructors")
+def as_type(obj: Any, *, type_name: str) -> Any:
+    """``obj`` as an instance of its subclass registered as ``type_name``.
+
+    Constructors of subclasses record this step after the base class's constructor
+    (``MyTS(...)`` for ``class MyTS(lt.TimeSeries)``), so that a rebuild gives a ``MyTS`` too.
+    A subclass is registered when its class statement runs: rebuilding or loading such an
+    object needs the class defined first.  Nothing is imported to find it.
+
+    Parameters
+    ----------
+    obj : pyltpda object
+        The object made by the base class's constructor.
+    type_name : str
+        The registered name of the subclass (its class name unless it sets ``type_name``).
+
+    Returns
+    -------
+    pyltpda object
+        The same data, of the subclass.
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> class Displacement(lt.TimeSeries):
+    ...     def in_pm(self):
+    ...         return self.y * 1e12
+    >>> d = Displacement([1e-12, 2e-12], fs=1.0, yunits="m")
+    >>> type(d).__name__, type(lt.rebuild(d)).__name__
+    ('Displacement', 'Displacement')
+    """
+    target = object_types().get(type_name)
+    if target is None:
+        raise ParameterError(f"type_name={type_name!r} is not a pyltpda class defined in this "
+                             "process: define the subclass before rebuilding or loading it")
+    if not issubclass(target, type(obj)):
+        raise ParameterError(f"type_name={type_name!r} is not a subclass of {type(obj).__name__}")
+    return _retyped(obj, target)
+
+
+def _retyped(obj: Any, target: type) -> Any:
+    new: Any = object.__new__(target)
+    for slot in obj._all_slots:
+        object.__setattr__(new, slot, getattr(obj, slot, None))
+    object.__setattr__(new, "_history", None)
+    return new
