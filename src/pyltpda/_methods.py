@@ -5,7 +5,7 @@ methods to lists its mixin here among its bases; the methods themselves are atta
 by the decorator, and their signatures are in _methods.pyi.
 """
 
-__all__ = ["CDataMethods", "DataObjectMethods", "FilterBankMethods", "FrequencySeriesMethods", "LTPDAObjectMethods", "MFIRMethods", "MIIRMethods", "PZModelMethods", "ParFracMethods", "RationalMethods", "SSMMethods", "TimeSeriesMethods", "XYDataMethods"]
+__all__ = ["CDataMethods", "DataObjectMethods", "FilterBankMethods", "FrequencySeriesMethods", "LTPDAObjectMethods", "MFIRMethods", "MIIRMethods", "PZModelMethods", "ParFracMethods", "PestMethods", "RationalMethods", "SSMMethods", "TimeSeriesMethods", "XYDataMethods"]
 
 
 class CDataMethods:
@@ -41,6 +41,10 @@ class PZModelMethods:
 
 
 class ParFracMethods:
+    __slots__ = ()
+
+
+class PestMethods:
     __slots__ = ()
 
 

@@ -9,8 +9,10 @@ from typing import Any
 
 from pyltpda.filters.mfir import MFIR
 from pyltpda.filters.miir import MIIR
+from pyltpda.fitting.pest import Pest
 from pyltpda.models.pzmodel import PZModel
 from pyltpda.models.rational import ParFrac, Rational
+from pyltpda.objects.base import LTPDAObject
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
@@ -362,6 +364,12 @@ class FrequencySeriesMethods:
         Recorded operation ``linedetect``; see :func:`pyltpda.describe`.
         """
 
+    def polyfit(self, order: int = ..., *, cov: str = ...) -> Pest:
+        """Fit a polynomial ``y = a0 + a1 x + … + aN x^N`` in the series' own x (weighted by ``dy``).
+
+        Recorded operation ``polyfit``; see :func:`pyltpda.describe`.
+        """
+
     def psdconf(self, *, conf: float = ...) -> tuple[FrequencySeries, FrequencySeries]:
         """Lower and upper χ² confidence bounds of a ``psd``/``lpsd`` estimate (LTPDA ``psdconf``).
 
@@ -656,6 +664,16 @@ class ParFracMethods:
         """Convert a model to a ratio of polynomials in s (delay and units kept).
 
         Recorded operation ``to_rational``; see :func:`pyltpda.describe`.
+        """
+
+
+class PestMethods:
+    __slots__ = ()
+
+    def to_model(self) -> LTPDAObject:
+        """The fitted model: the model with the estimated values set, or the fitted curve.
+
+        Recorded operation ``pest_to_model``; see :func:`pyltpda.describe`.
         """
 
 
@@ -987,6 +1005,12 @@ class TimeSeriesMethods:
         Recorded operation ``pad``; see :func:`pyltpda.describe`.
         """
 
+    def polyfit(self, order: int = ..., *, cov: str = ...) -> Pest:
+        """Fit a polynomial ``y = a0 + a1 x + … + aN x^N`` in the series' own x (weighted by ``dy``).
+
+        Recorded operation ``polyfit``; see :func:`pyltpda.describe`.
+        """
+
     def psd(self, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., scale: str = ..., progress: bool | None = ...) -> FrequencySeries:
         """Welch-averaged one-sided power spectral density (LTPDA ``ao/psd``).
 
@@ -1149,6 +1173,12 @@ class XYDataMethods:
         """Fill missing samples: NaN values, and (unevenly sampled data) gaps in time.
 
         Recorded operation ``interpmissing``; see :func:`pyltpda.describe`.
+        """
+
+    def polyfit(self, order: int = ..., *, cov: str = ...) -> Pest:
+        """Fit a polynomial ``y = a0 + a1 x + … + aN x^N`` in the series' own x (weighted by ``dy``).
+
+        Recorded operation ``polyfit``; see :func:`pyltpda.describe`.
         """
 
     def removeval(self, *, values: Any = ..., nan: bool = ..., inf: bool = ...) -> Any:

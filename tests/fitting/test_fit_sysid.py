@@ -262,10 +262,10 @@ def test_bad_input(case4):
     with pytest.raises(ParameterError, match="COMMAND.Force"):
         lt.sysid(m, bad_port, noise, ["K"], [0.1], **args)
     shifted = lt.TimeSeries(exp["outputs"][OUT].y, fs=FS, t0="1970-01-01T00:00:05", yunits="m")
-    with pytest.raises(XAxisError, match="starts"):
+    with pytest.raises(XAxisError, match="start times differ"):
         lt.sysid(m, {"inputs": exp["inputs"], "outputs": {OUT: shifted}}, noise, ["K"], [0.1], **args)
     short = lt.split(exp["outputs"][OUT], samples=[0, 2000])[0]
-    with pytest.raises(XAxisError, match="2000 samples"):
+    with pytest.raises(XAxisError, match="lengths differ.*=2000"):
         lt.sysid(m, {"inputs": exp["inputs"], "outputs": {OUT: short}}, noise, ["K"], [0.1], **args)
     volts = lt.TimeSeries(exp["outputs"][OUT].y, fs=FS, toffset=100, yunits="V")
     with pytest.raises(UnitsError, match=r"\[V\].*\[m\]"):

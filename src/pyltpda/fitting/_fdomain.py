@@ -163,6 +163,7 @@ class Problem:
         parts = []
         for k, e in enumerate(self.experiments):
             r = e.Y - self._model_outputs(Ys, k)
+            assert e.Linv is not None
             parts.append(np.einsum("kab,kb->ka", e.Linv, r).reshape(-1))
         return np.concatenate(parts)
 

@@ -143,7 +143,7 @@ def expression_names(expr: str) -> list[str]:
                 and node.id not in out:
             out.append(node.id)
     # ast.walk is breadth-first; order by position in the text instead
-    pos = {}
+    pos: dict[str, tuple[int, int]] = {}
     for node in ast.walk(tree):
         if isinstance(node, ast.Name) and node.id in out:
             key = (node.lineno, node.col_offset)
@@ -166,9 +166,13 @@ def compile_expression(expr: str) -> Callable[[Mapping[str, Any]], Any]:
     return _compile(tree)
 
 
+def _scalar_above(x: Any, limit: float) -> bool:
+    return bool(np.isscalar(x)) and bool(np.abs(x) > limit)
+
+
 def _compile(node: ast.AST) -> Callable[[Mapping[str, Any]], Any]:
     if isinstance(node, ast.Constant):
-        value = node.value
+        value: Any = node.value
         if isinstance(value, int) and abs(value) > 2**53:
             value = np.float64(value) if abs(value) < 2**1023 else (np.inf if value > 0 else -np.inf)
         return lambda env: value
@@ -188,12 +192,13 @@ def _compile(node: ast.AST) -> Callable[[Mapping[str, Any]], Any]:
         if type(node.op) in _expr._BOOL:
             bop = _expr._BOOL[type(node.op)]
             return lambda env: bop(left(env), right(env))
-        op = _expr._BINOPS[type(node.op)]
+        op: Callable[[Any, Any], Any] = _expr._BINOPS[type(node.op)]
         is_pow = isinstance(node.op, ast.Pow)
 
         def binop(env: Mapping[str, Any]) -> Any:
-            a, b = left(env), right(env)
-            if is_pow and np.isscalar(b) and abs(b) > 1e4 and np.isscalar(a) and abs(a) > 1:
+            a: Any = left(env)
+            b: Any = right(env)
+            if is_pow and _scalar_above(b, 1e4) and _scalar_above(a, 1.0):
                 raise ParameterError("expression: exponent too large")
             if isinstance(a, int | float | complex) and isinstance(b, int | float | complex):
                 a = np.complex128(a) if isinstance(a, complex) else np.float64(a)
@@ -202,7 +207,7 @@ def _compile(node: ast.AST) -> Callable[[Mapping[str, Any]], Any]:
         return binop
     if isinstance(node, ast.UnaryOp):
         operand = _compile(node.operand)
-        uop = _expr._UNARY[type(node.op)]
+        uop: Any = _expr._UNARY[type(node.op)]
         return lambda env: uop(operand(env))
     if isinstance(node, ast.Compare):
         first = _compile(node.left)

@@ -33,6 +33,8 @@ def corner(samples: np.ndarray | None, names: list[str], *, mean: np.ndarray | N
     fig = Figure(figsize=(max(size, 3.0), max(size, 3.0)), layout="constrained")
     axes = fig.subplots(p, p, squeeze=False)
     truths_a = None if truths is None else np.asarray(truths, dtype=float).reshape(-1)
+    if samples is None and (mean is None or cov is None):
+        raise ValueError("corner: give samples, or mean and cov")
     if samples is not None:
         lo = np.percentile(samples, 0.5, axis=0)
         hi = np.percentile(samples, 99.5, axis=0)
@@ -53,8 +55,9 @@ def corner(samples: np.ndarray | None, names: list[str], *, mean: np.ndarray | N
                     ax.hist(samples[:, i], bins=bins, range=(lo[i], hi[i]), color="C0",
                             histtype="stepfilled", alpha=0.6)
                 else:
+                    assert mean is not None and cov is not None
                     x = np.linspace(lo[i], hi[i], 200)
-                    sd = np.sqrt(cov[i, i]) if cov is not None and cov[i, i] > 0 else 1.0
+                    sd = np.sqrt(cov[i, i]) if cov[i, i] > 0 else 1.0
                     ax.plot(x, np.exp(-0.5 * ((x - mean[i]) / sd) ** 2), color="C0")
                 ax.set_yticks([])
             else:
@@ -62,6 +65,7 @@ def corner(samples: np.ndarray | None, names: list[str], *, mean: np.ndarray | N
                     ax.hist2d(samples[:, j], samples[:, i], bins=bins,
                               range=[[lo[j], hi[j]], [lo[i], hi[i]]], cmap="Blues")
                 else:
+                    assert mean is not None and cov is not None
                     sub = cov[np.ix_([j, i], [j, i])]
                     w, v = np.linalg.eigh(sub)
                     t = np.linspace(0, 2 * np.pi, 200)

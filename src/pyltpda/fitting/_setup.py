@@ -100,32 +100,27 @@ def _scale_to(series: Any, unit: u.UnitBase, what: str) -> float:
                          f"[{format_unit(unit)}]") from None
 
 
-def _check_series(ts: Any, what: str) -> TimeSeries:
+def _check_series(ts: Any, what: str, opname: str = "sysid") -> TimeSeries:
+    from pyltpda.validation import evenly_sampled, finite_data
+
     if not isinstance(ts, TimeSeries):
         raise ParameterTypeError(f"{what} is a {type(ts).__name__}, not a TimeSeries")
-    if ts.fs is None:
-        raise XAxisError(f"{what} is not evenly sampled")
+    evenly_sampled(ts, opname, what)
+    finite_data(ts, opname, what)
     if ts.is_complex:
         raise ParameterError(f"{what} is complex; measured series must be real")
-    if not np.all(np.isfinite(ts.y)):
-        raise ParameterError(f"{what} has non-finite values (index {int(np.flatnonzero(~np.isfinite(ts.y))[0])})")
     return ts
 
 
-def _aligned(items: list[tuple[str, TimeSeries]], what: str) -> tuple[float, int, float]:
-    """(fs, N, start) of series that must be simultaneous; else an XAxisError naming the odd one."""
+def _aligned(items: list[tuple[str, TimeSeries]], what: str) -> tuple[float, int]:
+    """(fs, N) of series that must be simultaneous; else an XAxisError naming the odd one."""
+    from pyltpda.validation import aligned
+
     name0, ts0 = items[0]
-    fs, N = float(ts0.fs), len(ts0)
     for name, ts in items[1:]:
-        if abs(ts.fs - fs) > 1e-9 * fs:
-            raise XAxisError(f"{what}: {name} has fs={ts.fs!r} Hz but {name0} has fs={fs!r} Hz")
-        if len(ts) != N:
-            raise XAxisError(f"{what}: {name} has {len(ts)} samples but {name0} has {N}: "
-                             "series must be aligned (same start, length and rate)")
-        gap = float((ts.t0 - ts0.t0).to_value(u.s)) + ts.toffset - ts0.toffset
-        if abs(gap) > 1e-6 / fs:
-            raise XAxisError(f"{what}: {name} starts {gap!r} s after {name0}: series must be aligned")
-    return fs, N, float(ts0.toffset)
+        aligned(ts0, ts, what, names=(name0, name))
+    assert ts0.fs is not None
+    return float(ts0.fs), len(ts0)
 
 
 def _experiments(model: Any, experiments: Any) -> list[dict[str, Any]]:
@@ -167,7 +162,7 @@ def _experiments(model: Any, experiments: Any) -> list[dict[str, Any]]:
             names = [g[0] for g in group]
             if len(set(names)) != len(names):
                 raise ParameterError(f"{where}: an {what} port is given twice ({names})")
-        fs, N, _ = _aligned(items, where)
+        fs, N = _aligned(items, where)
         if model.is_discrete and abs(fs - model.fs) > 1e-9 * model.fs:
             raise XAxisError(f"{where}: the series have fs={fs!r} Hz but the model's timestep "
                              f"{model.timestep!r} s needs {model.fs!r} Hz")

@@ -24,6 +24,7 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
+from pyltpda._methods import PestMethods
 from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeError
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import LTPDAObject, freeze, object_types, readonly
@@ -64,7 +65,7 @@ def _json_float(value: float | None) -> float | None:
     return v if np.isfinite(v) else None
 
 
-class Pest(LTPDAObject):
+class Pest(LTPDAObject, PestMethods):
     """Parameter estimates with uncertainties (immutable, with history).
 
     Made by the fitting operations (:func:`linfit`, :func:`polyfit`,
@@ -120,6 +121,26 @@ class Pest(LTPDAObject):
         "_units",
         "_values",
     )
+
+    _acceptance: np.ndarray | None
+    _burnin: int
+    _chains: np.ndarray | None
+    _chi2: float | None
+    _cov: np.ndarray | None
+    _dof: int | None
+    _ess: np.ndarray | None
+    _fit: Mapping[str, np.ndarray] | None
+    _fitdata: Any
+    _info: Mapping[str, Any]
+    _logpost: np.ndarray | None
+    _loglik: np.ndarray | None
+    _method: str
+    _model: Mapping[str, Any] | None
+    _modelobj: Any
+    _names: tuple[str, ...]
+    _rhat: np.ndarray | None
+    _units: tuple[u.UnitBase, ...]
+    _values: np.ndarray
 
     def __new__(cls, values: Any, names: Sequence[str], *, cov: Any = None, units: Any = None,
                 chi2: float | None = None, dof: int | None = None, name: str = "",
@@ -360,7 +381,7 @@ class Pest(LTPDAObject):
             raise ParameterError("sample: this Pest has neither a chain nor a covariance")
         return rng.multivariate_normal(self._values, self._cov, size=int(n), method="eigh")
 
-    def plot(self, **kwargs: Any) -> Any:  # type: ignore[override]
+    def plot(self, **kwargs: Any) -> Any:
         """A figure: the corner plot of an MCMC chain (or of the Gaussian approximation), or the
         data with the fitted curve and the residuals for curve fits.
 

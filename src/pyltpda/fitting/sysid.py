@@ -61,12 +61,12 @@ def auto_steps(problem: Problem, x: np.ndarray, lo: np.ndarray, hi: np.ndarray,
             tp[i] += h
             tm[i] -= h
             ds.append((problem.residual_vector(tp) - problem.residual_vector(tm)) / (2 * h))
-        best, bj = np.inf, len(hs) - 1
+        best, bj = float("inf"), len(hs) - 1
         for j in range(len(hs) - 1):
             den = np.linalg.norm(ds[j + 1])
             if not den > 0 or not np.isfinite(den):
                 continue
-            d = np.linalg.norm(ds[j] - ds[j + 1]) / den
+            d = float(np.linalg.norm(ds[j] - ds[j + 1]) / den)
             if d < best:
                 best, bj = d, j + 1
         steps[i] = hs[bj]

@@ -26,7 +26,6 @@ from pyltpda.errors import ParameterError
 
 __all__ = ["freqresp", "hessenberg_form", "is_stable", "points", "response", "response_to"]
 
-_FAST = {"nsz", "arcp", "contract", "reassoc"}
 _BLOCK = 64  # frequencies per block: the factors of one block stay in cache
 
 
@@ -64,7 +63,7 @@ def is_stable(A: np.ndarray, dt: float, margin: float = 0.0) -> bool:
     return bool(np.max(np.abs(lam)) < 1.0 - margin)
 
 
-@numba.njit(cache=True, fastmath=_FAST, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")  # no fast-math: results reproducible bit for bit
 def _kernel(H, Gr, Gi, Cq, sr, si, out):  # pragma: no cover - compiled
     # right-hand sides G[:, c, k] (complex, per frequency); out[k, a, c] = (Cq X)[a, c]
     n = H.shape[0]
