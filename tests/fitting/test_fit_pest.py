@@ -88,3 +88,36 @@ def test_hostile_states_are_refused():
         Pest._from_state({k: v for k, v in meta.items() if k != "data"}, stray)
     with pytest.raises(InvalidObjectError, match="3 dimensions"):
         Pest._build(names=["a"], values=[1.0], chains=np.zeros((3, 1)))
+
+
+def test_every_estimator_replays(tmp_path):
+    """Rebuild, files and repositories for every kind of result; scripts in a fresh process for
+    two of them (a fresh interpreter costs ~1 s each)."""
+    from pyltpda.testing import assert_replays as _replays
+
+    def assert_replays(obj, path, **kw):
+        path.mkdir()
+        _replays(obj, path, **kw)
+
+    rng = np.random.default_rng(9)
+    t = np.arange(0, 10, 0.1)
+    d = lt.TimeSeries(2 * np.exp(-t / 3) + rng.normal(0, 0.01, t.size), fs=10, yunits="V",
+                      dy=np.full(t.size, 0.01), name="d")
+    T = lt.TimeSeries(rng.normal(size=t.size), fs=10, yunits="K", name="T")
+    assert_replays(lt.xfit(d, "A*exp(-t/tau)", p0={"A": 1.0, "tau": 1.0}), tmp_path / "a")
+    assert_replays(lt.lscov(d, [T], constant=True), tmp_path / "b", script=False)
+    assert_replays(lt.linfit(T, d), tmp_path / "c", script=False)
+    S = lt.TimeSeries.randn(fs=1.0, nsecs=1024, seed=4).psd(nfft=128, olap=0)
+    assert_replays(lt.fit_psd(S, "A**2", p0=[1.0]), tmp_path / "d", script=False)
+    m = lt.ssm_model("HARMONIC_OSC_1D", K=0.1, VBETA=0.1).discretize(0.1)
+    inj = lt.TimeSeries.sine(fs=10, nsecs=100, f=0.2, yunits="N")
+    out = m.simulate({"COMMAND.Force": inj}, noise={"NOISE.readout": 1e-4}, seed=1)
+    exp = {"inputs": {"COMMAND.Force": inj}, "outputs": dict(out)}
+    noise = {"HARMONIC_OSC_1D.position": 2e-5}
+    fit = lt.sysid(m, exp, noise, ["K"], [0.1], f=(0.05, 1.0))
+    assert_replays(fit, tmp_path / "e")
+    assert_replays(fit.to_model(), tmp_path / "f", script=False, repository=False)
+    assert_replays(lt.crb(m, exp, noise, ["K"], [0.1], f=(0.05, 1.0)), tmp_path / "g", script=False)
+    chain = lt.mcmc(m, exp, noise, ["K"], [0.1], f=(0.05, 1.0), nsamples=200, chains=2, seed=1,
+                    workers=1)
+    assert_replays(chain, tmp_path / "h", script=False, changes={"mcmc": {"seed": 2}})

@@ -300,3 +300,39 @@ def test_unstable_proposals_are_rejected_not_errors(case4):
                 seed=2, proposal_cov=np.diag([0.1 ** 2, 1e-6]), workers=1)
     assert np.all(p.chains[..., 0] > 0)
     assert p.acceptance[0] < 0.5
+
+
+def test_adaptive_proposal_prior_and_simplex_start(case4):
+    m, exp, noise = case4
+    c = lt.crb(m, exp, noise, ["K", "VBETA"], [0.1, 0.1], f=(0.01, 1.0))
+    # a Nelder–Mead start from a poor guess, an adaptive proposal and a narrow Gaussian prior on K:
+    # the posterior of K is then the product of two Gaussians (likelihood σ_L = CRB, prior σ_p),
+    # σ_post = (σ_L⁻² + σ_p⁻²)^(−1/2); 1600 samples × 2 chains after burn-in, ESS ≳ 300, so the σ
+    # estimate is good to ~1/sqrt(2·300) = 4 % — a 4σ band of 16 %, widened to 25 % for the
+    # adaptive phase's samples
+    sp = c.std[0] / 2
+    p = lt.mcmc(m, exp, noise, ["K", "VBETA"], [0.14, 0.06], f=(0.01, 1.0), nsamples=2000,
+                chains=2, seed=4, simplex=True, adaptive=True, cov_update=200, Tc=(0, 400),
+                prior={"K": ("normal", 0.1, sp)}, workers=1)
+    expect = (c.std[0] ** -2 + sp ** -2) ** -0.5
+    assert abs(p.std[0] / expect - 1) < 0.25, (p.std[0], expect)
+    assert np.allclose(p.info["simplex_start"], [0.1, 0.1], atol=4 * max(c.std))
+    lp_minus_ll = p.logpost - p.loglik
+    assert np.all(lp_minus_ll <= -np.log(sp * np.sqrt(2 * np.pi)) + 1e-9)   # the normal prior
+
+
+def test_mcmc_option_errors(case4):
+    m, exp, noise = case4
+    args = (m, exp, noise, ["K", "VBETA"], [0.1, 0.1])
+    with pytest.raises(ParameterError, match="nsamples=5"):
+        lt.mcmc(*args, nsamples=5)
+    with pytest.raises(ParameterError, match=r"Tc=\(500, 100\)"):
+        lt.mcmc(*args, nsamples=1000, Tc=(500, 100))
+    with pytest.raises(ParameterError, match="search=True needs"):
+        lt.mcmc(*args, nsamples=1000, search=True)
+    with pytest.raises(ParameterError, match="sampler='gibbs'"):
+        lt.mcmc(*args, nsamples=100, sampler="gibbs")
+    with pytest.raises(ParameterError, match=r"prior\['KK'\].*closest: K"):
+        lt.mcmc(*args, nsamples=100, prior={"KK": ("normal", 0, 1)})
+    with pytest.raises(ParameterError, match="must be \\(kind, a, b\\)"):
+        lt.mcmc(*args, nsamples=100, prior={"K": ("cauchy", 0, 1)})
