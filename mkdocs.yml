@@ -19,6 +19,7 @@ nav:
   - Models and filters: models_filters.md
   - State-space models: ssm.md
   - Fitting and parameter estimation: fitting.md
+  - LISA Pathfinder models: lpf.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
   - References: references.md

@@ -1,10 +1,10 @@
 """Reference case 5: a two-input, two-output closed loop with five parameters, two experiments.
 
-Until the LPF model exists the loop is assembled from built-in models
-(:func:`pyltpda.fitting._testmodels.closed_loop`: a harmonic oscillator and a
-spring-mass-damper, each held by a lead/low-pass controller, with a cross term).
-``test_case5_ltp_model`` is the same check on ``lt.ssm_model("LTP")`` with the LTPDA
-training's parameters; it runs as soon as that model is registered.
+``test_case5_ltp_model``: the LTP model (``lt.ssm_model("LTP")``) with the LTPDA training's five
+parameters and injections in x1 and x12.  ``test_case5_closed_loop_of_builtin_models``: the same
+check on a loop assembled from built-in models (:func:`pyltpda.fitting._testmodels.closed_loop`: a
+harmonic oscillator and a spring-mass-damper, each held by a lead/low-pass controller, with a cross
+term), with the noise estimated from a noise-only stretch, as in the LPF procedure.
 """
 
 import numpy as np
@@ -77,10 +77,12 @@ def test_case5_ltp_model():
     then known exactly); every parameter within 3σ, σ within 25 % of the CRB."""
     m = lt.ssm_model("LTP", dim=1, continuous=False, **LTP_TRUTH)
     outs = ["DELAY_IFO.x1", "DELAY_IFO.x12"]
-    levels = {outs[0]: 1e-22, outs[1]: 1e-24}   # one-sided PSDs in m²/Hz
+    levels = {outs[0]: 1e-20, outs[1]: 1e-22}   # one-sided PSDs in m²/Hz
     exps = []
     for k, (channel, port) in enumerate((("x1", "GUIDANCE.ifo_x1"), ("x12", "GUIDANCE.ifo_x12"))):
-        inj = lt.lpf.injection(channel=channel, fs=FS)
+        # the loop's slowest modes decay in ~1400 s: 10 000 s of zeros after the last burst bring
+        # the loop back to rest (o = H·s for the record's DFT) to ~1e-3 of the noise
+        inj = lt.lpf.injection(channel=channel, fs=FS, gaps=100.0, post=10000.0)
         sim = m.simulate({port: inj}, outputs=outs)
         rng = np.random.default_rng(50 + k)
         noisy = {o: sim[o] + lt.TimeSeries(rng.normal(0, np.sqrt(levels[o] * FS / 2), len(sim[o])),
@@ -89,7 +91,10 @@ def test_case5_ltp_model():
         exps.append({"inputs": {port: inj}, "outputs": noisy})
     names = list(LTP_TRUTH)
     truth = np.array(list(LTP_TRUTH.values()))
-    c = lt.crb(m, exps, levels, names, truth, f=(1e-4, 1.0))
-    p = lt.sysid(m, exps, levels, names, [LTP_START[n] for n in names], f=(1e-4, 1.0), method="linear")
-    assert np.all(np.abs((p.values - truth) / p.std) < 3)
-    assert np.all(np.abs(p.std / c.std - 1) < 0.25)
+    band = (5e-4, 0.1)    # the bursts span 0.83 … 53 mHz
+    c = lt.crb(m, exps, levels, names, truth, f=band)
+    p = lt.sysid(m, exps, levels, names, [LTP_START[n] for n in names], f=band, method="linear")
+    pulls = (p.values - truth) / p.std
+    print("LTP pulls", pulls.round(2), "sigma/CRB", (p.std / c.std).round(3), "kernel", p.info["kernel"])
+    assert np.all(np.abs(pulls) < 3), pulls
+    assert np.all(np.abs(p.std / c.std - 1) < 0.25), p.std / c.std

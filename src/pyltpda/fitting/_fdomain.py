@@ -37,14 +37,17 @@ import numpy as np
 from pyltpda.errors import ParameterError
 from pyltpda.ssm import _freqresp
 
-__all__ = ["Experiment", "Problem", "SSMEvaluator"]
+__all__ = ["Experiment", "Problem", "SSMEvaluator", "choose_kernel"]
 
 
 class SSMEvaluator:
     """H(f; θ) of a state-space model from its recipe (no object, no history; picklable)."""
 
     def __init__(self, recipe: Any, fixed: Any, timestep: float, names: Sequence[str],
-                 in_idx: Sequence[int], out_idx: Sequence[int], base: dict[str, float]) -> None:
+                 in_idx: Sequence[int], out_idx: Sequence[int], base: dict[str, float],
+                 kernel: str = "lu") -> None:
+        self.kernel = kernel
+        self.scale: np.ndarray | None = None   # the balancing of the first model evaluated
         self.recipe = recipe
         self.fixed = tuple(fixed)
         self.timestep = float(timestep)
@@ -60,9 +63,10 @@ class SSMEvaluator:
         values.update(zip(self.names, (float(t) for t in theta), strict=True))
         return replay(self.recipe, self.fixed, values)
 
-    def hessenberg(self, theta: np.ndarray, check_stable: bool = True
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-        """(Hq, Bq, Cq, D) at θ; None when the model is unstable or cannot be built there."""
+    def form(self, theta: np.ndarray, check_stable: bool = True, kernel: str | None = None
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """The kernel's matrices (M, Bq, Cq, D) at θ (``kernel``: "lu" or "hessenberg", default
+        the evaluator's); None when the model is unstable or cannot be built there."""
         try:
             core = self.core(theta)
         except (ParameterError, ValueError, ZeroDivisionError, FloatingPointError,
@@ -76,12 +80,40 @@ class SSMEvaluator:
         B = core.B[:, self.in_idx]
         C = core.C[self.out_idx, :]
         D = core.D[np.ix_(self.out_idx, self.in_idx)]
-        H, Bq, Cq = _freqresp.hessenberg_form(A, B, C)
-        return H, Bq, Cq, np.ascontiguousarray(D)
+        if self.scale is None or self.scale.size != A.shape[0]:
+            self.scale = _freqresp.balance_scale(A) if A.shape[0] else np.ones(0)
+        M, Bq, Cq = _freqresp.form(A, B, C, kernel or self.kernel, self.scale)
+        return M, Bq, Cq, np.ascontiguousarray(D)
 
-    def response(self, form: tuple[np.ndarray, ...], s: np.ndarray) -> np.ndarray:
-        H, Bq, Cq, D = form
-        return _freqresp.response(H, Bq, Cq, D, s)
+    def response(self, form: tuple[np.ndarray, ...], s: np.ndarray, kernel: str | None = None
+                 ) -> np.ndarray:
+        M, Bq, Cq, D = form
+        return _freqresp.response(M, Bq, Cq, D, s, kernel or self.kernel)
+
+
+def choose_kernel(evaluator: SSMEvaluator, theta: np.ndarray, grids: Sequence[np.ndarray],
+                  npoints: int = 32, rtol: float = 1e-10) -> tuple[str, float]:
+    """("hessenberg" or "lu", the Hessenberg kernel's error) for this model at θ.
+
+    The fast Hessenberg kernel is used when, on the fitted paths at up to ``npoints``
+    frequencies of each grid, it agrees with the dense LU kernel to ``rtol`` times the
+    largest response of each output; else the LU kernel (an orthogonal reduction can lose
+    digits on models whose states span many orders of magnitude).
+    """
+    lu = evaluator.form(theta, check_stable=False, kernel="lu")
+    he = evaluator.form(theta, check_stable=False, kernel="hessenberg")
+    if lu is None or he is None:
+        return "lu", float("nan")
+    worst = 0.0
+    for s in grids:
+        pick = s[np.unique(np.linspace(0, s.size - 1, min(npoints, s.size)).astype(int))]
+        a = evaluator.response(lu, pick, "lu")
+        b = evaluator.response(he, pick, "hessenberg")
+        peak = np.abs(a).max(axis=(0, 2))[None, :, None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            err = np.where(peak > 0, np.abs(b - a) / peak, np.where(np.abs(b - a) > 0, np.inf, 0.0))
+        worst = max(worst, float(np.max(err)) if err.size else 0.0)
+    return ("hessenberg" if worst <= rtol else "lu"), worst
 
 
 @dataclass
@@ -140,11 +172,12 @@ class Problem:
 
     def responses(self, theta: np.ndarray, check_stable: bool = True) -> list[np.ndarray] | None:
         """The model's output spectra H·U on every grid (nk, outputs, columns); None if unstable."""
-        form = self.evaluator.hessenberg(theta, check_stable)
+        form = self.evaluator.form(theta, check_stable)
         if form is None:
             return None
-        H, Bq, Cq, D = form
-        return [_freqresp.response_to(H, Bq, Cq, D, s, Ur, Ui)
+        M, Bq, Cq, D = form
+        kernel = self.evaluator.kernel
+        return [_freqresp.response_to(M, Bq, Cq, D, s, Ur, Ui, kernel)
                 for s, (Ur, Ui) in zip(self.grids, self._U, strict=True)]
 
     def _model_outputs(self, Ys: list[np.ndarray], k: int) -> np.ndarray:

@@ -330,7 +330,8 @@ def _out_index(name: str, out_names: list[str], model: Any, key: str) -> int:
 
 def build_problem(model: Any, experiments: Any, noise: Any, names: Sequence[str], x0: np.ndarray,
                   *, f: Any = None, likelihood: str = "whittle", win: Any = None, navs: int = 4,
-                  noise_settings: dict | None = None) -> tuple[_fdomain.Problem, dict[str, Any]]:
+                  noise_settings: dict | None = None, kernel: str = "auto"
+                  ) -> tuple[_fdomain.Problem, dict[str, Any]]:
     """The frequency-domain problem and a JSON summary of how it was prepared."""
     if likelihood not in LIKELIHOODS:
         raise ParameterError(f"likelihood={likelihood!r} must be one of {', '.join(LIKELIHOODS)}")
@@ -361,10 +362,11 @@ def build_problem(model: Any, experiments: Any, noise: Any, names: Sequence[str]
         else:
             raise ParameterTypeError("noise must be a dict (for all experiments) or a list of dicts, one "
                                      "per experiment: {output: TimeSeries | PSD level | FrequencySeries}")
-    base = {k: float(v.value) for k, v in model.parameters.items()}
+    from pyltpda.validation import one_of
+
+    kernel = one_of(kernel, "kernel", ("auto", *_freqresp.METHODS), opname="sysid")
     evaluator = _fdomain.SSMEvaluator(model._recipe, model._fixed, model.timestep, names, in_global,
-                                      out_global, {})
-    del base
+                                      out_global, {}, kernel="lu" if kernel == "auto" else kernel)
     grids: list[np.ndarray] = []
     grid_keys: list[tuple] = []
     fexps: list[_fdomain.Experiment] = []
@@ -433,6 +435,10 @@ def build_problem(model: Any, experiments: Any, noise: Any, names: Sequence[str]
             "noise": how})
     problem = _fdomain.Problem(evaluator, grids, fexps, likelihood=likelihood, navs=int(navs),
                                nres=nres)
+    if kernel == "auto":
+        evaluator.kernel, err = _fdomain.choose_kernel(evaluator, x0, grids)
+        summary["kernel_check"] = err if np.isfinite(err) else None
+    summary["kernel"] = evaluator.kernel
     if likelihood == "whittle":
         summary["noise_settings"] = dict(settings.items())
     else:

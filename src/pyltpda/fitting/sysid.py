@@ -155,7 +155,7 @@ def _prior_arg(prior: Any, names: Sequence[str], lo: np.ndarray, hi: np.ndarray)
 
 def _setup(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, f: Any, bounds: Any,
            likelihood: str, win: Any, navs: int, noise_navs: int, noise_win: Any,
-           noise_olap: Any, noise_order: int) -> tuple[Problem, list[str], np.ndarray, np.ndarray,
+           noise_olap: Any, noise_order: int, kernel: str = "auto") -> tuple[Problem, list[str], np.ndarray, np.ndarray,
                                                        np.ndarray, dict[str, Any]]:
     names = check_params(model, params)
     x = start_values(x0, names)
@@ -166,7 +166,7 @@ def _setup(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, f: An
     problem, summary = build_problem(
         model, experiments, noise, names, x, f=f, likelihood=likelihood, win=win, navs=int(navs),
         noise_settings={"navs": noise_navs, "win": noise_win, "olap": noise_olap,
-                        "order": noise_order})
+                        "order": noise_order}, kernel=kernel)
     return problem, names, x, lo, hi, summary
 
 
@@ -458,15 +458,19 @@ _COMMON_DOC = """    model : SSM
         Welch settings of the noise estimate (averages, window, overlap %,
         detrending order).
     steps : dict or list, optional
-        Numerical-derivative steps per parameter (default: chosen automatically)."""
+        Numerical-derivative steps per parameter (default: chosen automatically).
+    kernel : {"auto", "hessenberg", "lu"}
+        Frequency-response kernel: the fast Hessenberg one, or a dense LU per
+        frequency; ``"auto"`` uses Hessenberg when it agrees with LU to 1e-10 of
+        each output's peak response at x0 (``info["kernel"]``)."""
 
 
 def _crb(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, f: Any = None,
         bounds: Any = None, win: Any = None, noise_navs: int = 10, noise_win: Any = "BH92",
-        noise_olap: Any = None, noise_order: int = 0, steps: Any = None) -> Pest:
+        noise_olap: Any = None, noise_order: int = 0, steps: Any = None, kernel: str = "auto") -> Pest:
     problem, names, x, lo, hi, summary = _setup(model, experiments, noise, params, x0, f, bounds,
                                                 "whittle", win, 1, noise_navs, noise_win, noise_olap,
-                                                noise_order)
+                                                noise_order, kernel)
     st = _steps_arg(steps, names)
     st = auto_steps(problem, x, lo, hi) if st is None else st
     F = fisher(problem, x, st)
@@ -514,7 +518,8 @@ def _sysid_impl(method: str, model: Any, experiments: Any, noise: Any, params: A
         raise ParameterError(f"method={method!r} must be one of {', '.join(_METHODS)}")
     problem, names, x, lo, hi, summary = _setup(
         model, experiments, noise, params, x0, kw["f"], kw["bounds"], kw["likelihood"], kw["win"],
-        kw["navs"], kw["noise_navs"], kw["noise_win"], kw["noise_olap"], kw["noise_order"])
+        kw["navs"], kw["noise_navs"], kw["noise_win"], kw["noise_olap"], kw["noise_order"],
+        kw["kernel"])
     st = _steps_arg(kw["steps"], names)
     st = auto_steps(problem, x, lo, hi) if st is None else st
     summary["steps"] = st.tolist()
@@ -601,7 +606,8 @@ _MCMC_DOC = """    nsamples : int
 def _sysid(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, f: Any = None,
           method: str = "linear", bounds: Any = None, likelihood: str = "whittle", win: Any = None,
           navs: int = 4, noise_navs: int = 10, noise_win: Any = "BH92", noise_olap: Any = None,
-          noise_order: int = 0, steps: Any = None, tol: float = 1e-6, nloops: int = 20,
+          noise_order: int = 0, steps: Any = None, kernel: str = "auto", tol: float = 1e-6,
+          nloops: int = 20,
           max_nfev: int | None = None, nsamples: int = 10000, chains: int = 4, seed: int | None = None,
           burnin: int | None = None, Tc: Any = None, heat: float = 1.0,
           jumps: Any = (1.0, 10.0, 100.0, 1000.0), search: bool = False, adaptive: bool = False,
@@ -609,7 +615,8 @@ def _sysid(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, f:
           simplex_maxiter: int = 1000, proposal_cov: Any = None, proposal_scale: float = 1.0,
           spread: float = 2.0, prior: Any = None, sampler: str = "mh", walkers: int | None = None,
           workers: int | None = None, progress: bool | None = None) -> Pest:
-    kw = {"f": f, "bounds": bounds, "likelihood": likelihood, "win": win, "navs": navs, "noise_navs": noise_navs,
+    kw = {"f": f, "bounds": bounds, "likelihood": likelihood, "win": win, "navs": navs, "kernel": kernel,
+          "noise_navs": noise_navs,
               "noise_win": noise_win, "noise_olap": noise_olap, "noise_order": noise_order, "steps": steps,
               "tol": tol, "nloops": nloops, "max_nfev": max_nfev, "nsamples": nsamples, "chains": chains,
               "seed": seed, "burnin": burnin, "Tc": Tc, "heat": heat, "jumps": jumps, "search": search,
@@ -668,14 +675,16 @@ _sysid.__doc__ = (
 def _mcmc_op(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, f: Any = None,
          bounds: Any = None, likelihood: str = "whittle", win: Any = None, navs: int = 4,
          noise_navs: int = 10, noise_win: Any = "BH92", noise_olap: Any = None, noise_order: int = 0,
-         steps: Any = None, nsamples: int = 10000, chains: int = 4, seed: int | None = None,
+         steps: Any = None, kernel: str = "auto", nsamples: int = 10000, chains: int = 4,
+         seed: int | None = None,
          burnin: int | None = None, Tc: Any = None, heat: float = 1.0,
          jumps: Any = (1.0, 10.0, 100.0, 1000.0), search: bool = False, adaptive: bool = False,
          cov_update: int = 1000, adapt_epsilon: float = 0.0, simplex: bool = False,
          simplex_maxiter: int = 1000, proposal_cov: Any = None, proposal_scale: float = 1.0,
          spread: float = 2.0, prior: Any = None, sampler: str = "mh", walkers: int | None = None,
          workers: int | None = None, progress: bool | None = None) -> Pest:
-    kw = {"f": f, "bounds": bounds, "likelihood": likelihood, "win": win, "navs": navs, "noise_navs": noise_navs,
+    kw = {"f": f, "bounds": bounds, "likelihood": likelihood, "win": win, "navs": navs, "kernel": kernel,
+          "noise_navs": noise_navs,
               "noise_win": noise_win, "noise_olap": noise_olap, "noise_order": noise_order, "steps": steps,
               "tol": 0.0, "nloops": 0, "max_nfev": None, "nsamples": nsamples, "chains": chains, "seed": seed,
               "burnin": burnin, "Tc": Tc, "heat": heat, "jumps": jumps, "search": search, "adaptive": adaptive,

@@ -18,23 +18,57 @@ IEEE Trans. Autom. Control 26 (1981) 407 describes the Hessenberg method.
 
 from __future__ import annotations
 
+import warnings
+
 import numba
 import numpy as np
 from scipy import linalg
 
 from pyltpda.errors import ParameterError
 
-__all__ = ["freqresp", "hessenberg_form", "is_stable", "points", "response", "response_to"]
+__all__ = ["METHODS", "balance", "form", "freqresp", "hessenberg_form", "is_stable", "lu_form",
+           "points", "response", "response_to"]
+
+METHODS = ("lu", "hessenberg")
 
 _BLOCK = 64  # frequencies per block: the factors of one block stay in cache
 
 
-def hessenberg_form(A: np.ndarray, B: np.ndarray, C: np.ndarray
+def balance_scale(A: np.ndarray) -> np.ndarray:
+    """The diagonal power-of-two scaling T (as a vector) that balances A (LAPACK's gebal)."""
+    n = A.shape[0]
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)   # scipy warns on zero rows (shift registers)
+        _, (scale, _perm) = linalg.matrix_balance(A, permute=False, separate=True)
+    if not np.all(np.isfinite(scale) & (scale > 0)):
+        scale = np.ones(n)
+    return np.asarray(scale, dtype=np.float64)
+
+
+def balance(A: np.ndarray, B: np.ndarray, C: np.ndarray, scale: np.ndarray | None = None
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(T⁻¹AT, T⁻¹B, CT) for the diagonal power-of-two scaling T that balances A (exact).
+
+    Models assembled from blocks in physical units (m, N, controller states) are badly
+    scaled; an orthogonal reduction of the raw matrix mixes their scales and loses digits
+    (up to 8 on the LPF closed loop), the balanced one does not.  Any positive ``scale`` gives
+    an exact similarity (powers of two: no rounding); a fit re-uses the one of its start point.
+    """
+    if scale is None:
+        scale = balance_scale(A)
+    return (A * scale[None, :]) / scale[:, None], B / scale[:, None], C * scale[None, :]
+
+
+def hessenberg_form(A: np.ndarray, B: np.ndarray, C: np.ndarray, scale: np.ndarray | None = None
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(Hq, Qᵀ B, C Q) with A = Q Hq Qᵀ, Hq upper Hessenberg."""
+    """(Hq, Qᵀ T⁻¹B, C T Q): A balanced by a diagonal scaling T (:func:`balance`), then reduced,
+    T⁻¹AT = Q Hq Qᵀ with Hq upper Hessenberg."""
     A = np.asarray(A, dtype=np.float64)
+    B = np.asarray(B, dtype=np.float64)
+    C = np.asarray(C, dtype=np.float64)
     if A.shape[0] == 0:
-        return A.copy(), np.asarray(B, dtype=np.float64), np.asarray(C, dtype=np.float64)
+        return A.copy(), B, C
+    A, B, C = balance(A, B, C, scale)
     H, Q = linalg.hessenberg(A, calc_q=True, check_finite=False)
     return (np.ascontiguousarray(H), np.ascontiguousarray(Q.T @ B),
             np.ascontiguousarray(C @ Q))
@@ -197,9 +231,150 @@ def _kernel(H, Gr, Gi, Cq, sr, si, out):  # pragma: no cover - compiled
                     out[k0 + b, a, c] = complex(accr, acci)
 
 
-def response(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s: np.ndarray
-             ) -> np.ndarray:
-    """(len(s), p, m) responses Cq (s I − H)⁻¹ Bq + D of a Hessenberg form (no checks)."""
+@numba.njit(cache=True, error_model="numpy")  # no fast-math: results reproducible bit for bit
+def _lu_kernel(A, Gr, Gi, Cq, sr, si, out, blk):  # pragma: no cover - compiled
+    # dense LU with partial pivoting of (s I − A) for blocks of frequencies: the eliminations
+    # run over the frequencies of a block (vectorised), the row exchanges frequency by frequency
+    n = A.shape[0]
+    m = Gr.shape[1]
+    p = Cq.shape[0]
+    nf = sr.shape[0]
+    Mr = np.empty((n, n, blk))
+    Mi = np.empty((n, n, blk))
+    Xr = np.empty((n, m, blk))
+    Xi = np.empty((n, m, blk))
+    ir = np.empty(blk)
+    ii = np.empty(blk)
+    lr = np.empty(blk)
+    li = np.empty(blk)
+    for k0 in range(0, nf, blk):
+        nb = min(blk, nf - k0)
+        for i in range(n):
+            for j in range(n):
+                a = -A[i, j]
+                for b in range(nb):
+                    Mr[i, j, b] = a
+                    Mi[i, j, b] = 0.0
+            for b in range(nb):
+                Mr[i, i, b] += sr[k0 + b]
+                Mi[i, i, b] += si[k0 + b]
+            for c in range(m):
+                for b in range(nb):
+                    Xr[i, c, b] = Gr[i, c, k0 + b]
+                    Xi[i, c, b] = Gi[i, c, k0 + b]
+        for k in range(n):
+            for b in range(nb):
+                best = -1.0
+                piv = k
+                for i in range(k, n):
+                    v = Mr[i, k, b] * Mr[i, k, b] + Mi[i, k, b] * Mi[i, k, b]
+                    if v > best:
+                        best = v
+                        piv = i
+                if piv != k:
+                    for j in range(k, n):
+                        t = Mr[k, j, b]
+                        Mr[k, j, b] = Mr[piv, j, b]
+                        Mr[piv, j, b] = t
+                        t = Mi[k, j, b]
+                        Mi[k, j, b] = Mi[piv, j, b]
+                        Mi[piv, j, b] = t
+                    for c in range(m):
+                        t = Xr[k, c, b]
+                        Xr[k, c, b] = Xr[piv, c, b]
+                        Xr[piv, c, b] = t
+                        t = Xi[k, c, b]
+                        Xi[k, c, b] = Xi[piv, c, b]
+                        Xi[piv, c, b] = t
+                pr = Mr[k, k, b]
+                pi_ = Mi[k, k, b]
+                den = pr * pr + pi_ * pi_
+                ir[b] = pr / den
+                ii[b] = -pi_ / den
+            for i in range(k + 1, n):
+                for b in range(nb):
+                    ar = Mr[i, k, b]
+                    ai = Mi[i, k, b]
+                    lr[b] = ar * ir[b] - ai * ii[b]
+                    li[b] = ar * ii[b] + ai * ir[b]
+                for j in range(k + 1, n):
+                    for b in range(nb):
+                        ur = Mr[k, j, b]
+                        ui = Mi[k, j, b]
+                        Mr[i, j, b] -= lr[b] * ur - li[b] * ui
+                        Mi[i, j, b] -= lr[b] * ui + li[b] * ur
+                for c in range(m):
+                    for b in range(nb):
+                        ur = Xr[k, c, b]
+                        ui = Xi[k, c, b]
+                        Xr[i, c, b] -= lr[b] * ur - li[b] * ui
+                        Xi[i, c, b] -= lr[b] * ui + li[b] * ur
+        for i in range(n - 1, -1, -1):
+            for q in range(i + 1, n):
+                for c in range(m):
+                    for b in range(nb):
+                        ur = Mr[i, q, b]
+                        ui = Mi[i, q, b]
+                        yr = Xr[q, c, b]
+                        yi = Xi[q, c, b]
+                        Xr[i, c, b] -= ur * yr - ui * yi
+                        Xi[i, c, b] -= ur * yi + ui * yr
+            for c in range(m):
+                for b in range(nb):
+                    ur = Mr[i, i, b]
+                    ui = Mi[i, i, b]
+                    den = ur * ur + ui * ui
+                    ar = Xr[i, c, b]
+                    ai = Xi[i, c, b]
+                    Xr[i, c, b] = (ar * ur + ai * ui) / den
+                    Xi[i, c, b] = (ai * ur - ar * ui) / den
+        for a in range(p):
+            for c in range(m):
+                for b in range(nb):
+                    accr = 0.0
+                    acci = 0.0
+                    for q in range(n):
+                        w = Cq[a, q]
+                        accr += w * Xr[q, c, b]
+                        acci += w * Xi[q, c, b]
+                    out[k0 + b, a, c] = complex(accr, acci)
+
+
+def _run(method: str, M: np.ndarray, Gr: np.ndarray, Gi: np.ndarray, Cq: np.ndarray, s: np.ndarray,
+         out: np.ndarray) -> None:
+    sr, si = np.ascontiguousarray(s.real), np.ascontiguousarray(s.imag)
+    Cq = np.ascontiguousarray(Cq, dtype=np.float64)
+    if method == "hessenberg":
+        _kernel(M, Gr, Gi, Cq, sr, si, out)
+    else:
+        n = M.shape[0]
+        _lu_kernel(np.ascontiguousarray(M), Gr, Gi, Cq, sr, si, out,
+                   max(4, min(64, 32768 // max(n * n, 1))))
+
+
+def lu_form(A: np.ndarray, B: np.ndarray, C: np.ndarray, scale: np.ndarray | None = None
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The balanced (T⁻¹AT, T⁻¹B, CT), for the dense LU kernel."""
+    A = np.asarray(A, dtype=np.float64)
+    B = np.asarray(B, dtype=np.float64)
+    C = np.asarray(C, dtype=np.float64)
+    if A.shape[0] == 0:
+        return A.copy(), B, C
+    Ab, Bb, Cb = balance(A, B, C, scale)
+    return np.ascontiguousarray(Ab), np.ascontiguousarray(Bb), np.ascontiguousarray(Cb)
+
+
+def form(A: np.ndarray, B: np.ndarray, C: np.ndarray, method: str, scale: np.ndarray | None = None
+         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The matrices the kernel of ``method`` ("hessenberg" or "lu") works on."""
+    if method == "hessenberg":
+        return hessenberg_form(A, B, C, scale)
+    return lu_form(A, B, C, scale)
+
+
+def response(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s: np.ndarray,
+             method: str = "hessenberg") -> np.ndarray:
+    """(len(s), p, m) responses Cq (s I − H)⁻¹ Bq + D of a :func:`form` (no checks)."""
     p, m = D.shape
     out = np.empty((s.size, p, m), dtype=np.complex128)
     if H.shape[0] == 0 or p == 0 or m == 0 or s.size == 0:
@@ -208,14 +383,13 @@ def response(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s: np
     n = H.shape[0]
     Gr = np.broadcast_to(np.asarray(Bq, dtype=np.float64)[:, :, None], (n, m, s.size))
     Gi = np.broadcast_to(np.zeros((1, 1, 1)), (n, m, s.size))
-    _kernel(H, Gr, Gi, np.ascontiguousarray(Cq, dtype=np.float64), np.ascontiguousarray(s.real),
-            np.ascontiguousarray(s.imag), out)
+    _run(method, H, Gr, Gi, Cq, s, out)
     out += D
     return out
 
 
 def response_to(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s: np.ndarray,
-                Ur: np.ndarray, Ui: np.ndarray) -> np.ndarray:
+                Ur: np.ndarray, Ui: np.ndarray, method: str = "hessenberg") -> np.ndarray:
     """(len(s), p, r): the responses H(s_k) U_k to given input spectra U = Ur + i·Ui.
 
     ``Ur``, ``Ui`` have shape (m, r, len(s)) (inputs, columns, frequencies): one
@@ -233,8 +407,7 @@ def response_to(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s:
         B = np.asarray(Bq, dtype=np.float64)
         Gr = (B @ Ur.reshape(m, r * nf)).reshape(n, r, nf)
         Gi = (B @ Ui.reshape(m, r * nf)).reshape(n, r, nf)
-        _kernel(H, Gr, Gi, np.ascontiguousarray(Cq, dtype=np.float64), np.ascontiguousarray(s.real),
-                np.ascontiguousarray(s.imag), out)
+        _run(method, H, Gr, Gi, Cq, s, out)
     if np.any(D):
         Dr = (D @ Ur.reshape(m, r * nf)).reshape(p, r, nf)
         Di = (D @ Ui.reshape(m, r * nf)).reshape(p, r, nf)
@@ -243,15 +416,21 @@ def response_to(H: np.ndarray, Bq: np.ndarray, Cq: np.ndarray, D: np.ndarray, s:
 
 
 def freqresp(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, f: np.ndarray,
-             dt: float = 0.0) -> np.ndarray:
+             dt: float = 0.0, method: str = "lu") -> np.ndarray:
     """H[k] = C (s_k I − A)⁻¹ B + D, shape (len(f), p, m); s = 2πif or z = e^{2πif dt}.
 
-    A response that is infinite (a pole on the frequency axis) is a
+    ``method="lu"`` (default) factorises the balanced s I − A densely at every
+    frequency: as accurate as a dense solve.  ``"hessenberg"`` reduces the
+    balanced matrix once and costs n²/2 per frequency instead of n³/3; an
+    orthogonal reduction can lose digits on models whose states span many
+    orders of magnitude (the LPF loop: 1e-4 relative on small couplings), so
+    callers check it against ``"lu"`` before relying on it.  A response that
+    is infinite (a pole on the frequency axis) is a
     :class:`~pyltpda.errors.ParameterError` naming the frequencies.
     """
     f = np.asarray(f, dtype=np.float64)
-    H, Bq, Cq = hessenberg_form(A, B, C)
-    out = response(H, Bq, Cq, np.asarray(D, dtype=np.float64), points(f, dt))
+    M, Bq, Cq = form(A, B, C, method)
+    out = response(M, Bq, Cq, np.asarray(D, dtype=np.float64), points(f, dt), method)
     if not np.all(np.isfinite(out)):
         bad = np.unique(np.nonzero(~np.isfinite(out))[0])
         raise ParameterError(f"the response is infinite at f={[float(x) for x in f[bad[:3]]]!r} Hz "
