@@ -20,6 +20,7 @@ nav:
   - State-space models: ssm.md
   - Fitting and parameter estimation: fitting.md
   - LISA Pathfinder models: lpf.md
+  - Coming from LTPDA: ltpda.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
   - References: references.md
