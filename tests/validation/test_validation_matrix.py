@@ -64,6 +64,21 @@ def _make(kind: str) -> Any:
         return lt.ssm_model("SMD")
     if kind == "dssm":
         return lt.ssm_model("SMD").discretize(0.1)
+    if kind == "fit_d":  # a decaying series with uncertainties, and a regressor, for curve fits
+        t = np.arange(0, 10, 0.1)
+        noise = np.random.default_rng(9).normal(0, 0.01, t.size)
+        return lt.TimeSeries(2 * np.exp(-t / 3) + noise, fs=10, yunits="V", dy=np.full(t.size, 0.01), name="d")
+    if kind == "fit_T":
+        return lt.TimeSeries(np.random.default_rng(8).normal(size=100), fs=10, yunits="K", name="T")
+    if kind == "fit_S":
+        return lt.TimeSeries.randn(fs=1.0, nsecs=256, seed=4).psd(nfft=64, olap=0)
+    if kind == "fit_sys":  # (model, experiment, noise) of a small system identification
+        m = lt.ssm_model("HARMONIC_OSC_1D", K=0.1, VBETA=0.1).discretize(0.1)
+        inj = lt.TimeSeries.sine(fs=10, nsecs=100, f=0.2, yunits="N")
+        out = m.simulate({"COMMAND.Force": inj}, noise={"NOISE.readout": 1e-4}, seed=1)
+        return m, {"inputs": {"COMMAND.Force": inj}, "outputs": dict(out)}, {"HARMONIC_OSC_1D.position": 2e-5}
+    if kind == "fit_pest":
+        return lt.polyfit(obj("fit_d"), 1)
     if kind == "tf":  # a measured transfer function for the fits
         return obj("pz").resp(f1=0.01, f2=4.0, nf=30)
     raise KeyError(kind)
@@ -77,6 +92,17 @@ C = tuple[tuple[Any, ...], dict[str, Any]]
 
 #: One valid call per operation: (positional args, keyword args).
 CALLS: dict[str, Callable[[], C]] = {
+    "Pest": lambda: (([1.0, 2.0], ["a", "b"]), {}),
+    "linfit": lambda: ((obj("fit_T"), obj("fit_d")), {}),
+    "polyfit": lambda: ((obj("fit_d"),), {"order": 1}),
+    "lscov": lambda: ((obj("fit_d"), [obj("fit_T")]), {"constant": True}),
+    "xfit": lambda: ((obj("fit_d"), "A*exp(-t/tau)"), {"p0": {"A": 1.0, "tau": 1.0}}),
+    "fit_psd": lambda: ((obj("fit_S"), "A**2"), {"p0": [1.0]}),
+    "sysid": lambda: ((*obj("fit_sys"), ["K"], [0.1]), {"f": (0.05, 1.0)}),
+    "crb": lambda: ((*obj("fit_sys"), ["K"], [0.1]), {"f": (0.05, 1.0)}),
+    "mcmc": lambda: ((*obj("fit_sys"), ["K"], [0.1]), {"f": (0.05, 1.0), "nsamples": 40, "chains": 1,
+                                                         "seed": 1, "workers": 1, "burnin": 10}),
+    "pest_to_model": lambda: ((obj("fit_pest"),), {}),
     "CData": lambda: (([1.0, 2.0],), {}),
     "FilterBank": lambda: (([obj("miir"), obj("miir")],), {}),
     "FrequencySeries": lambda: (([1.0, 2.0],), {"f": [1.0, 2.0]}),

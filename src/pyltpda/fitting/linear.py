@@ -24,6 +24,7 @@ from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
 from pyltpda.units import format_unit
+from pyltpda.validation import as_bool
 
 __all__ = ["linfit", "lscov", "polyfit"]
 
@@ -293,7 +294,7 @@ def lscov(y: Series, regressors: Sequence[Series], *, constant: bool = False, co
         if isinstance(names, str) or len(names) != len(xs):
             raise ParameterError(f"names={names!r} must list one name per regressor ({len(xs)})")
         pnames = [str(n) for n in names]
-    if constant:
+    if as_bool(constant, "constant", opname="lscov"):
         cols.append(np.ones(len(y)))
         units.append(y.yunits)
         pnames.append("offset")

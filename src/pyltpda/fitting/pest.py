@@ -29,6 +29,7 @@ from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeErro
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import LTPDAObject, freeze, object_types, readonly
 from pyltpda.units import format_unit, parse_unit
+from pyltpda.validation import as_float, as_int, as_unit
 
 __all__ = ["Pest"]
 
@@ -521,6 +522,15 @@ def _pest_op(values: Any, names: Sequence[str], *, cov: Any = None, units: Any =
             raise ParameterError(f"cov must be a finite {vals.size}×{vals.size} matrix")
         if not np.allclose(covm, covm.T, rtol=1e-10, atol=0.0):
             raise ParameterError("cov must be symmetric")
+    if chi2 is not None:
+        chi2 = as_float(chi2, "chi2", minimum=0.0, opname="Pest")
+    if dof is not None:
+        dof = as_int(dof, "dof", minimum=0, opname="Pest")
+    if units is not None:
+        if isinstance(units, str) or not isinstance(units, Sequence) or len(units) != vals.size:
+            raise ParameterTypeError(f"Pest: units={units!r} must be a sequence of {vals.size} units "
+                                     "(one per parameter)")
+        units = [as_unit(x, "units") for x in units]
     return Pest._build(names=list(names), values=vals, units=units, cov=covm, chi2=chi2, dof=dof,
                        method="", name=name, description=description)
 

@@ -26,6 +26,7 @@ from pyltpda.fitting._setup import build_problem, check_params, start_values
 from pyltpda.fitting.pest import Pest
 from pyltpda.history.registry import operation
 from pyltpda.units import format_unit
+from pyltpda.validation import as_bool, as_float, as_int, check_size, one_of
 
 __all__ = ["auto_steps", "crb", "fisher", "mcmc", "sysid"]
 
@@ -464,10 +465,51 @@ _COMMON_DOC = """    model : SSM
         frequency; ``"auto"`` uses Hessenberg when it agrees with LU to 1e-10 of
         each output's peak response at x0 (``info["kernel"]``)."""
 
+#: The common parameters without those the Fisher matrix does not use (it is the Whittle
+#: likelihood's, with one segment).
+_CRB_DOC = """    model : SSM
+        A state-space model with settable parameters (made by ``ssm_model``
+        builders, assembled and discretised as needed); discrete models must
+        have the data's sampling rate.
+    experiments : dict or list of dict
+        ``{"inputs": {port: TimeSeries}, "outputs": {port: TimeSeries}}``
+        per experiment: the injected signals and the measured outputs
+        (simultaneous series, same rate and length).  Log-likelihoods of the
+        experiments add.
+    noise : dict or list of dict
+        The noise of the outputs: noise-only series ``{output: TimeSeries}``
+        (the cross-spectral matrix is estimated with ``noise_navs``,
+        ``noise_win``, ``noise_olap``, ``noise_order`` and interpolated
+        linearly onto the fit frequencies), or a model ``{output: one-sided
+        PSD level or FrequencySeries, "OUT1,OUT2": cross-spectrum}``; a list
+        gives one per experiment.  None with ``likelihood="marginal"``.
+    params : list of str
+        Names of the parameters to estimate (settable parameters of ``model``).
+    x0 : list, dict or Pest
+        Start values (the model's other parameters keep their values).
+    f : (f1, f2), optional
+        Frequency band in Hz (default: every DFT bin above 0).
+    bounds : dict or pair, optional
+        ``{name: (lower, upper)}``; proposals outside are rejected.
+    win : str, optional
+        Window applied to the data before the DFT (default none).
+    noise_navs, noise_win, noise_olap, noise_order
+        Welch settings of the noise estimate (averages, window, overlap %,
+        detrending order).
+    steps : dict or list, optional
+        Numerical-derivative steps per parameter (default: chosen automatically).
+    kernel : {"auto", "hessenberg", "lu"}
+        Frequency-response kernel: the fast Hessenberg one, or a dense LU per
+        frequency; ``"auto"`` uses Hessenberg when it agrees with LU to 1e-10 of
+        each output's peak response at x0 (``info["kernel"]``)."""
+
 
 def _crb(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, f: Any = None,
         bounds: Any = None, win: Any = None, noise_navs: int = 10, noise_win: Any = "BH92",
         noise_olap: Any = None, noise_order: int = 0, steps: Any = None, kernel: str = "auto") -> Pest:
+    opts = {"noise_navs": noise_navs, "noise_order": noise_order}
+    _check_noise_options(opts, "crb")
+    noise_navs, noise_order = opts["noise_navs"], opts["noise_order"]
     problem, names, x, lo, hi, summary = _setup(model, experiments, noise, params, x0, f, bounds,
                                                 "whittle", win, 1, noise_navs, noise_win, noise_olap,
                                                 noise_order, kernel)
@@ -491,7 +533,7 @@ _crb.__doc__ = (
 
     Parameters
     ----------
-""" + _COMMON_DOC + """
+""" + _CRB_DOC + """
 
     Returns
     -------
@@ -512,10 +554,59 @@ _crb.__doc__ = (
 
 
 
+def _check_noise_options(kw: dict[str, Any], opname: str) -> None:
+    """Check the noise-estimate options in place (used only when noise is given as series, but
+    a wrong value is refused whatever the noise is, so that a call never carries a meaningless one)."""
+    kw["noise_navs"] = as_int(kw["noise_navs"], "noise_navs", minimum=1, maximum=10**6, opname=opname)
+    kw["noise_order"] = as_int(kw["noise_order"], "noise_order", minimum=-1, maximum=10, opname=opname)
+
+
+def _check_options(method: str, kw: dict[str, Any], opname: str) -> None:
+    """Check every option of a system identification in place, whichever method uses it.
+
+    The methods share one signature; an option a method does not use is still checked, so a
+    mistyped value is never recorded in a history as if it had meant something.
+    """
+    _check_noise_options(kw, opname)
+    kw["navs"] = as_int(kw["navs"], "navs", minimum=1, maximum=10**6, opname=opname)
+    if "tol" in kw:
+        kw["tol"] = as_float(kw["tol"], "tol", minimum=0.0, opname=opname)
+        kw["nloops"] = as_int(kw["nloops"], "nloops", minimum=0, maximum=10**6, opname=opname)
+    if kw.get("max_nfev") is not None:
+        kw["max_nfev"] = as_int(kw["max_nfev"], "max_nfev", minimum=1, maximum=10**9, opname=opname)
+    kw["nsamples"] = as_int(kw["nsamples"], "nsamples", minimum=10, opname=opname)
+    kw["chains"] = as_int(kw["chains"], "chains", minimum=1, maximum=1024, opname=opname)
+    # samples kept by an MCMC run: chains × nsamples rows (refused for every method, as above)
+    check_size(kw["nsamples"] * kw["chains"], f"nsamples={kw['nsamples']} × chains={kw['chains']}",
+               opname=opname)
+    if kw.get("seed") is not None:
+        kw["seed"] = as_int(kw["seed"], "seed", minimum=0, opname=opname)
+    if kw.get("burnin") is not None:
+        kw["burnin"] = as_int(kw["burnin"], "burnin", minimum=0, opname=opname)
+    kw["heat"] = as_float(kw["heat"], "heat", minimum=0.0, opname=opname)
+    for name in ("search", "adaptive", "simplex"):
+        kw[name] = as_bool(kw[name], name, opname=opname)
+    kw["cov_update"] = as_int(kw["cov_update"], "cov_update", minimum=1, opname=opname)
+    kw["adapt_epsilon"] = as_float(kw["adapt_epsilon"], "adapt_epsilon", minimum=0.0, opname=opname)
+    kw["simplex_maxiter"] = as_int(kw["simplex_maxiter"], "simplex_maxiter", minimum=1, maximum=10**7,
+                                   opname=opname)
+    kw["proposal_scale"] = as_float(kw["proposal_scale"], "proposal_scale", minimum=0.0, low="exclusive",
+                                    opname=opname)
+    kw["spread"] = as_float(kw["spread"], "spread", minimum=1.0, low="exclusive", opname=opname)
+    kw["sampler"] = one_of(kw["sampler"], "sampler", _SAMPLERS, opname=opname)
+    if kw.get("walkers") is not None:
+        kw["walkers"] = as_int(kw["walkers"], "walkers", minimum=2, maximum=10**5, opname=opname)
+    if kw.get("workers") is not None:
+        kw["workers"] = as_int(kw["workers"], "workers", minimum=1, maximum=1024, opname=opname)
+    if kw.get("progress") is not None:
+        kw["progress"] = as_bool(kw["progress"], "progress", opname=opname)
+
+
 def _sysid_impl(method: str, model: Any, experiments: Any, noise: Any, params: Any, x0: Any,
-                kw: dict[str, Any]) -> Pest:
+                kw: dict[str, Any], opname: str = "sysid") -> Pest:
     if method not in _METHODS:
         raise ParameterError(f"method={method!r} must be one of {', '.join(_METHODS)}")
+    _check_options(method, kw, opname)
     problem, names, x, lo, hi, summary = _setup(
         model, experiments, noise, params, x0, kw["f"], kw["bounds"], kw["likelihood"], kw["win"],
         kw["navs"], kw["noise_navs"], kw["noise_win"], kw["noise_olap"], kw["noise_order"],
@@ -692,7 +783,7 @@ def _mcmc_op(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, 
               "simplex_maxiter": simplex_maxiter, "proposal_cov": proposal_cov,
               "proposal_scale": proposal_scale, "spread": spread, "prior": prior, "sampler": sampler,
               "walkers": walkers, "workers": workers, "progress": progress}
-    return _sysid_impl("mcmc", model, experiments, noise, params, x0, kw)
+    return _sysid_impl("mcmc", model, experiments, noise, params, x0, kw, opname="mcmc")
 
 
 

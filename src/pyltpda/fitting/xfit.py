@@ -22,6 +22,7 @@ from pyltpda.objects.data import Series
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.units import format_unit
+from pyltpda.validation import as_int
 
 __all__ = ["fit_psd", "xfit"]
 
@@ -192,6 +193,14 @@ def xfit(data: Series, model: Any, p0: Any = None, bounds: Any = None, *, cov: s
     keys, vals = nl.start_vector(p0, None)
     if keys is None and vals.size == 0:
         raise ParameterError("give start values p0")
+    if max_nfev is not None:
+        max_nfev = as_int(max_nfev, "max_nfev", minimum=1, maximum=10**9, opname="xfit")
+    from pyltpda.ssm.model import SSM
+
+    for pname, port in (("input", input), ("output", output)):
+        if port is not None and not isinstance(model, SSM):
+            raise ParameterError(f"xfit: {pname}={port!r} is only meaningful when model is an SSM "
+                                 f"(here a {type(model).__name__})")
     cm = _curve_model(data, model, keys, input, output)
     x0 = _ordered_start(cm.names, keys, vals)
     lo, hi = nl.bounds_arrays(bounds, cm.names)
@@ -385,6 +394,8 @@ def fit_psd(psd: FrequencySeries, model: str, p0: Any = None, bounds: Any = None
         raise ParameterError("give start values p0")
     if not isinstance(model, str):
         raise ParameterTypeError("model must be an expression string in f or a registered fit function")
+    if max_nfev is not None:
+        max_nfev = as_int(max_nfev, "max_nfev", minimum=1, maximum=10**9, opname="fit_psd")
     cm = _curve_model(psd, model, keys, None, None)
     x0 = _ordered_start(cm.names, keys, vals)
     lo, hi = nl.bounds_arrays(bounds, cm.names)
