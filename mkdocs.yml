@@ -41,13 +41,14 @@ nav:
   - Spectral estimation: spectral.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
+  - Fitting and parameter estimation: fitting.md
   - Noise generation and whitening: noise.md
   - LISA Pathfinder models: lpf.md
   - Coming from LTPDA: ltpda.md
-  - References: references.md
   - Repositories: repository.md
   - Security: security.md
   - Method catalogue: catalogue.md
+  - References: references.md
   - API reference:
       - api/index.md
       - Objects: api/objects.md

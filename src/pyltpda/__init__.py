@@ -161,6 +161,12 @@ from pyltpda.noise import (
 __all__ += ["build_whitener1d", "firwhiten", "noise", "noisegen", "noisegen1d", "noisegen1d_filter",
             "noisegen2d", "whiten1d", "whiten2d"]
 
+# fitting and parameter estimation
+from pyltpda import fitting
+from pyltpda.fitting import Pest, crb, fit_psd, linfit, lscov, mcmc, polyfit, sysid, xfit
+
+__all__ += ["Pest", "crb", "fit_psd", "fitting", "linfit", "lscov", "mcmc", "polyfit", "sysid", "xfit"]
+
 
 def __getattr__(name: str) -> object:
     if name == "Repository":

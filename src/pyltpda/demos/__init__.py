@@ -22,6 +22,7 @@ PARTS = [
     "ssm",
     "noise",
     "lpf",
+    "fitting",
     "repository",
 ]
 
