@@ -11,13 +11,13 @@ writes it as a standalone Python script.
 Unit("m")
 """
 
-from pyltpda import errors
+from pyltpda import errors, plot
 from pyltpda._version import __version__
 from pyltpda.history import History, describe, operation, operations, rebuild
 from pyltpda.io import export_hdf5, export_text, import_hdf5, import_text, load, load_all, save
 from pyltpda.objects import CData, FrequencySeries, LTPDAObject, TimeSeries, XYData
 from pyltpda.plot import iplot
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, format_unit, parse_unit, set_unit_style
 
 __all__ = [
     "CData",
@@ -28,6 +28,7 @@ __all__ = [
     "XYData",
     "__version__",
     "describe",
+    "display_unit",
     "errors",
     "export_hdf5",
     "export_text",
@@ -40,8 +41,10 @@ __all__ = [
     "operation",
     "operations",
     "parse_unit",
+    "plot",
     "rebuild",
     "save",
+    "set_unit_style",
 ]
 
 # Each area adds its public names below, in its own section:

@@ -6,6 +6,14 @@ those strings as well as everything astropy accepts, and :func:`format_unit`
 writes a unit back in LTPDA's spelling so that files and scripts stay
 readable for LTPDA users.
 
+What pyltpda *prints* (``repr``, summaries, ``pyltpda info``, repository
+listings) uses one style, :func:`display_unit`: by default astropy's, the way
+``ts.yunits`` itself prints (``m2 / Hz``), so the two never disagree.
+``set_unit_style("ltpda")`` switches the printed style to LTPDA's
+(``m^2 Hz^-1``); ``format_unit(unit)`` gives LTPDA's spelling at any time and
+``display_unit(unit, style=...)`` either one.  Plots typeset units
+(``style="latex"``).
+
 Examples
 --------
 >>> from pyltpda.units import parse_unit, format_unit
@@ -27,7 +35,8 @@ import astropy.units as u
 
 from pyltpda.errors import UnitsError
 
-__all__ = ["DIMENSIONLESS", "UnitLike", "format_unit", "parse_unit", "same_unit"]
+__all__ = ["DIMENSIONLESS", "UnitLike", "display_unit", "format_unit", "parse_unit", "same_unit",
+           "set_unit_style", "unit_style"]
 
 UnitLike = str | u.UnitBase | None
 DIMENSIONLESS = u.dimensionless_unscaled
@@ -158,3 +167,69 @@ def format_unit(unit: u.UnitBase) -> str:
 def same_unit(a: u.UnitBase, b: u.UnitBase) -> bool:
     """True when ``a`` and ``b`` are the same unit (not merely convertible)."""
     return a == b
+
+
+_STYLES = ("astropy", "ltpda", "latex")
+_STYLE = ["astropy"]
+
+
+def unit_style() -> str:
+    """The style in which pyltpda prints units: ``"astropy"`` (default) or ``"ltpda"``."""
+    return _STYLE[0]
+
+
+def set_unit_style(style: str) -> str:
+    """Print units in ``style`` from now on; returns the previous style.
+
+    Parameters
+    ----------
+    style : {"astropy", "ltpda"}
+        ``"astropy"``: as ``obj.yunits`` prints (``m2 / Hz``, the default);
+        ``"ltpda"``: LTPDA's spelling (``m^2 Hz^-1``).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> ts = lt.TimeSeries([1.0, 2.0], fs=1, yunits="m^2 Hz^-1")
+    >>> previous = lt.set_unit_style("ltpda")
+    >>> "yunits=[m^2 Hz^-1]" in repr(ts)
+    True
+    >>> lt.set_unit_style(previous)
+    'ltpda'
+    >>> "yunits=[m2 / Hz]" in repr(ts)
+    True
+    """
+    if style not in ("astropy", "ltpda"):
+        raise UnitsError(f"style={style!r} must be 'astropy' or 'ltpda'")
+    previous, _STYLE[0] = _STYLE[0], style
+    return previous
+
+
+def display_unit(unit: Any, style: str | None = None) -> str:
+    """``unit`` written for people to read; ``""`` for dimensionless.
+
+    Parameters
+    ----------
+    unit : str or astropy unit
+    style : {"astropy", "ltpda", "latex"}, optional
+        Default: the current :func:`unit_style`.  ``"latex"`` is matplotlib
+        mathtext (for plot labels).
+
+    Examples
+    --------
+    >>> display_unit("m^2 Hz^-1"), display_unit("m^2 Hz^-1", style="ltpda")
+    ('m2 / Hz', 'm^2 Hz^-1')
+    >>> print(display_unit("m Hz^-1/2", style="latex"))
+    $\\mathrm{m\\,Hz^{-1/2}}$
+    """
+    style = _STYLE[0] if style is None else style
+    if style not in _STYLES:
+        raise UnitsError(f"style={style!r} must be one of {', '.join(_STYLES)}")
+    unit = parse_unit(unit)
+    if unit == DIMENSIONLESS:
+        return ""
+    if style == "ltpda":
+        return format_unit(unit)
+    if style == "latex":
+        return str(unit.to_string("latex_inline"))
+    return str(unit.to_string())

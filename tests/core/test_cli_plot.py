@@ -51,14 +51,14 @@ def test_console_script_runs():
 def test_plots_time_series_spectrum_complex(tmp_path):
     fig = lt.iplot(_obj(), filename=tmp_path / "t.png")
     ax = fig.axes[0]
-    assert ax.get_ylabel() == "Amplitude [m]" and "Time from 1970-01-01" in ax.get_xlabel()
+    assert ax.get_ylabel() == "Amplitude [$\\mathrm{m}$]" and "Time from 1970-01-01" in ax.get_xlabel()
     assert (tmp_path / "t.png").stat().st_size > 1000
     s = lt.FrequencySeries([1.0, 0.5, 0.25], f=[0.1, 1.0, 10.0], yunits="m^2 Hz^-1", dy=[0.1] * 3,
                            name="psd")
     fig = s.plot()
     ax = fig.axes[0]
     assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
-    assert ax.get_ylabel() == "Value [m^2 Hz^-1]" and ax.get_legend().get_texts()[0].get_text() == "psd"
+    assert ax.get_ylabel() == "Value [$\\mathrm{m^{2}\\,Hz^{-1}}$]" and ax.get_legend().get_texts()[0].get_text() == "psd"
     assert len(ax.collections) == 1  # the error band
     h = lt.FrequencySeries(np.array([1 + 1j, 1j]), f=[1.0, 2.0], yunits="m N^-1")
     fig = lt.iplot(h)
@@ -71,5 +71,5 @@ def test_iplot_refuses_mixed_kinds():
 
     from pyltpda.errors import ParameterError
 
-    with pytest.raises(ParameterError, match="different kinds"):
+    with pytest.raises(ParameterError, match="cannot draw CData and TimeSeries on one x axis"):
         lt.iplot(lt.CData(1.0), _obj())

@@ -54,8 +54,8 @@ def test_steps_dot_and_str():
 
 def test_history_plot_headless():
     a = (lt.TimeSeries.sine(fs=10, nsecs=1, f=1.0) + lt.TimeSeries.ones(fs=10, nsecs=1)).abs()
-    ax = a.history.plot()
-    assert sum(t.get_text().startswith('#') for t in ax.texts) == 4
+    fig = a.history.plot()
+    assert sum(t.get_text().startswith('#') for t in fig.axes[0].texts) == 4
 
 
 def test_deep_chain_is_linear_and_iterative():

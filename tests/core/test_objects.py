@@ -107,7 +107,7 @@ def test_xydata_and_cdata():
 def test_reprs_show_type_name_length_sampling_units():
     ts = lt.TimeSeries(np.zeros(10), fs=10.0, yunits="m s^-2", name="acc")
     text = repr(ts)
-    for part in ("TimeSeries", "'acc'", "10 samples", "fs=10 Hz", "1970-01-01", "m s^-2"):
+    for part in ("TimeSeries", "'acc'", "10 samples", "fs=10 Hz", "1970-01-01", f"[{ts.yunits}]"):
         assert part in text
     fs_text = repr(lt.FrequencySeries([1.0, 2.0], f=[0.5, 1.0], yunits="Hz^-1"))
     assert "0.5–1 Hz" in fs_text and "FrequencySeries" in fs_text

@@ -101,11 +101,11 @@ class History:
         lines.append("}")
         return "\n".join(lines)
 
-    def plot(self, ax: Any = None) -> Any:
-        """Draw the history DAG with matplotlib (layered by depth); returns the axes."""
+    def plot(self, axes: Any = None, **kwargs: Any) -> Any:
+        """Draw the history graph (see :func:`pyltpda.plot.plot_history`); returns the Figure."""
         from pyltpda.plot.history import plot_history
 
-        return plot_history(self, ax=ax)
+        return plot_history(self, axes, **kwargs)
 
     def __repr__(self) -> str:
         return f"<History of {len(self)} steps, last {self._node.op!r}>"

@@ -16,7 +16,7 @@ import numpy as np
 
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.objects.base import LTPDAObject
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, format_unit, parse_unit
 
 __all__ = ["TransferModel", "TransferObject", "frequency_grid"]
 
@@ -45,9 +45,11 @@ class TransferObject(LTPDAObject):
         raise NotImplementedError
 
     def plot(self, f: Any = None, **kwargs: Any) -> Any:
-        """Bode plot (magnitude and phase of :meth:`resp`); returns the matplotlib Figure.
+        """Bode plot (magnitude and phase); returns the :class:`pyltpda.plot.Figure`.
 
-        ``f`` as for ``resp``; other keywords go to :func:`pyltpda.iplot`.
+        ``f``: the frequencies (default: the model's band, as ``resp``); other
+        keywords go to :func:`pyltpda.iplot` (e.g. ``axes=``, data to draw with it
+        via :func:`pyltpda.plot.bode`).
 
         Examples
         --------
@@ -58,8 +60,7 @@ class TransferObject(LTPDAObject):
         """
         from pyltpda.plot import iplot
 
-        response = self.resp(f) if f is not None else self.resp()  # type: ignore[attr-defined]
-        return iplot(response, **kwargs)
+        return iplot(self, f=f, **kwargs)
 
     def _default_band(self) -> tuple[float, float]:  # pragma: no cover - overridden
         raise NotImplementedError
@@ -81,14 +82,14 @@ class TransferObject(LTPDAObject):
             raise InvalidObjectError(f"bad model metadata: {exc}") from None
 
     def _units_text(self) -> str:
-        i = format_unit(self._iunits) or "1"
-        o = format_unit(self._ounits) or "1"
+        i = display_unit(self._iunits) or "1"
+        o = display_unit(self._ounits) or "1"
         return f"[{i}] -> [{o}]"
 
     def _summary(self) -> dict[str, Any]:
         s = super()._summary()
-        s["iunits"] = format_unit(self._iunits) or "(dimensionless)"
-        s["ounits"] = format_unit(self._ounits) or "(dimensionless)"
+        s["iunits"] = display_unit(self._iunits) or "(dimensionless)"
+        s["ounits"] = display_unit(self._ounits) or "(dimensionless)"
         return s
 
 

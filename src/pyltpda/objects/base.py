@@ -173,7 +173,7 @@ class LTPDAObject:
         save(self, path)
 
     def plot(self, **kwargs: Any) -> Any:
-        """Plot the object (see :func:`pyltpda.iplot`); returns the matplotlib Figure."""
+        """Plot the object (see :func:`pyltpda.iplot`); returns the :class:`pyltpda.plot.Figure`."""
         from pyltpda.plot import plot_object
 
         return plot_object(self, **kwargs)

@@ -9,7 +9,7 @@ import numpy as np
 
 from pyltpda.errors import XAxisError
 from pyltpda.objects.data import DataObject, as_data_array, as_dy
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, parse_unit
 
 __all__ = ["CData"]
 
@@ -83,7 +83,7 @@ class CData(DataObject):
                           description=common["description"], copy=False)
 
     def __repr__(self) -> str:
-        units = format_unit(self._yunits) or "dimensionless"
+        units = display_unit(self._yunits) or "dimensionless"
         if self._y.size == 1:
             val = self._y.reshape(-1)[0]
             err = f" ± {self._dy.reshape(-1)[0]:g}" if self._dy is not None else ""

@@ -16,7 +16,7 @@ import numpy as np
 
 from pyltpda.errors import InvalidObjectError, ParameterError, UnitsError, XAxisError
 from pyltpda.objects.base import LTPDAObject, readonly
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, format_unit, parse_unit
 
 __all__ = ["DataObject", "Series", "as_data_array", "as_dy", "as_number", "split_quantity"]
 
@@ -142,7 +142,7 @@ class DataObject(LTPDAObject):
     def _summary(self) -> dict[str, Any]:
         s = super()._summary()
         s["length"] = self._y.size
-        s["yunits"] = format_unit(self._yunits) or "(dimensionless)"
+        s["yunits"] = display_unit(self._yunits) or "(dimensionless)"
         s["dtype"] = str(self._y.dtype)
         s["uncertainty"] = "yes" if self._dy is not None else "no"
         return s

@@ -11,7 +11,7 @@ import numpy as np
 from pyltpda.errors import InvalidObjectError, XAxisError
 from pyltpda.objects.base import freeze
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, parse_unit
 
 __all__ = ["FrequencySeries"]
 
@@ -167,6 +167,6 @@ class FrequencySeries(Series):
 
     def __repr__(self) -> str:
         rng = f"{self._f[0]:g}–{self._f[-1]:g} Hz" if len(self) else "empty"
-        units = format_unit(self._yunits) or "dimensionless"
+        units = display_unit(self._yunits) or "dimensionless"
         kind = ", complex" if self.is_complex else ""
         return f"<FrequencySeries {self.name!r}: {len(self)} bins, f={rng}, yunits=[{units}]{kind}>"

@@ -11,7 +11,7 @@ from astropy.time import Time
 
 from pyltpda.errors import InvalidObjectError, ParameterError, XAxisError
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, parse_unit
 
 __all__ = ["DEFAULT_T0", "TimeSeries", "as_time"]
 
@@ -220,13 +220,19 @@ class TimeSeries(Series):
     def _summary(self) -> dict[str, Any]:
         s = super()._summary()
         s["fs"] = f"{self._fs:g} Hz" if self._fs else "unevenly sampled"
+        s["start"] = self.start.isot
         s["t0"] = self._t0.isot
+        if self._toffset:
+            s["toffset"] = f"{self._toffset:g} s"
         s["nsecs"] = f"{self.nsecs:g} s"
         return s
 
     def __repr__(self) -> str:
         sampling = f"fs={self._fs:g} Hz" if self._fs else "uneven"
-        units = format_unit(self._yunits) or "dimensionless"
+        units = display_unit(self._yunits) or "dimensionless"
         kind = ", complex" if self.is_complex else ""
+        start = f"start={self.start.isot}"
+        if self._toffset:
+            start += f" (t0={self._t0.isot} + {self._toffset:g} s)"
         return (f"<TimeSeries {self.name!r}: {len(self)} samples, {sampling}, "
-                f"t0={self._t0.isot}, nsecs={self.nsecs:g}, yunits=[{units}]{kind}>")
+                f"{start}, nsecs={self.nsecs:g}, yunits=[{units}]{kind}>")

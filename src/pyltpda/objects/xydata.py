@@ -9,7 +9,7 @@ import numpy as np
 
 from pyltpda.errors import InvalidObjectError, XAxisError
 from pyltpda.objects.data import Series, as_data_array, as_dy
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, format_unit, parse_unit
 
 __all__ = ["XYData"]
 
@@ -79,5 +79,5 @@ class XYData(Series):
                           description=common["description"], copy=False)
 
     def __repr__(self) -> str:
-        return (f"<XYData {self.name!r}: {len(self)} points, xunits=[{format_unit(self._xunits)}], "
-                f"yunits=[{format_unit(self._yunits)}]>")
+        return (f"<XYData {self.name!r}: {len(self)} points, xunits=[{display_unit(self._xunits)}], "
+                f"yunits=[{display_unit(self._yunits)}]>")

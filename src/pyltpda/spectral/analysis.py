@@ -59,7 +59,8 @@ def spectrogram(ts: TimeSeries, *, nfft: int | None = None, win: Any = DEFAULT_W
     -------
     CData
         ``y[i, k]``: frequency ``i``, segment ``k``; ``procinfo["f"]`` (Hz) and
-        ``procinfo["t"]`` (segment centres, s from the series' ``t0``).
+        ``procinfo["t"]`` (segment centres, s from the series' ``t0``, which is
+        ``procinfo["t0"]``, ISO UTC).
 
     Examples
     --------
@@ -87,7 +88,7 @@ def spectrogram(ts: TimeSeries, *, nfft: int | None = None, win: Any = DEFAULT_W
     t = ts.toffset + (np.arange(nseg) * step + nfft / 2.0) / ts.fs
     info = {"f": np.fft.rfftfreq(nfft, 1.0 / ts.fs), "t": t, "win": window.name,
             "win_params": dict(window.params), "nfft": nfft, "olap": ov, "noverlap": noverlap,
-            "order": order, "scale": scale, "enbw": window.enbw(ts.fs)}
+            "order": order, "scale": scale, "enbw": window.enbw(ts.fs), "t0": ts.t0.isot}
     return CData._build(p, yunits=scaled_units(ts.yunits, scale), name=f"spectrogram({ts.name})",
                         procinfo=info)
 

@@ -34,7 +34,7 @@ from pyltpda.ssm.blocks import (
     blocks_from_json,
     blocks_json,
 )
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 
 __all__ = ["SSM"]
 
@@ -382,7 +382,7 @@ class SSM(LTPDAObject):
         s["inputs"] = ", ".join(f"{b.name}[{len(b)}]" for b in self._inputs) or "none"
         s["states"] = ", ".join(f"{b.name}[{len(b)}]" for b in self._states) or "none"
         s["outputs"] = ", ".join(f"{b.name}[{len(b)}]" for b in self._outputs) or "none"
-        s["parameters"] = ", ".join(f"{p.name}={p.value:g} {format_unit(p.units)}".strip()
+        s["parameters"] = ", ".join(f"{p.name}={p.value:g} {display_unit(p.units)}".strip()
                                     for p in self._params.values()) or "none"
         return s
 
@@ -402,7 +402,7 @@ class SSM(LTPDAObject):
             for b in blocks:
                 lines.append(f"  {b.name}" + (f"  — {b.description}" if b.description else ""))
                 for p in b.ports:
-                    units = format_unit(p.units) or "-"
+                    units = display_unit(p.units) or "-"
                     lines.append(f"    {b.name}.{p.name} [{units}]"
                                  + (f"  {p.description}" if p.description else ""))
         return "\n".join(lines)
