@@ -144,7 +144,7 @@ def test_to_script_embed_limit():
 def test_describe_and_operations(capsys):
     text = lt.describe("sine")
     assert "amplitude = 1.0" in text and "constructors" in text
-    assert "sine" in capsys.readouterr().out
+    assert capsys.readouterr().out == ""  # returned, not printed (the REPL would show it twice)
     ops = lt.operations()
     assert {"arithmetic", "constructors", "maths", "reductions"} <= set(ops)
     with pytest.raises(HistoryError, match="unknown operation 'nope'"):

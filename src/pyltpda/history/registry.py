@@ -219,10 +219,30 @@ def registry() -> Mapping[str, Operation]:
     return dict(_REGISTRY)
 
 
+class Description(str):
+    """The text of :func:`describe`; the REPL shows it as text (not as a quoted string)."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return str(self)
+
+    def _repr_pretty_(self, printer: Any, cycle: bool) -> None:
+        printer.text(str(self))
+
+
 def describe(name: str, *, file: Any = None) -> str:
     """Describe an operation's parameters, defaults and documentation.
 
-    Returns the text and prints it (to ``file`` if given, else stdout).
+    Returns the text (a ``str`` that the REPL and Jupyter show as text); prints it
+    only when ``file`` is given (e.g. ``file=sys.stdout``).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> text = lt.describe("sine")
+    >>> text.split()[:3]
+    ['sine', '(category:', 'constructors,']
     """
     op = get_operation(name)
     lines = [f"{op.name}  (category: {op.category}, version {op.version})", ""]
@@ -239,8 +259,9 @@ def describe(name: str, *, file: Any = None) -> str:
         lines.append("")
         lines.append("Method of: " + ", ".join(op.methods))
     lines += ["", textwrap.indent(op.doc, "  ")]
-    text = "\n".join(lines)
-    print(text, file=file)
+    text = Description("\n".join(lines))
+    if file is not None:
+        print(text, file=file)
     return text
 
 

@@ -502,8 +502,23 @@ def load_all(path: str | os.PathLike[str]) -> list[LTPDAObject]:
         return _load_stream(fh, size)
 
 
-def load(path: str | os.PathLike[str]) -> Any:
-    """Load ``path``: the object if the file holds one, else the list of objects.
+def load(path: str | os.PathLike[str], *, index: int | None = None) -> Any:
+    """Load the object stored in ``path``; :func:`load_all` gives the list of all of them.
+
+    The rule: ``lt.load`` returns one object, ``lt.load_all`` a list, whatever the
+    file holds.  A file of several objects given to ``lt.load`` still returns the
+    list, with a ``FutureWarning``: that will become an error; use
+    ``lt.load_all(path)`` or ``lt.load(path, index=i)``.
+
+    Parameters
+    ----------
+    path : path
+    index : int, optional
+        Which object of a file of several to return (0-based).
+
+    Returns
+    -------
+    LTPDAObject
 
     Examples
     --------
@@ -515,7 +530,20 @@ def load(path: str | os.PathLike[str]) -> Any:
     Unit("V")
     """
     objs = load_all(path)
-    return objs[0] if len(objs) == 1 else objs
+    if index is not None:
+        if isinstance(index, bool) or not isinstance(index, int) or not -len(objs) <= index < len(objs):
+            from pyltpda.errors import ParameterError
+
+            raise ParameterError(f"index={index!r} but {os.fspath(path)!r} holds {len(objs)} object(s)")
+        return objs[index]
+    if len(objs) == 1:
+        return objs[0]
+    import warnings
+
+    warnings.warn(f"{os.fspath(path)!r} holds {len(objs)} objects: lt.load will return only one object "
+                  "(and refuse files of several); use lt.load_all(path) for the list, or "
+                  "lt.load(path, index=i)", FutureWarning, stacklevel=2)
+    return objs
 
 
 def read_bytes(data: bytes) -> list[LTPDAObject]:

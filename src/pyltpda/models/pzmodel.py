@@ -77,7 +77,7 @@ class PZModel(TransferModel):
     np.float64(-10.0)
     """
 
-    __slots__ = ("_gain", "_poles_s", "_zeros_s")
+    __slots__ = ("_gain", "_poles_s", "_poles_spec", "_zeros_s", "_zeros_spec")
 
     def __new__(cls, gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: float = 0.0,
                 iunits: Any = "", ounits: Any = "", name: str = "", description: str = "") -> PZModel:
@@ -86,14 +86,18 @@ class PZModel(TransferModel):
 
     @classmethod
     def _build(cls, *, gain: float, poles_s: np.ndarray, zeros_s: np.ndarray, delay: float,
-               iunits: Any, ounits: Any, name: str = "", description: str = "") -> PZModel:
+               iunits: Any, ounits: Any, name: str = "", description: str = "",
+               poles_spec: Any = None, zeros_spec: Any = None) -> PZModel:
+        """Validate and build (no history); ``*_spec``: the user's specification, kept for
+        the accessors (the roots are derived from it)."""
         gain = _finite(gain, "gain")
         delay = _finite(delay, "delay")
         poles_s = _tf.clean_conjugates(_tf.as_complex_vector(poles_s, "poles"))
         zeros_s = _tf.clean_conjugates(_tf.as_complex_vector(zeros_s, "zeros"))
         return cls._make(gain=gain, poles_s=readonly(poles_s), zeros_s=readonly(zeros_s), delay=delay,
                          iunits=parse_unit(iunits), ounits=parse_unit(ounits), name=name,
-                         description=description)
+                         description=description, poles_spec=_spec(poles_spec),
+                         zeros_spec=_spec(zeros_spec))
 
     # -- accessors --------------------------------------------------------------------------
     @property
@@ -113,13 +117,17 @@ class PZModel(TransferModel):
 
     @property
     def poles(self) -> list[Any]:
-        """Poles in LTPDA's form: f (Hz) for a real pole, (f, Q) for a complex pair."""
-        return _tf.spec_from_roots(self._poles_s)
+        """Poles as they were given (f in Hz, (f, Q), or a complex s-plane root); for a model
+        made from roots (``from_zpk``, conversions), LTPDA's form: f for a real pole, (f, Q)
+        for a complex pair."""
+        spec = getattr(self, "_poles_spec", None)
+        return list(spec) if spec is not None else _tf.spec_from_roots(self._poles_s)
 
     @property
     def zeros(self) -> list[Any]:
-        """Zeros in LTPDA's form: f (Hz) for a real zero, (f, Q) for a complex pair."""
-        return _tf.spec_from_roots(self._zeros_s)
+        """Zeros as they were given, or in LTPDA's form (see :attr:`poles`)."""
+        spec = getattr(self, "_zeros_spec", None)
+        return list(spec) if spec is not None else _tf.spec_from_roots(self._zeros_s)
 
     @property
     def k(self) -> float:
@@ -152,6 +160,10 @@ class PZModel(TransferModel):
     def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         meta = self._common_meta()
         meta.update(gain=self._gain, delay=self._delay)
+        for key in ("poles_spec", "zeros_spec"):
+            encoded = _spec_json(getattr(self, "_" + key, None))
+            if encoded is not None:
+                meta[key] = encoded
         return meta, {"poles": self._poles_s, "zeros": self._zeros_s}
 
     @classmethod
@@ -159,7 +171,8 @@ class PZModel(TransferModel):
         common = cls._common_from_meta(meta)
         try:
             return cls._build(gain=meta["gain"], poles_s=arrays["poles"], zeros_s=arrays["zeros"],
-                              delay=meta.get("delay", 0.0), **common)
+                              delay=meta.get("delay", 0.0), poles_spec=_spec_from_json(meta.get("poles_spec")),
+                              zeros_spec=_spec_from_json(meta.get("zeros_spec")), **common)
         except (KeyError, ParameterError) as exc:
             raise InvalidObjectError(f"bad PZModel state: {exc}") from None
 
@@ -176,6 +189,67 @@ class PZModel(TransferModel):
         d = f", delay={self._delay:g} s" if self._delay else ""
         return (f"<PZModel {self.name!r}: gain={self._gain:g}, poles={fmt(self.poles)}, "
                 f"zeros={fmt(self.zeros)}{d}, {self._units_text()}>")
+
+
+def _number(v: Any) -> Any:
+    v = v.item() if isinstance(v, np.generic) else v
+    return v if isinstance(v, int | float | complex) and not isinstance(v, bool) else None
+
+
+def _spec(items: Any) -> tuple[Any, ...] | None:
+    """The user's pole/zero specification as a tuple of numbers and (f, Q) tuples (already
+    validated by ``roots_from_spec``); None when it has another form."""
+    if items is None:
+        return None
+    if isinstance(items, np.ndarray):
+        items = [tuple(row) for row in items] if items.ndim == 2 else list(items.reshape(-1))
+    elif isinstance(items, int | float | complex | np.number):
+        items = [items]
+    out: list[Any] = []
+    for item in items:
+        if isinstance(item, tuple | list | np.ndarray):
+            vals = [_number(v) for v in np.asarray(item, dtype=object).reshape(-1)]
+            if any(v is None for v in vals) or len(vals) not in (1, 2):
+                return None
+            out.append(vals[0] if len(vals) == 1 else (vals[0], vals[1]))
+        else:
+            v = _number(item)
+            if v is None:
+                return None
+            out.append(v)
+    return tuple(out)
+
+
+def _spec_json(spec: tuple[Any, ...] | None) -> list[Any] | None:
+    """A JSON form of a specification (complex roots as {"re", "im"}); None if not finite."""
+    if spec is None:
+        return None
+    out: list[Any] = []
+    for item in spec:
+        values = item if isinstance(item, tuple) else (item,)
+        if not all(np.isfinite(v) for v in values):
+            return None
+        if isinstance(item, tuple):
+            out.append(list(item))
+        elif isinstance(item, complex):
+            out.append({"re": item.real, "im": item.imag})
+        else:
+            out.append(item)
+    return out
+
+
+def _spec_from_json(value: Any) -> tuple[Any, ...] | None:
+    if not isinstance(value, list):
+        return None
+    out: list[Any] = []
+    for item in value:
+        if isinstance(item, dict):
+            out.append(complex(float(item["re"]), float(item["im"])))
+        elif isinstance(item, list):
+            out.append(tuple(item))
+        else:
+            out.append(item)
+    return _spec(out)
 
 
 def _record(items: Any) -> Any:
@@ -204,7 +278,7 @@ def _pzmodel_op(gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: floa
     p = _tf.roots_from_spec(poles, "poles")
     z = _tf.roots_from_spec(zeros, "zeros")
     return PZModel._build(gain=gain, poles_s=p, zeros_s=z, delay=delay, iunits=iunits, ounits=ounits,
-                          name=name, description=description)
+                          name=name, description=description, poles_spec=poles, zeros_spec=zeros)
 
 
 @operation("model_from_zpk", category="models", script="function:lt.PZModel.from_zpk")

@@ -23,6 +23,8 @@ in turn) unless states are requested.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 import numpy as np
 
@@ -162,7 +164,7 @@ def real_modal_form(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     return T, d, sup, sub
 
 
-def _simulate_modal(form, B, C, D, U, x0, idx, chunk):
+def _simulate_modal(form, B, C, D, U, x0, idx, chunk, bar=None):
     T, d, sup, sub = form
     Tinv = np.linalg.inv(T)
     BtT = np.ascontiguousarray((Tinv @ B).T)
@@ -185,6 +187,8 @@ def _simulate_modal(form, B, C, D, U, x0, idx, chunk):
                 Y[start:stop] += Uc @ DT
         if idx.size:
             np.matmul(Zc, TsT, out=X[start:stop])
+        if bar is not None:
+            bar.update(stop - start)
     return Y, X, T @ z
 
 
@@ -198,12 +202,13 @@ def _csr(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def simulate_arrays(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, U: np.ndarray,
                     x0: np.ndarray, state_idx: np.ndarray, *, chunk: int = 1 << 16,
-                    method: str = "auto") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    method: str = "auto", bar: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Run the recursion; returns (Y (N, p), X (N, len(state_idx)), final state x[N]).
 
     ``U`` is (N, m).  ``method``: ``"auto"`` (modal when well-conditioned and
     n ≥ 4, else CSR when A is less than 25 % filled and larger than 16 × 16,
-    else dense), ``"modal"``, ``"csr"`` or ``"dense"``.
+    else dense), ``"modal"``, ``"csr"`` or ``"dense"``.  ``bar``: a progress bar
+    advanced by the samples done.
     """
     A = np.ascontiguousarray(A, dtype=np.float64)
     B = np.ascontiguousarray(B, dtype=np.float64)
@@ -221,7 +226,7 @@ def simulate_arrays(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     if method in ("auto", "modal") and (n >= 4 or method == "modal") and N:
         form = real_modal_form(A)
         if form is not None:
-            return _simulate_modal(form, B, C, D, U, x, idx, min(chunk, 8192))
+            return _simulate_modal(form, B, C, D, U, x, idx, min(chunk, 8192), bar)
         if method == "modal":
             raise ValueError("the state matrix is not diagonalisable with a well-conditioned basis")
     sparse = method == "csr" or (method == "auto" and n > 16 and np.count_nonzero(A) < 0.25 * n * n)
@@ -233,6 +238,8 @@ def simulate_arrays(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
             x = _csr_kernel(*mats, U[start:stop], x, idx, Y[start:stop], X[start:stop])
         else:
             x = _dense_kernel(A, B, C, D, U[start:stop], x, idx, Y[start:stop], X[start:stop])
+        if bar is not None:
+            bar.update(stop - start)
     return Y, X, x
 
 

@@ -65,10 +65,11 @@ def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any
     given = [x is not None for x in (noise_cov, noise_psd)]
     if all(given):
         raise ParameterError("give noise_cov or noise_psd, not both")
+    label = "noise"  # the argument the user gave, for the messages
     if isinstance(noise_psd, Mapping):
         if noise is not None:
             raise ParameterError("noise_psd given as a dict: leave noise=None")
-        noise, kind, matrix_arg = noise_psd, "psd", None
+        noise, kind, matrix_arg, label = noise_psd, "psd", None, "noise_psd"
     elif noise_psd is not None or noise_cov is not None:
         kind = "psd" if noise_psd is not None else "cov"
         matrix_arg = noise_psd if noise_psd is not None else noise_cov
@@ -82,13 +83,13 @@ def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any
         idx: list[int] = []
         levels: list[float] = []
         for key, value in noise.items():
-            for i in resolve(key, model.inputs, "noise input"):
+            for i in resolve(key, model.inputs, f"{label} input"):
                 if i in idx:
-                    raise ParameterError(f"noise input {key!r} is given twice")
+                    raise ParameterError(f"{label} input {key!r} is given twice")
                 unit = ports[i].units ** 2 / (u.Hz if kind == "psd" else 1)
-                level = _as_float(value, unit, f"noise[{key!r}]")
+                level = _as_float(value, unit, f"{label}[{key!r}]")
                 if level < 0:
-                    raise ParameterError(f"noise[{key!r}]={value!r} must be non-negative")
+                    raise ParameterError(f"{label}[{key!r}]={value!r} must be non-negative")
                 idx.append(i)
                 levels.append(level)
         return idx, np.diag(levels), kind
@@ -123,7 +124,7 @@ def _factor(cov: np.ndarray) -> np.ndarray:
 def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: Any = None,
              noise_psd: Any = None, constants: Any = None, outputs: Any = None, states: Any = None,
              nsamples: int | None = None, nsecs: float | None = None, x0: Any = None,
-             t0: Any = None, seed: int | None = None) -> dict[str, TimeSeries]:
+             t0: Any = None, seed: int | None = None, progress: bool | None = None) -> dict[str, TimeSeries]:
     """Simulate a discrete model; returns ``{"BLOCK.port": TimeSeries}`` for outputs and states.
 
     Parameters
@@ -157,6 +158,9 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         Start time when no input series is given.
     seed : int, optional
         Seed of the noise generator (drawn and recorded when None).
+    progress : bool, optional
+        Show a progress bar (default: for long simulations, in a terminal or a
+        notebook).  A display option: it never changes the result.
 
     Every returned series carries ``procinfo["final_state"]`` (the state
     after the last sample, in the order of ``procinfo["state_names"]``).
@@ -292,9 +296,14 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         if not np.all(np.isfinite(x)):
             raise ParameterError("x0 must be finite")
 
-    Y, X, xf = _simkernel.simulate_arrays(model.A, model.B[:, order], model.C[out_idx, :],
-                                          model.D[np.ix_(out_idx, order)], U, x,
-                                          np.asarray(state_idx, dtype=np.int64))
+    from pyltpda._progress import progress as progress_bar
+
+    long_run = N * max(n, 1) > 20_000_000
+    enabled = bool(progress) if progress is not None else (None if long_run else False)
+    with progress_bar(total=N, desc="simulate", enabled=enabled) as bar:
+        Y, X, xf = _simkernel.simulate_arrays(model.A, model.B[:, order], model.C[out_idx, :],
+                                              model.D[np.ix_(out_idx, order)], U, x,
+                                              np.asarray(state_idx, dtype=np.int64), bar=bar)
     if series:
         first = series[0][1]
         start, toffset = first.t0, first.toffset
