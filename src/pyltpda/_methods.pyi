@@ -787,7 +787,7 @@ class SSMMethods:
         Recorded operation ``ssm_set_parameters``; see :func:`pyltpda.describe`.
         """
 
-    def simulate(self, inputs: Any = ..., *, noise: Any = ..., noise_cov: Any = ..., noise_psd: Any = ..., constants: Any = ..., outputs: Any = ..., states: Any = ..., nsamples: int | None = ..., nsecs: float | None = ..., x0: Any = ..., t0: Any = ..., seed: int | None = ...) -> dict[str, TimeSeries]:
+    def simulate(self, inputs: Any = ..., *, noise: Any = ..., noise_cov: Any = ..., noise_psd: Any = ..., constants: Any = ..., outputs: Any = ..., states: Any = ..., nsamples: int | None = ..., nsecs: float | None = ..., x0: Any = ..., t0: Any = ..., seed: int | None = ..., progress: bool | None = ...) -> dict[str, TimeSeries]:
         """Simulate a discrete model; returns ``{"BLOCK.port": TimeSeries}`` for outputs and states.
 
         Recorded operation ``ssm_simulate``; see :func:`pyltpda.describe`.

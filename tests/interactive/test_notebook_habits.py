@@ -37,9 +37,13 @@ def test_info_lists_the_segment_start(tmp_path, capsys):
 
 def test_repository_listing_shows_the_segment_start(tmp_path, capsys):
     _, _, rest = _segments()
+    from pyltpda.repository.engine import init_repository
+
     url = f"sqlite:///{tmp_path / 'r.db'}"
+    init_repository(url)
     with lt.Repository(url) as repo:
-        repo.submit(rest, experiment_title="t", experiment_description="d", analysis_description="a")
+        repo.submit(rest, experiment_title="segments", experiment_description="a split series",
+                    analysis_description="listing test")
         (rec,) = repo.query(name="x12")
     assert rec.start == "2016-03-01T00:33:20.000"
     assert "start=2016-03-01T00:33:20.000" in str(rec)
@@ -126,3 +130,14 @@ def test_progress_bars_show_in_notebooks(monkeypatch):
     finally:
         bar.close()
     assert isinstance(_progress.progress(total=3, desc="x", enabled=False), _progress._Silent)
+
+
+def test_simulate_shows_progress_that_is_not_recorded(capsys):
+    m = lt.ssm_model("HARMONIC_OSC_1D").discretize(0.1, method="zoh")
+    out = m.simulate(constants={"COMMAND.Force": 1.0}, nsamples=3000, progress=True)
+    assert "simulate" in capsys.readouterr().err  # the bar (tqdm writes to stderr)
+    y = out["HARMONIC_OSC_1D.position"]
+    assert "progress" not in y.history.steps()[-1].params
+    quiet = m.simulate(constants={"COMMAND.Force": 1.0}, nsamples=3000)
+    assert quiet["HARMONIC_OSC_1D.position"].equals(y)
+    assert lt.rebuild(y).equals(y)

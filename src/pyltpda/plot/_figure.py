@@ -73,7 +73,7 @@ class Figure(_MplFigure):
     (True, b'\\x89PNG')
     """
 
-    def show(self, warn: bool = True, block: bool | None = None) -> None:  # type: ignore[override]
+    def show(self, warn: bool = True, block: bool | None = None) -> None:
         """Show the figure: inline in Jupyter, in a window with an interactive backend.
 
         Parameters
@@ -117,7 +117,7 @@ class Figure(_MplFigure):
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float] | None = None,
-               sharex: bool | str = False, squeeze: bool = False) -> tuple[Figure, Any]:
+               sharex: Any = False, squeeze: bool = False) -> tuple[Figure, Any]:
     """A new :class:`Figure` with a grid of axes (a 2-D array unless ``squeeze``)."""
     if figsize is None:
         figsize = (8.0, 3.0 + 2.2 * (nrows - 1))

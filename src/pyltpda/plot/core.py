@@ -375,7 +375,7 @@ def iplot(*objs: Any, axes: Any = None, arrangement: str = "auto", title: str | 
     ylims = _panel_limits(ylim, len(panels))
 
     row = 0
-    value_axes: list[Any] = []
+    fits: list[tuple[Any, bool, bool]] = []  # (axes, log y, limits given)
     for p, members in enumerate(panels):
         axs = flat[row: row + (2 if complex_panel[p] else 1)]
         row += len(axs)
@@ -403,10 +403,12 @@ def iplot(*objs: Any, axes: Any = None, arrangement: str = "auto", title: str | 
                 ax.set_ylabel(axis_label(_quantity_label(gtraces, fallback), gtraces[0].unit))
             if logy_:
                 ax.set_yscale("log")
-                _fit_log_limits(ax)
-            if ylims[p] is not None:
-                ax.set_ylim(*ylims[p])
-            value_axes.append(ax)
+            limits = ylims[p]
+            if limits is not None:
+                ax.set_ylim(*limits)
+            fits.append((ax, logy_, limits is not None))
+            if len(axs) == 2 and g == 0:
+                fits.append((axs[1], False, False))
         if legend:
             handles, names = [], []
             for ax in ax_for_group:
@@ -424,6 +426,9 @@ def iplot(*objs: Any, axes: Any = None, arrangement: str = "auto", title: str | 
             ax.set_xscale(xscale)
         if xlim is not None:
             ax.set_xlim(*xlim)
+    for ax, log, given in fits:
+        if not given and (log or xlim is not None):
+            _fit_limits(ax, log, xlim)
     flat[-1].set_xlabel(xlabel)
     for ax in flat[:-1]:
         if not ax.get_shared_x_axes().joined(ax, flat[-1]):
@@ -442,28 +447,41 @@ def _panel_limits(ylim: Any, npanels: int) -> list[tuple[float, float] | None]:
     return [pair] * npanels
 
 
-def _fit_log_limits(ax: Any) -> None:
-    """On a log axis, scale to the lines and the positive part of the bands (not the floor
-    to which a band with a lower bound <= 0 is drawn)."""
+def _visible(x: Any, y: Any, log: bool, xr: tuple[float, float] | None) -> np.ndarray:
+    xa, ya = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    keep = np.isfinite(ya)
+    if xr is not None:
+        keep &= (xa >= xr[0]) & (xa <= xr[1])
+    if log:
+        keep &= ya > 0
+    return np.asarray(ya[keep])
+
+
+def _fit_limits(ax: Any, log: bool, xr: tuple[float, float] | None) -> None:
+    """Scale y to what is visible: the lines (within ``xr``) and their bands; on a log axis
+    only the positive values, and bands no more than three decades below the lines (a band
+    whose lower bound is <= 0 runs off the bottom instead of squashing the data)."""
     from matplotlib.collections import PolyCollection
 
-    values: list[np.ndarray] = []
-    for line in ax.lines:
-        y = np.asarray(line.get_ydata(), dtype=float)
-        values.append(y[np.isfinite(y) & (y > 0)])
-    for coll in ax.collections:
-        if isinstance(coll, PolyCollection):
-            for path in coll.get_paths():
-                y = path.vertices[:, 1]
-                values.append(y[np.isfinite(y) & (y > 0)])
-    data = np.concatenate(values) if values else np.zeros(0)
-    lines_only = np.concatenate(list(values[: len(ax.lines)])) if ax.lines else data
-    if lines_only.size:
-        lo = float(lines_only.min())
-        band = data[data >= lo * 1e-3] if data.size else lines_only  # bands within 3 decades
-        lo, hi = float(min(lo, band.min())), float(max(lines_only.max(), band.max()))
+    lines = [_visible(ln.get_xdata(), ln.get_ydata(), log, xr) for ln in ax.lines]
+    vertices: list[Any] = [np.asarray(path.vertices) for coll in ax.collections
+                           if isinstance(coll, PolyCollection) for path in coll.get_paths()]
+    bands = [_visible(v[:, 0], v[:, 1], log, xr) for v in vertices]
+    ys = np.concatenate(lines) if lines else np.zeros(0)
+    if not ys.size:
+        return
+    lo, hi = float(ys.min()), float(ys.max())
+    band = np.concatenate(bands) if bands else np.zeros(0)
+    if log:
+        band = band[band >= lo * 1e-3]
+    if band.size:
+        lo, hi = min(lo, float(band.min())), max(hi, float(band.max()))
+    if log:
         pad = (hi / lo) ** 0.04 if hi > lo else 2.0
         ax.set_ylim(lo / pad, hi * pad)
+    else:
+        span = (hi - lo) or abs(hi) or 1.0
+        ax.set_ylim(lo - 0.05 * span, hi + 0.05 * span)
 
 
 def bode(*objs: Any, f: Any = None, **kwargs: Any) -> Any:

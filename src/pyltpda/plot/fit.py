@@ -112,7 +112,6 @@ def fit_residuals(data: Any, model: Any, *, normalized: bool | None = None, axes
     if axes is None:
         fig, grid = new_figure(2, 1, sharex=True, figsize=(8.0, 5.5))
         top, bottom = grid[0, 0], grid[1, 0]
-        fig.get_layout_engine().set(h_pad=0.02)  # type: ignore[union-attr]
     else:
         top, bottom = target_axes(axes, 2, "fit_residuals")
         fig = figure_of(top)
@@ -128,7 +127,8 @@ def fit_residuals(data: Any, model: Any, *, normalized: bool | None = None, axes
     top.set_ylabel(axis_label("Magnitude" if cplx else "Value", data.yunits))
     resid = y - m
     if normalized:
-        r = np.abs(resid) / dy if cplx else resid.real / dy  # type: ignore[operator]
+        assert dy is not None
+        r = np.abs(resid) / dy if cplx else resid.real / dy
         rlabel = "Normalised residual [σ]"
     elif cplx:
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -46,10 +46,13 @@ class ObjectRecord:
     submitted: datetime
     submitter: str
     history: str
+    start: str | None = None  #: ISO UTC time of the first sample (time series)
 
     def __str__(self) -> str:
         extra = []
-        if self.t0 is not None:
+        if self.start is not None:
+            extra.append(f"start={self.start}")
+        if self.t0 is not None and self.t0 != self.start:
             extra.append(f"t0={self.t0}")
         if self.fs is not None:
             extra.append(f"fs={self.fs:g} Hz")
@@ -98,11 +101,17 @@ class Lineage:
 _RECORD_COLS = [objects.c.id, objects.c.uuid, objects.c.type, objects.c.name, objects.c.description,
                 objects.c.yunits, objects.c.xunits, objects.c.nsamples, objects.c.fs, objects.c.t0,
                 objects.c.nsecs, objects.c.fmin, objects.c.fmax, objects.c.model_type,
-                objects.c.submitted, objects.c.submitter, objects.c.history]
+                objects.c.submitted, objects.c.submitter, objects.c.history, objects.c.t_start]
 
 
 def _record(row: Any) -> ObjectRecord:
-    return ObjectRecord(*row)
+    *fields, t_start = row
+    start = None
+    if t_start is not None:
+        from astropy.time import Time
+
+        start = str(Time(float(t_start), format="unix", scale="utc").isot)
+    return ObjectRecord(*fields, start=start)
 
 
 def _escape_like(text: str) -> str:
