@@ -48,6 +48,7 @@ catalogue: $(STAMP)
 	$(VENV)/bin/pyltpda catalogue --output docs/catalogue.md
 
 docs: $(STAMP_TEST) catalogue
+	MPLBACKEND=Agg $(PY) scripts/docs_images.py docs/plotting.md
 	$(VENV)/bin/mkdocs build --strict --site-dir site
 
 clean:

@@ -16,6 +16,7 @@ nav:
   - Files: files.md
   - Preprocessing: preprocessing.md
   - Spectral estimation: spectral.md
+  - Plotting: plotting.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
   - Repositories: repository.md

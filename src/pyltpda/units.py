@@ -76,7 +76,7 @@ def _parse_string(text: str) -> u.UnitBase:
             try:
                 base = u.Unit(name, parse_strict="raise")
             except ValueError as exc:
-                raise UnitsError(f"unit {text!r}: unknown unit {name!r}") from exc
+                raise UnitsError(f"unit {text!r}: unknown unit {name!r}{_unit_hint(name)}") from exc
             if exp is not None and "/" not in exp and any(c in exp for c in ".eE"):
                 result = result * base ** float(exp)  # a decimal power, as written
                 continue
@@ -87,6 +87,13 @@ def _parse_string(text: str) -> u.UnitBase:
         return u.Unit(text, parse_strict="raise")
     except ValueError as exc:
         raise UnitsError(f"cannot parse unit {text!r}: {exc}") from exc
+
+
+def _unit_hint(name: str) -> str:
+    from pyltpda._suggest import did_you_mean
+
+    names = [*u.get_current_unit_registry().registry, *(a for a in _ALIASES if a)]
+    return did_you_mean(name, names)
 
 
 def parse_unit(value: Any) -> u.UnitBase:

@@ -85,26 +85,48 @@ def _catalogue(args: argparse.Namespace) -> int:
     return 0
 
 
+_DESCRIPTION = """pyltpda: analysis of data from precision experiments (LISA Pathfinder, LISA,
+torsion pendulums), with replayable history.
+
+Files are pyltpda's native .lt files (obj.save(path) in Python)."""
+
+_EPILOG = "Run 'pyltpda COMMAND --help' for the options of a command."
+
+
+def _command(sub: argparse._SubParsersAction, name: str, text: str) -> argparse.ArgumentParser:
+    parser: argparse.ArgumentParser = sub.add_parser(name, help=text, description=text[:1].upper() + text[1:] + ".")
+    return parser
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pyltpda", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("info", help="summary and history steps of a file")
-    p.add_argument("file")
+    from pyltpda._version import __version__
+    from pyltpda.demos import PARTS
+
+    parser = argparse.ArgumentParser(prog="pyltpda", description=_DESCRIPTION, epilog=_EPILOG,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"pyltpda {__version__}",
+                        help="print pyltpda's version and exit")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p = _command(sub, "info", "summary and history steps of every object in a file")
+    p.add_argument("file", help="a native .lt file")
     p.set_defaults(func=_info)
-    p = sub.add_parser("script", help="print the rebuild script of an object in a file")
-    p.add_argument("file")
-    p.add_argument("--index", type=int, default=0)
-    p.add_argument("-o", "--output")
+    p = _command(sub, "script", "print the Python script that rebuilds an object of a file")
+    p.add_argument("file", help="a native .lt file")
+    p.add_argument("--index", type=int, default=0, help="which object of the file (0-based; default 0)")
+    p.add_argument("-o", "--output", help="write the script to this file instead of printing it")
     p.set_defaults(func=_script)
-    p = sub.add_parser("rebuild", help="rebuild the objects of a file; report equal or the differences")
-    p.add_argument("file")
+    p = _command(sub, "rebuild", "rebuild the objects of a file from their history; report equal or the "
+                                 "differences (exit status 1 when any differs)")
+    p.add_argument("file", help="a native .lt file")
     p.set_defaults(func=_rebuild)
-    p = sub.add_parser("demo", help="run the demonstration analysis")
-    p.add_argument("--output", default="demo-output")
-    p.add_argument("--parts", nargs="*")
+    p = _command(sub, "demo", "run the demonstration analysis and check its results")
+    p.add_argument("--output", default="demo-output", help="folder for the demo's files and figures "
+                                                            "(default demo-output)")
+    p.add_argument("--parts", nargs="*", choices=PARTS, metavar="PART",
+                   help=f"run only these parts, in the order given (default all: {' '.join(PARTS)})")
     p.set_defaults(func=_demo)
-    p = sub.add_parser("catalogue", help="write the method catalogue (Markdown) from the registry")
-    p.add_argument("-o", "--output")
+    p = _command(sub, "catalogue", "write the method catalogue (Markdown) from the registry")
+    p.add_argument("-o", "--output", help="write it to this file instead of printing it")
     p.set_defaults(func=_catalogue)
     import pyltpda  # noqa: F401  (lets subpackages register their commands)
 

@@ -44,6 +44,13 @@ class DemoContext:
 
 
 def run_demo(output: Path, parts: list[str] | None = None) -> DemoContext:
+    unknown = [p for p in parts or () if p not in PARTS]
+    if unknown:
+        from pyltpda._suggest import did_you_mean
+        from pyltpda.errors import ParameterError
+
+        raise ParameterError(f"demo part {unknown[0]!r} does not exist{did_you_mean(unknown[0], PARTS)} "
+                             f"(parts: {', '.join(PARTS)})")
     output.mkdir(parents=True, exist_ok=True)
     ctx = DemoContext(output=output)
     for part in parts or PARTS:

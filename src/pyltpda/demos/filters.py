@@ -9,23 +9,9 @@ from pyltpda.demos import DemoContext
 
 
 def _bode(model: lt.PZModel, flt: lt.MIIR, f: np.ndarray):
-    from matplotlib.figure import Figure
-
-    ra, rd = model.resp(f), flt.resp(f)
-    fig = Figure(figsize=(8, 6), layout="constrained")
-    ax1, ax2 = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2, sharex=None)
-    ax1.loglog(ra.f, np.abs(ra.y), label=f"{model.name} (analog)")
-    ax1.loglog(rd.f, np.abs(rd.y), "--", label=f"MIIR at fs={flt.fs:g} Hz (bilinear)")
-    ax1.set_ylabel(f"Magnitude [{lt.format_unit(ra.yunits) or '1'}]")
-    ax1.legend()
-    ax1.grid(True, which="both", alpha=0.3)
-    ax2.semilogx(ra.f, np.degrees(np.unwrap(np.angle(ra.y))))
-    ax2.semilogx(rd.f, np.degrees(np.unwrap(np.angle(rd.y))), "--")
-    ax2.set_xlabel("Frequency [Hz]")
-    ax2.set_ylabel("Phase [deg]")
-    ax2.grid(True, which="both", alpha=0.3)
-    fig.suptitle("Bode plot of the pole-zero model and its digital filter")
-    return fig
+    return lt.plot.bode(model, flt, f=f, labels=[f"{model.name} (analog)", f"MIIR at fs={flt.fs:g} Hz (bilinear)"],
+                        linestyles=["-", "--"],
+                        title="Bode plot of the pole-zero model and its digital filter")
 
 
 def run(ctx: DemoContext) -> None:

@@ -29,18 +29,9 @@ def run(ctx: DemoContext) -> None:
     ctx.check(abs(ratio - 1) < 0.1, f"LPSD and PSD agree on the noise floor (ratio {ratio:.3f})")
     ctx.check(lt.rebuild(lpsd).equals(lpsd), "the LPSD rebuilds from its history bit for bit")
 
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    ax = fig.add_subplot(1, 1, 1)
-    unit = lt.format_unit(data.yunits)
-    ax.loglog(psd.f[1:], np.sqrt(psd.y[1:]), lw=0.8, color="0.6", label=f"Welch ASD (navs={psd.navs})")
-    ax.loglog(lpsd.f, np.sqrt(lpsd.y), lw=1.4, color="C3", label="LPSD ASD (log-frequency bins)")
-    ax.set_xlabel("Frequency [Hz]")
-    ax.set_ylabel(f"ASD [{unit} Hz^-1/2]")
-    ax.set_title(f"{data.name}: Welch and LPSD")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    fig = lt.iplot(psd, lpsd, colors=["0.6", "C3"], linewidths=[0.8, 1.4],
+                   labels=[f"Welch PSD (navs={psd.navs})", "LPSD (log-frequency bins)"],
+                   title=f"{data.name}: Welch and LPSD")
     path = ctx.output / "spectral_psd_lpsd.png"
     fig.savefig(path, dpi=110)
     ctx.say(f"  wrote {path}")

@@ -10,7 +10,6 @@ the predicted one, and plots the open- and closed-loop Bode responses.
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.figure import Figure
 from scipy import signal
 
 import pyltpda as lt
@@ -62,19 +61,9 @@ def run(ctx: DemoContext) -> None:
     open_loop = plant.bode("COMMAND.Force", POS, f=fb)[f"COMMAND.Force->{POS}"]
     closed = loop.bode("FORCE_NOISE.F", POS, f=fb)[f"FORCE_NOISE.F->{POS}"]
     closed_d = dloop.bode("FORCE_NOISE.F", POS, f=fb)[f"FORCE_NOISE.F->{POS}"]
-    fig = Figure(figsize=(8, 6))
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    for h, label, style in ((open_loop, "plant F → x", "-"), (closed, "closed loop F_dist → x", "-"),
-                            (closed_d, "closed loop, discretised (10 Hz)", "--")):
-        ax1.loglog(h.f, np.abs(h.y), style, label=label)
-        ax2.semilogx(h.f, np.degrees(np.angle(h.y)), style)
-    ax1.set_ylabel(f"|H| [{lt.format_unit(closed.yunits)}]")
-    ax2.set_ylabel("phase [deg]")
-    ax2.set_xlabel("frequency [Hz]")
-    ax1.legend(fontsize=8)
-    ax1.grid(True, which="both", alpha=0.3)
-    ax2.grid(True, which="both", alpha=0.3)
-    fig.suptitle("HARMONIC_OSC_1D with a PD controller")
+    fig = lt.plot.bode(open_loop, closed, closed_d, linestyles=["-", "-", "--"],
+                       labels=["plant F → x", "closed loop F_dist → x", "closed loop, discretised (10 Hz)"],
+                       title="HARMONIC_OSC_1D with a PD controller")
     path = ctx.output / "ssm_bode.png"
     fig.savefig(path)
     ctx.say(f"  wrote {path}")

@@ -16,6 +16,7 @@ from pyltpda.models.pzmodel import PZModel
 from pyltpda.models.rational import ParFrac, Rational
 from pyltpda.objects.base import readonly
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import derived
 
 __all__ = ["resp"]
 
@@ -52,4 +53,4 @@ def resp(model: Any, f: Any = None, *, f1: float | None = None, f2: float | None
     y = readonly(np.asarray(y, dtype=complex), copy=False)
     fr = readonly(freqs, copy=False)  # our own copy (or an already read-only grid)
     return FrequencySeries._build(y, f=fr, yunits=model.units, fs=model._fs_of_response(),
-                                  name=f"resp({model.name})" if model.name else "resp")
+                                  name=derived("resp", model.name))

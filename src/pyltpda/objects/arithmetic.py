@@ -20,7 +20,8 @@ from pyltpda.errors import ParameterError, UnitsError, XAxisError
 from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject, Series
-from pyltpda.units import DIMENSIONLESS, format_unit, parse_unit
+from pyltpda.objects.naming import derived
+from pyltpda.units import DIMENSIONLESS, display_unit, format_unit, parse_unit
 
 __all__ = ["add", "div", "mul", "neg", "power", "sub"]
 
@@ -88,14 +89,11 @@ def _result(container: DataObject, y: Any, dy: Any, unit: u.UnitBase, a: _Operan
     return container._replace(y=y, dy=dy, yunits=unit)
 
 
-def _scale_to(src: u.UnitBase, dst: u.UnitBase, where: str, verb: str) -> float:
-    if src == dst:
-        return 1.0
-    try:
-        return float(src.to(dst))
-    except u.UnitConversionError:
-        raise UnitsError(f"cannot {verb} [{format_unit(src) or 'dimensionless'}] and "
-                         f"[{format_unit(dst) or 'dimensionless'}] ({where})") from None
+def _what(op: _Operand) -> str:
+    """How an operand reads in a message: ``TimeSeries 'x12'``, ``a Quantity``, ``a number``."""
+    if op.obj is not None:
+        return f"{type(op.obj).__name__} {op.obj.name!r}" if op.obj.name else f"an unnamed {type(op.obj).__name__}"
+    return "a Quantity" if op.unit is not None else "a number"
 
 
 def _additive(a_value: Any, b_value: Any, sign: float, opname: str) -> Any:
@@ -105,7 +103,13 @@ def _additive(a_value: Any, b_value: Any, sign: float, opname: str) -> Any:
     unit = a.unit if a.unit is not None else (b.unit if b.unit is not None else DIMENSIONLESS)
     by, bdy = b.y, b.dy
     if a.unit is not None and b.unit is not None and a.unit != b.unit:
-        k = _scale_to(b.unit, a.unit, f"{opname}", verb)
+        try:
+            k = float(b.unit.to(a.unit))
+        except u.UnitConversionError:
+            ua, ub = display_unit(a.unit) or "dimensionless", display_unit(b.unit) or "dimensionless"
+            sym = "+" if sign > 0 else "-"
+            raise UnitsError(f"cannot {verb} [{ua}] and [{ub}]: {_what(a)} [{ua}] {sym} "
+                             f"{_what(b)} [{ub}] ({opname})") from None
         by = by * k
         bdy = None if bdy is None else bdy * abs(k)
     y = a.y + by if sign > 0 else a.y - by
@@ -258,7 +262,7 @@ def _angle_scale(obj: DataObject, fname: str) -> float:
         return float(obj.yunits.to(u.rad))
     except u.UnitConversionError:
         raise UnitsError(f"{fname}: needs an angle or a dimensionless input, got "
-                         f"[{format_unit(obj.yunits)}]") from None
+                         f"{_what(_Operand(obj, 'obj'))} in [{display_unit(obj.yunits)}]") from None
 
 
 def _dimensionless_scale(obj: DataObject, fname: str) -> float:
@@ -268,7 +272,8 @@ def _dimensionless_scale(obj: DataObject, fname: str) -> float:
     try:
         return float(obj.yunits.to(DIMENSIONLESS, equivalencies=u.dimensionless_angles()))
     except u.UnitConversionError:
-        raise UnitsError(f"{fname}: needs a dimensionless input, got [{format_unit(obj.yunits)}]") from None
+        raise UnitsError(f"{fname}: needs a dimensionless input, got {_what(_Operand(obj, 'obj'))} "
+                         f"in [{display_unit(obj.yunits)}]") from None
 
 
 def _zero_if_real(gain: Callable) -> Callable:
@@ -368,7 +373,12 @@ def to_units(obj: Any, units: Any) -> Any:
     1500.0
     """
     target = parse_unit(units)
-    k = _scale_to(obj.yunits, target, "to_units", "convert between")
+    try:
+        k = 1.0 if obj.yunits == target else float(obj.yunits.to(target))
+    except u.UnitConversionError:
+        raise UnitsError(f"to_units: cannot convert {_what(_Operand(obj, 'obj'))} from "
+                         f"[{display_unit(obj.yunits) or 'dimensionless'}] to "
+                         f"[{display_unit(target) or 'dimensionless'}]") from None
     return _result(obj, obj.y * k, None if obj.dy is None else obj.dy * abs(k), target,
                    _Operand(obj, "obj"), _Operand(obj, "obj"))
 
@@ -397,7 +407,7 @@ def _make_reduction(rname: str, func: Callable, unit_rule: Callable, err: Callab
         value = func(obj.y, axis=axis)
         dy = None if (err is None or obj.dy is None) else err(obj.dy, axis)
         return CData._build(np.asarray(value), yunits=unit_rule(obj.yunits), dy=dy,
-                            name=f"{rname}({obj.name})")
+                            name=derived(rname, obj.name))
 
     reduction.__name__ = rname
     reduction.__doc__ = (f"The {rname} of the data, as a CData with units.\n\n"

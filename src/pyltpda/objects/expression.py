@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._suggest import did_you_mean
 from pyltpda.errors import ParameterError
 
 __all__ = ["CONSTANTS", "FUNCTIONS", "evaluate", "validate"]
@@ -98,8 +99,9 @@ class _Walker:
                 return self.variables[node.id]
             if node.id in CONSTANTS:
                 return CONSTANTS[node.id]
-            allowed = ", ".join(sorted(set(self.variables) | set(CONSTANTS)))
-            raise ParameterError(f"expression: unknown name {node.id!r} (allowed: {allowed})")
+            names = sorted(set(self.variables) | set(CONSTANTS))
+            hint = did_you_mean(node.id, [*names, *FUNCTIONS])
+            raise ParameterError(f"expression: unknown name {node.id!r}{hint} (allowed: {', '.join(names)})")
         if isinstance(node, ast.BinOp):
             if type(node.op) in _BOOL:
                 return _BOOL[type(node.op)](self.visit(node.left, d), self.visit(node.right, d))
@@ -128,9 +130,7 @@ class _Walker:
             return result
         if isinstance(node, ast.Call):
             if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
-                fname = node.func.id if isinstance(node.func, ast.Name) else ast.dump(node.func)[:40]
-                raise ParameterError(f"expression: function {fname!r} is not allowed "
-                                     f"(allowed: {', '.join(sorted(FUNCTIONS))})")
+                raise ParameterError(_call_refused(node.func))
             if node.keywords:
                 raise ParameterError("expression: keyword arguments are not allowed")
             args = [self.visit(a, d) for a in node.args]
@@ -141,4 +141,33 @@ class _Walker:
             except (TypeError, ValueError) as exc:
                 raise ParameterError(f"expression: {node.func.id}(...) with {len(args)} "
                                      f"argument(s): {exc}") from None
-        raise ParameterError(f"expression: {type(node).__name__} is not allowed")
+        raise ParameterError(f"expression: {_source(node)!r} is not allowed "
+                             f"({_KINDS.get(type(node).__name__, type(node).__name__)}); use numbers, t, "
+                             "arithmetic, comparisons and the allowed functions")
+
+
+_KINDS = {"Attribute": "attribute access", "Subscript": "indexing", "Lambda": "a lambda",
+          "List": "a list", "Tuple": "a tuple", "Set": "a set", "Dict": "a dict",
+          "ListComp": "a comprehension", "SetComp": "a comprehension", "DictComp": "a comprehension",
+          "GeneratorExp": "a generator", "IfExp": "a conditional expression (use where(...))",
+          "BoolOp": "and/or (use & and |)", "Starred": "unpacking", "JoinedStr": "a string",
+          "NamedExpr": "an assignment", "Await": "await", "Yield": "yield", "Slice": "a slice"}
+
+
+def _source(node: ast.AST, limit: int = 40) -> str:
+    """The expression text of ``node`` (shortened), never a dump of the syntax tree."""
+    try:
+        text = ast.unparse(node)
+    except Exception:  # pragma: no cover - unparse handles every expression node
+        text = type(node).__name__
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _call_refused(func: ast.AST) -> str:
+    allowed = ", ".join(sorted(FUNCTIONS))
+    if isinstance(func, ast.Attribute) and func.attr in FUNCTIONS:
+        return (f"expression: {_source(func)}(...) is not allowed: call functions by their bare "
+                f"name, e.g. {func.attr}(t) (allowed: {allowed})")
+    if isinstance(func, ast.Name):
+        return f"expression: function {func.id!r} is not allowed{did_you_mean(func.id, FUNCTIONS)} (allowed: {allowed})"
+    return f"expression: calling {_source(func)!r} is not allowed (allowed functions: {allowed})"

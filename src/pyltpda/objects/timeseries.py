@@ -33,10 +33,13 @@ def as_time(value: Any, name: str = "t0") -> Time:
         return value.utc
     if isinstance(value, str):
         try:
-            return Time(value, scale="utc")
-        except ValueError as exc:
-            raise ParameterError(f"{name}={value!r} is not a time: {exc}") from None
-    if isinstance(value, int | float | np.number):
+            return Time(value.strip(), scale="utc")
+        except ValueError:
+            # astropy lists every format it tried: ten lines that do not say what to type
+            raise ParameterError(f"{name}={value!r} is not a time: give an ISO UTC time such as "
+                                 "'2016-03-01T12:00:00' or '2016-03-01', an astropy Time, "
+                                 "or GPS seconds") from None
+    if isinstance(value, int | float | np.number) and not isinstance(value, bool):
         return Time(float(value), format="gps").utc
     raise ParameterError(f"{name}={value!r} is not a time (Time, ISO string or GPS seconds)")
 

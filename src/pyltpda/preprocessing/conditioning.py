@@ -15,6 +15,7 @@ from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import derived
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
 from pyltpda.preprocessing import _kernels as K
@@ -160,7 +161,7 @@ def integrate(ts: Any, *, method: str = "trapezoid", initial: float = 0.0) -> An
     units = ts.yunits * ts.xunits
     if method == "trapezoid":
         val = _integrate.trapezoid(ts.y, ts.x)
-        return CData._build(np.asarray(val), yunits=units, name=f"integral({ts.name})")
+        return CData._build(np.asarray(val), yunits=units, name=derived("integral", ts.name))
     if method == "cumulative":
         y = _integrate.cumulative_trapezoid(ts.y, ts.x, initial=0.0) + float(initial)
         return like(ts, y, yunits=units)

@@ -12,6 +12,7 @@ from scipy import signal as _signal
 from pyltpda.errors import ParameterError, ParameterTypeError, XAxisError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import part
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
 from pyltpda.preprocessing import _kernels as K
@@ -493,9 +494,9 @@ def heterodyne(ts: TimeSeries, f0: float, *, bandwidth: float | None = None, ord
     z = z[::k]
     fs_out = ts.fs / k
     if output == "complex":
-        return like(ts, z, fs=fs_out, dy=None, name=f"heterodyne({ts.name}, {f0:g} Hz)")
-    return [like(ts, z.real, fs=fs_out, name=f"I({ts.name}, {f0:g} Hz)"),
-            like(ts, z.imag, fs=fs_out, name=f"Q({ts.name}, {f0:g} Hz)")]
+        return like(ts, z, fs=fs_out, dy=None, name=ts.name)
+    return [like(ts, z.real, fs=fs_out, name=part(ts.name, "I")),
+            like(ts, z.imag, fs=fs_out, name=part(ts.name, "Q"))]
 
 
 @operation("delay", category="preprocessing", methods=(TimeSeries,))

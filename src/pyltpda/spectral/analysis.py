@@ -23,6 +23,7 @@ from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import derived, part
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral._common import (
     check_positive_int,
@@ -88,7 +89,7 @@ def spectrogram(ts: TimeSeries, *, nfft: int | None = None, win: Any = DEFAULT_W
     info = {"f": np.fft.rfftfreq(nfft, 1.0 / ts.fs), "t": t, "win": window.name,
             "win_params": dict(window.params), "nfft": nfft, "olap": ov, "noverlap": noverlap,
             "order": order, "scale": scale, "enbw": window.enbw(ts.fs), "t0": ts.t0.isot}
-    return CData._build(p, yunits=scaled_units(ts.yunits, scale), name=f"spectrogram({ts.name})",
+    return CData._build(p, yunits=scaled_units(ts.yunits, scale), name=derived("spectrogram", ts.name),
                         procinfo=info)
 
 
@@ -167,7 +168,7 @@ def getdof(spectrum: FrequencySeries) -> FrequencySeries:
     """
     dof = _spectrum_dof(spectrum, "getdof")
     return FrequencySeries._build(dof, f=spectrum.f, yunits="", fs=spectrum.fs,
-                                  name=f"dof({spectrum.name})")
+                                  name=derived("dof", spectrum.name))
 
 
 @operation("psdconf", category="spectral", methods=(FrequencySeries,))
@@ -211,8 +212,8 @@ def psdconf(spectrum: FrequencySeries, *, conf: float = 95.0) -> tuple[Frequency
         lower, upper = np.sqrt(lower), np.sqrt(upper)
     info = {"conf": float(conf), "dof": dof}
     common = {"f": spectrum.f, "yunits": spectrum.yunits, "fs": spectrum.fs}
-    return (FrequencySeries._build(lower, name=f"lower{conf:g}%({spectrum.name})", procinfo=info, **common),
-            FrequencySeries._build(upper, name=f"upper{conf:g}%({spectrum.name})", procinfo=info, **common))
+    return (FrequencySeries._build(lower, name=part(spectrum.name, f"lower {conf:g}%"), procinfo=info, **common),
+            FrequencySeries._build(upper, name=part(spectrum.name, f"upper {conf:g}%"), procinfo=info, **common))
 
 
 @operation("linedetect", category="spectral", methods=(FrequencySeries,))
@@ -278,5 +279,5 @@ def linedetect(spectrum: FrequencySeries, *, thresh: float = 10.0, bw: int = 21,
     sel = np.array(peaks, dtype=np.int64)
     info = {"ratio": ratio[sel], "floor": floor[sel], "index": sel, "thresh": float(thresh), "bw": bw}
     return FrequencySeries._build(y[sel], f=f[sel], yunits=spectrum.yunits, fs=spectrum.fs,
-                                  name=f"lines({spectrum.name})", procinfo=info)
+                                  name=derived("lines", spectrum.name), procinfo=info)
 

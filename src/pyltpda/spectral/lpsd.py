@@ -26,6 +26,7 @@ from pyltpda._progress import progress as progress_bar
 from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import derived
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral._common import (
     check_olap,
@@ -201,7 +202,7 @@ def lpsd(ts: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2, lm
         y, dy = to_amplitude(y, dy)
     info["scale"] = scale
     return FrequencySeries._build(y, f=p.f, yunits=scaled_units(ts.yunits, scale), fs=ts.fs, dy=dy,
-                                  enbw=_enbw(sums, ts.fs), navs=_frozen(p.K), name=f"l{scale.lower()}({ts.name})",
+                                  enbw=_enbw(sums, ts.fs), navs=_frozen(p.K), name=derived(f"l{scale.lower()}", ts.name),
                                   procinfo=info)
 
 
@@ -232,7 +233,7 @@ def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 100
     info["scale"] = scale
     unit = ts.yunits * other.yunits / (u.Hz if scale == "PSD" else 1)
     return FrequencySeries._build(c, f=p.f, yunits=unit, fs=ts.fs, dy=dc, enbw=_enbw(sums, ts.fs),
-                                  navs=_frozen(p.K), name=f"lcpsd({ts.name},{other.name})", procinfo=info)
+                                  navs=_frozen(p.K), name=derived("lcpsd", ts.name, other.name), procinfo=info)
 
 
 
@@ -271,7 +272,7 @@ def ltfe(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000
         dy = np.abs(t) * np.sqrt((1.0 - g2) / (2.0 * p.K * g2))
     dy = np.where(np.isfinite(dy), dy, 0.0)
     return FrequencySeries._build(t, f=p.f, yunits=other.yunits / ts.yunits, fs=ts.fs, dy=dy,
-                                  enbw=_enbw(sums, ts.fs), navs=_frozen(p.K), name=f"ltfe({ts.name},{other.name})",
+                                  enbw=_enbw(sums, ts.fs), navs=_frozen(p.K), name=derived("ltfe", ts.name, other.name),
                                   procinfo=info)
 
 
@@ -308,5 +309,5 @@ def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1
             val = (sums[:, 4] + 1j * sums[:, 5]) / np.sqrt(sums[:, 0] * sums[:, 2])
         val, dy = np.where(np.isfinite(val), val, 0.0), None
     return FrequencySeries._build(val, f=p.f, yunits="", fs=ts.fs, dy=dy, enbw=_enbw(sums, ts.fs),
-                                  navs=_frozen(p.K), name=f"lcohere({ts.name},{other.name})", procinfo=info)
+                                  navs=_frozen(p.K), name=derived("lcohere", ts.name, other.name), procinfo=info)
 

@@ -28,6 +28,7 @@ from pyltpda._progress import progress as progress_bar
 from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import derived
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral._common import (
     check_olap,
@@ -168,7 +169,7 @@ def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     info["scale"] = scale
     return FrequencySeries._build(p, f=f, yunits=scaled_units(ts.yunits, scale), fs=ts.fs, dy=dp,
                                   enbw=window.enbw(ts.fs), navs=info["navs"],
-                                  name=f"{scale.lower()}({ts.name})", procinfo=info)
+                                  name=derived(scale.lower(), ts.name), procinfo=info)
 
 
 
@@ -188,7 +189,7 @@ def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     """
     check_series(ts, "asd")  # so that bad data is reported by asd, not by the psd it delegates to
     return psd.operation.func(ts, nfft=nfft, navs=navs, win=win, olap=olap, order=order, scale="ASD",
-                              progress=progress)._replace(name=f"asd({ts.name})")
+                              progress=progress)._replace(name=derived("asd", ts.name))
 
 
 
@@ -218,7 +219,7 @@ def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: in
     info["scale"] = scale
     unit = ts.yunits * other.yunits / (u.Hz if scale == "PSD" else 1)
     return FrequencySeries._build(p, f=f, yunits=unit, fs=ts.fs, dy=dp, enbw=window.enbw(ts.fs),
-                                  navs=info["navs"], name=f"cpsd({ts.name},{other.name})", procinfo=info)
+                                  navs=info["navs"], name=derived("cpsd", ts.name, other.name), procinfo=info)
 
 
 
@@ -263,7 +264,7 @@ def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int
     dy = np.where(np.isfinite(dy), dy, 0.0)
     return FrequencySeries._build(t, f=f, yunits=other.yunits / ts.yunits, fs=ts.fs, dy=dy,
                                   enbw=window.enbw(ts.fs), navs=info["navs"],
-                                  name=f"tfe({ts.name},{other.name})", procinfo=info)
+                                  name=derived("tfe", ts.name, other.name), procinfo=info)
 
 
 
@@ -301,6 +302,6 @@ def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: 
         y = np.where(np.isfinite(y), y, 0.0)
         dy = None
     return FrequencySeries._build(y, f=f, yunits="", fs=ts.fs, dy=dy, enbw=window.enbw(ts.fs),
-                                  navs=info["navs"], name=f"cohere({ts.name},{other.name})",
+                                  navs=info["navs"], name=derived("cohere", ts.name, other.name),
                                   procinfo=info)
 

@@ -75,7 +75,11 @@ def _canonical(name: Any) -> str:
         return lower[key]
     if key in _ALIASES:
         return _ALIASES[key]
-    raise ParameterError(f"win={name!r} is not a known window; known: {', '.join([*table, 'Kaiser'])}")
+    from pyltpda._suggest import did_you_mean
+
+    known = [*table, "Kaiser"]
+    raise ParameterError(f"win={name!r} is not a known window{did_you_mean(name, [*known, *_ALIASES])}"
+                         f" (known: {', '.join(known)})")
 
 
 def windows() -> dict[str, dict[str, Any]]:

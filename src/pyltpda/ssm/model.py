@@ -338,8 +338,10 @@ class SSM(LTPDAObject, SSMMethods):
         _builder_params(self._recipe, known)
         for k, v in values.items():
             if k not in known:
+                from pyltpda._suggest import did_you_mean
+
                 listing = ", ".join(sorted(known)) or "none: this model was not made by a builder"
-                raise ParameterError(f"set_parameters: unknown parameter {k!r} "
+                raise ParameterError(f"set_parameters: unknown parameter {k!r}{did_you_mean(k, known)} "
                                      f"(settable: {listing})")
             try:
                 fv = float(v)
