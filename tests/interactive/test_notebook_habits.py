@@ -141,3 +141,10 @@ def test_simulate_shows_progress_that_is_not_recorded(capsys):
     quiet = m.simulate(constants={"COMMAND.Force": 1.0}, nsamples=3000)
     assert quiet["HARMONIC_OSC_1D.position"].equals(y)
     assert lt.rebuild(y).equals(y)
+
+
+def test_a_model_whose_roots_change_does_not_keep_the_old_specification():
+    m = lt.PZModel(poles=[1, 5], zeros=[5])
+    s = m.simplify()
+    assert s.poles == [1.0] and s.zeros == []
+    assert m.poles == [1, 5]  # the original is untouched

@@ -442,8 +442,12 @@ def test_low_q_pair_is_two_real_roots_property(f0, q):
     a, b = sorted(m.poles_s.real)
     assert a * b == pytest.approx(w0**2, rel=1e-10)
     assert a + b == pytest.approx(-w0 / q, rel=1e-10)
-    # LTPDA's description of the split pair: two real poles (f = |root| / 2π)
-    assert sorted(m.poles) == pytest.approx(sorted([-a / (2 * np.pi), -b / (2 * np.pi)]), rel=1e-12)
+    # the accessor gives back the pair as typed (poles_s holds the two real roots)
+    assert m.poles == [(f0, q)]
+    # a model made from these roots describes them as two real poles (f = |root| / 2π)
+    z, p, k = m.zpk()
+    assert sorted(lt.PZModel.from_zpk(z, p, k).poles) == pytest.approx(
+        sorted([-a / (2 * np.pi), -b / (2 * np.pi)]), rel=1e-12)
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -354,7 +354,7 @@ def cancel(poles: np.ndarray, zeros: np.ndarray, rtol: float) -> tuple[np.ndarra
             remaining.pop(bi)
         else:
             keep_z.append(zz)
-    return np.asarray(poles, dtype=complex), np.asarray(keep_z, dtype=complex)
+    return np.asarray(remaining, dtype=complex), np.asarray(keep_z, dtype=complex)
 
 
 def as_real_vector(values: Any, what: str) -> np.ndarray:

@@ -82,8 +82,8 @@ class PZModel(TransferModel, PZModelMethods):
     _gain: float
     _poles_s: np.ndarray
     _zeros_s: np.ndarray
-    _poles_spec: tuple[Any, ...] | None
-    _zeros_spec: tuple[Any, ...] | None
+    _poles_spec: tuple[tuple[Any, ...], np.ndarray] | None  # (as given, the roots made from it)
+    _zeros_spec: tuple[tuple[Any, ...], np.ndarray] | None
 
     def __new__(cls, gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: float = 0.0,
                 iunits: Any = "", ounits: Any = "", name: str = "", description: str = "") -> PZModel:
@@ -98,12 +98,22 @@ class PZModel(TransferModel, PZModelMethods):
         the accessors (the roots are derived from it)."""
         gain = _finite(gain, "gain")
         delay = _finite(delay, "delay")
-        poles_s = _tf.clean_conjugates(_tf.as_complex_vector(poles_s, "poles"))
-        zeros_s = _tf.clean_conjugates(_tf.as_complex_vector(zeros_s, "zeros"))
-        return cls._make(gain=gain, poles_s=readonly(poles_s), zeros_s=readonly(zeros_s), delay=delay,
+        poles_s = readonly(_tf.clean_conjugates(_tf.as_complex_vector(poles_s, "poles")))
+        zeros_s = readonly(_tf.clean_conjugates(_tf.as_complex_vector(zeros_s, "zeros")))
+        pspec, zspec = _spec(poles_spec), _spec(zeros_spec)
+        # Each specification is kept with the very roots array made from it: a copy whose roots
+        # change (simplify, ...) no longer matches and falls back to the roots.
+        return cls._make(gain=gain, poles_s=poles_s, zeros_s=zeros_s, delay=delay,
                          iunits=parse_unit(iunits), ounits=parse_unit(ounits), name=name,
-                         description=description, poles_spec=_spec(poles_spec),
-                         zeros_spec=_spec(zeros_spec))
+                         description=description, poles_spec=None if pspec is None else (pspec, poles_s),
+                         zeros_spec=None if zspec is None else (zspec, zeros_s))
+
+    def _given(self, which: str) -> tuple[Any, ...] | None:
+        """The specification as given, while the roots are still the ones made from it."""
+        entry = getattr(self, f"_{which}_spec", None)
+        if entry is None or entry[1] is not getattr(self, f"_{which}_s"):
+            return None
+        return entry[0]
 
     # -- accessors --------------------------------------------------------------------------
     @property
@@ -123,16 +133,17 @@ class PZModel(TransferModel, PZModelMethods):
 
     @property
     def poles(self) -> list[Any]:
-        """Poles as they were given (f in Hz, (f, Q), or a complex s-plane root); for a model
-        made from roots (``from_zpk``, conversions), LTPDA's form: f for a real pole, (f, Q)
-        for a complex pair."""
-        spec = getattr(self, "_poles_spec", None)
+        """Poles in LTPDA's form, as they were given: f (Hz) for a real pole, (f, Q) for a complex
+        pair (a pair with Q < 0.5 stays (f, Q): ``poles_s`` has its two real roots); a complex
+        s-plane root is described as (f, Q).  A model made from roots (``from_zpk``,
+        conversions, ``simplify``) describes its roots in that form."""
+        spec = self._given("poles")
         return list(spec) if spec is not None else _tf.spec_from_roots(self._poles_s)
 
     @property
     def zeros(self) -> list[Any]:
         """Zeros as they were given, or in LTPDA's form (see :attr:`poles`)."""
-        spec = getattr(self, "_zeros_spec", None)
+        spec = self._given("zeros")
         return list(spec) if spec is not None else _tf.spec_from_roots(self._zeros_s)
 
     @property
@@ -166,10 +177,10 @@ class PZModel(TransferModel, PZModelMethods):
     def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         meta = self._common_meta()
         meta.update(gain=self._gain, delay=self._delay)
-        for key in ("poles_spec", "zeros_spec"):
-            encoded = _spec_json(getattr(self, "_" + key, None))
+        for which in ("poles", "zeros"):
+            encoded = _spec_json(self._given(which))
             if encoded is not None:
-                meta[key] = encoded
+                meta[f"{which}_spec"] = encoded
         return meta, {"poles": self._poles_s, "zeros": self._zeros_s}
 
     @classmethod
@@ -222,12 +233,15 @@ def _spec(items: Any) -> tuple[Any, ...] | None:
             v = _number(item)
             if v is None:
                 return None
-            out.append(v)
+            if isinstance(v, complex):  # an s-plane root: described in LTPDA's form
+                out.extend(_tf.spec_from_roots(_tf.roots_from_spec([v], "root")))
+            else:
+                out.append(v)
     return tuple(out)
 
 
 def _spec_json(spec: tuple[Any, ...] | None) -> list[Any] | None:
-    """A JSON form of a specification (complex roots as {"re", "im"}); None if not finite."""
+    """A JSON form of a specification; None if not finite."""
     if spec is None:
         return None
     out: list[Any] = []
@@ -235,12 +249,7 @@ def _spec_json(spec: tuple[Any, ...] | None) -> list[Any] | None:
         values = item if isinstance(item, tuple) else (item,)
         if not all(np.isfinite(v) for v in values):
             return None
-        if isinstance(item, tuple):
-            out.append(list(item))
-        elif isinstance(item, complex):
-            out.append({"re": item.real, "im": item.imag})
-        else:
-            out.append(item)
+        out.append(list(item) if isinstance(item, tuple) else item)
     return out
 
 
@@ -249,12 +258,12 @@ def _spec_from_json(value: Any) -> tuple[Any, ...] | None:
         return None
     out: list[Any] = []
     for item in value:
-        if isinstance(item, dict):
-            out.append(complex(float(item["re"]), float(item["im"])))
-        elif isinstance(item, list):
+        if isinstance(item, list):
             out.append(tuple(item))
-        else:
+        elif isinstance(item, int | float) and not isinstance(item, bool):
             out.append(item)
+        else:
+            return None
     return _spec(out)
 
 
