@@ -24,7 +24,9 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str:
     Examples
     --------
     >>> did_you_mean("hanningg", ["BH92", "Hanning", "Hamming"])
-    "; did you mean 'Hanning'?"
+    "; did you mean 'Hanning' or 'Hamming'?"
+    >>> did_you_mean("bh-92", ["BH92", "Hanning"])
+    "; did you mean 'BH92'?"
     >>> did_you_mean("xyz", ["BH92"])
     ''
     """

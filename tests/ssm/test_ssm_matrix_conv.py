@@ -139,7 +139,7 @@ def test_psd_of_two_independent_inputs_adds():
 @pytest.mark.parametrize(("bad", "msg"), [("CMD.Q", "closest: CMD.F"), ("DIST_SMD.G", "closest: DIST_SMD"),
                                           ("NOPE", r"available: CMD, DIST_SMD")])
 def test_psd_unknown_noise_port(bad, msg):
-    with pytest.raises(ParameterError, match=rf"unknown noise input '{bad}'.*{msg}"):
+    with pytest.raises(ParameterError, match=rf"unknown noise_psd input '{bad}'.*{msg}"):
         lt.ssm_model("SMD").psd(noise_psd={bad: 1.0}, f=F)
 
 
