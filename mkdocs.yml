@@ -19,6 +19,8 @@ nav:
   - Plotting: plotting.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
+  - LISA Pathfinder models: lpf.md
+  - References: references.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
   - Design: design.md
