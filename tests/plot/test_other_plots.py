@@ -121,3 +121,15 @@ def test_trace_plot(render):
     np.testing.assert_array_equal(b.lines[1].get_ydata(), chains[1, :, 1])
     assert a.get_ylabel() == "a [$\\mathrm{m}$]" and b.get_xlabel() == "Step"
     assert len(a.patches) == 1  # the burn-in span
+
+
+def test_long_history_draws_the_last_steps_and_says_so(render):
+    a = lt.TimeSeries.zeros(fs=1, nsecs=4)
+    for _ in range(99):
+        a = a + 1.0
+    fig = render(a.history.plot(limit=10))
+    ax = fig.axes[0]
+    assert len([t for t in ax.texts if t.get_text()]) == 10
+    assert ax.get_title() == "the last 10 of 100 steps (history.plot(limit=None) draws them all)"
+    with pytest.raises(ParameterError, match="limit=0 must be a positive integer"):
+        a.history.plot(limit=0)

@@ -18,7 +18,7 @@ def _short(value: Any, limit: int = 18) -> str:
 def _layout(steps: list[Any]) -> dict[int, tuple[float, float]]:
     depth: dict[int, int] = {}
     for s in steps:
-        depth[s.index] = 1 + max((depth[p] for p in s.parents), default=-1)
+        depth[s.index] = 1 + max((depth[p] for p in s.parents if p in depth), default=-1)
     layers: dict[int, list[int]] = {}
     for i, d in depth.items():
         layers.setdefault(d, []).append(i)
@@ -27,15 +27,18 @@ def _layout(steps: list[Any]) -> dict[int, tuple[float, float]]:
     for d in sorted(layers):
         members = layers[d]
         # Order each layer by where its parents are (fewer crossings), then by index.
-        members.sort(key=lambda i: (sum(pos[p][0] for p in parents[i]) / len(parents[i])
-                                    if parents[i] else 0.0, i))
+        def key(i: int) -> tuple[float, int]:
+            shown = [pos[p][0] for p in parents[i] if p in pos]
+            return (sum(shown) / len(shown) if shown else 0.0, i)
+
+        members.sort(key=key)
         for k, i in enumerate(members):
             pos[i] = (k - (len(members) - 1) / 2, -float(d))
     return pos
 
 
-def plot_history(history: Any, axes: Any = None, *, params: int = 2, title: str | None = None,
-                 filename: Any = None, ax: Any = None) -> Any:
+def plot_history(history: Any, axes: Any = None, *, params: int = 2, limit: int | None = 60,
+                 title: str | None = None, filename: Any = None, ax: Any = None) -> Any:
     """Draw the steps of ``history`` as boxes layered by depth, with arrows from their parents.
 
     Parameters
@@ -46,6 +49,9 @@ def plot_history(history: Any, axes: Any = None, *, params: int = 2, title: str 
         Draw into this Axes instead of a new figure.
     params : int
         How many parameters of each step to show in its box (default 2).
+    limit : int, optional
+        Draw at most the last ``limit`` steps (default 60; the figure says how many
+        earlier steps it leaves out); None draws them all.
     title : str, optional
     filename : path, optional
         Also save the figure there.
@@ -66,7 +72,15 @@ def plot_history(history: Any, axes: Any = None, *, params: int = 2, title: str 
     """
     if axes is None and ax is not None:
         axes = ax
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
+        from pyltpda.errors import ParameterError
+
+        raise ParameterError(f"history.plot: limit={limit!r} must be a positive integer or None")
     steps = history.steps()
+    hidden = 0
+    if limit is not None and len(steps) > limit:
+        hidden = len(steps) - limit
+        steps = steps[hidden:]
     pos = _layout(steps)
     width = max(1, max(sum(1 for p in pos.values() if p[1] == y) for y in {p[1] for p in pos.values()}))
     nlayers = 1 + int(-min(p[1] for p in pos.values()))
@@ -80,6 +94,8 @@ def plot_history(history: Any, axes: Any = None, *, params: int = 2, title: str 
     for s in steps:
         x, y = pos[s.index]
         for p in s.parents:
+            if p not in pos:
+                continue
             px, py = pos[p]
             target.annotate("", xy=(x, y + 0.18), xytext=(px, py - 0.18),
                             arrowprops={"arrowstyle": "->", "color": "0.4"})
@@ -92,4 +108,7 @@ def plot_history(history: Any, axes: Any = None, *, params: int = 2, title: str 
     target.set_xlim(min(xs) - 0.8, max(xs) + 0.8)
     target.set_ylim(-nlayers + 0.4, 0.6)
     target.set_axis_off()
+    if hidden:
+        target.set_title(f"the last {len(steps)} of {len(steps) + hidden} steps "
+                         "(history.plot(limit=None) draws them all)", fontsize=8)
     return finish(fig, title=title, filename=filename)
