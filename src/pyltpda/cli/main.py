@@ -52,15 +52,14 @@ def _rebuild(args: argparse.Namespace) -> int:
 
     status = 0
     for i, obj in enumerate(lt.load_all(args.file)):
-        rebuilt = lt.rebuild(obj)
-        diffs = rebuilt.differences(obj)
-        if diffs:
+        v = lt.verify(obj, rtol=args.rtol)
+        if not v.within_tolerance:
             status = 1
             print(f"object {i} ({obj.name!r}): DIFFERS")
-            for d in diffs:
+            for d in v.differences:
                 print(f"  {d}")
         else:
-            print(f"object {i} ({obj.name!r}): equal")
+            print(f"object {i} ({obj.name!r}): {v}")
     return status
 
 
@@ -116,9 +115,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--index", type=int, default=0, help="which object of the file (0-based; default 0)")
     p.add_argument("-o", "--output", help="write the script to this file instead of printing it")
     p.set_defaults(func=_script)
-    p = _command(sub, "rebuild", "rebuild the objects of a file from their history; report equal or the "
-                                 "differences (exit status 1 when any differs)")
+    p = _command(sub, "rebuild", "rebuild the objects of a file and report which reproducibility "
+                                 "guarantee held: bit-identical, equal within tolerance, or where they differ")
     p.add_argument("file", help="a native .lt file")
+    p.add_argument("--rtol", type=float, default=1e-9,
+                   help="tolerance relative to each array's largest value, for results made on "
+                        "another machine (default 1e-9)")
     p.set_defaults(func=_rebuild)
     p = _command(sub, "demo", "run the demonstration analysis and check its results")
     p.add_argument("--output", default="demo-output", help="folder for the demo's files and figures "
