@@ -29,11 +29,25 @@ def load_all(path: str | os.PathLike[str]) -> list[LTPDAObject]:
     return _native.load_all(path)
 
 
-def load(path: str | os.PathLike[str]) -> Any:
-    """Load ``path``: the object if the file holds one, else the list of objects.
+def load(path: str | os.PathLike[str], *, index: int | None = None) -> Any:
+    """Load the object stored in ``path``; :func:`load_all` gives the list of all of them.
 
     Native pyltpda files and LTPDA's XML files (see :func:`read_ltpda_xml`) are
-    both read.
+    both read.  The rule: ``lt.load`` returns one object, ``lt.load_all`` a list,
+    whatever the file holds.  A file of several objects given to ``lt.load`` still
+    returns the list, with a ``FutureWarning``: that will become an error; use
+    ``lt.load_all(path)`` or ``lt.load(path, index=i)``.
+
+    Parameters
+    ----------
+    path : path
+        A native ``.lt`` file or an LTPDA XML file.
+    index : int, optional
+        Which object of a file of several to return (0-based).
+
+    Returns
+    -------
+    LTPDAObject
 
     Examples
     --------
@@ -44,5 +58,4 @@ def load(path: str | os.PathLike[str]) -> Any:
     >>> lt.load(p).yunits
     Unit("V")
     """
-    objs = load_all(path)
-    return objs[0] if len(objs) == 1 else objs
+    return _native.pick_one(load_all(path), path, index)

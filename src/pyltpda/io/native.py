@@ -529,7 +529,11 @@ def load(path: str | os.PathLike[str], *, index: int | None = None) -> Any:
     >>> lt.load(p).yunits
     Unit("V")
     """
-    objs = load_all(path)
+    return pick_one(load_all(path), path, index)
+
+
+def pick_one(objs: list[LTPDAObject], path: str | os.PathLike[str], index: int | None) -> Any:
+    """The rule of :func:`load` applied to the objects ``objs`` read from ``path``."""
     if index is not None:
         if isinstance(index, bool) or not isinstance(index, int) or not -len(objs) <= index < len(objs):
             from pyltpda.errors import ParameterError
@@ -542,7 +546,7 @@ def load(path: str | os.PathLike[str], *, index: int | None = None) -> Any:
 
     warnings.warn(f"{os.fspath(path)!r} holds {len(objs)} objects: lt.load will return only one object "
                   "(and refuse files of several); use lt.load_all(path) for the list, or "
-                  "lt.load(path, index=i)", FutureWarning, stacklevel=2)
+                  "lt.load(path, index=i)", FutureWarning, stacklevel=3)
     return objs
 
 
