@@ -217,3 +217,27 @@ def test_quantity_axis_units_are_never_merged():
     b = lt.TimeSeries([1.0, 2.0], fs=1.0, yunits=u.mm, name="b")
     fig = lt.iplot(a, b)
     assert [ax.get_ylabel() for ax in fig.axes] == [f"Amplitude [{M}]", "Amplitude [$\\mathrm{mm}$]"]
+
+
+def test_bode_of_transfer_functions_in_different_units_gets_a_panel_pair_per_unit(render):
+    # Before, demos drew m/m and m/N responses on one magnitude axis labelled "|H|".
+    f = np.geomspace(0.01, 1.0, 30)
+    mm = lt.PZModel(poles=[0.1], iunits="m", ounits="m", name="ifo").resp(f)
+    mn = lt.PZModel(poles=[(0.2, 3.0)], iunits="N", ounits="m", name="force").resp(f)
+    fig = render(lt.plot.bode(mm, mn))
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels == ["Magnitude", "Phase [deg]", "Magnitude [$\\mathrm{m\\,N^{-1}}$]", "Phase [deg]"]
+    assert [ln.get_label() for ln in fig.axes[0].lines] == ["resp(ifo)"]
+    assert [ln.get_label() for ln in fig.axes[2].lines] == ["resp(force)"]
+    np.testing.assert_allclose(fig.axes[2].lines[0].get_ydata(), np.abs(mn.y))
+
+
+def test_a_spectrum_per_root_hertz_is_labelled_asd_without_a_scale_record():
+    # A FrequencySeries made outside psd/asd (e.g. a requirement curve, an LPF Δg ASD) in
+    # m s^-2 Hz^-1/2 was labelled "Value"; per root hertz is an ASD.
+    req = lt.FrequencySeries([3e-14, 3e-14, 5e-14], f=[1e-4, 1e-3, 1e-2], yunits="m s^-2 Hz^-1/2",
+                             name="requirement")
+    label = lt.iplot(req).axes[0].get_ylabel()
+    assert label.startswith("ASD [") and "Hz^{-1/2}" in label
+    other = lt.FrequencySeries([1.0, 2.0], f=[1.0, 2.0], yunits="m", name="amplitude")
+    assert lt.iplot(other).axes[0].get_ylabel() == f"Value [{M}]"

@@ -10,7 +10,6 @@ controllers are stand-ins and the noise models reconstructions (see docs/lpf.md)
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.figure import Figure
 
 import pyltpda as lt
 from pyltpda.demos import DemoContext
@@ -30,18 +29,9 @@ def run(ctx: DemoContext) -> None:
     worst = max(float(np.max(np.abs(tf.bode(i, o, f=f)[f"{i}->{o}"].y / ss[(i, o)].y - 1)))
                 for i, o in paths)
     ctx.check(worst < 1e-8, f"assembled LTP = transfer-function form (max rel diff {worst:.1e})")
-    fig = Figure(figsize=(8, 6))
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    for (i, o), h in ss.items():
-        ax1.loglog(h.f, np.abs(h.y), label=f"{i} → {o} [{lt.format_unit(h.yunits)}]")
-        ax2.semilogx(h.f, np.degrees(np.angle(h.y)))
-    ax1.set_ylabel("|H|")
-    ax2.set_ylabel("phase [deg]")
-    ax2.set_xlabel("frequency [Hz]")
-    ax1.legend(fontsize=7)
-    for ax in (ax1, ax2):
-        ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle("LPF 1-D closed loop (stand-in controllers)")
+    # one magnitude/phase pair per unit (m/m and m/N): no axis claims a unit one of its traces lacks
+    fig = lt.plot.bode(list(ss.values()), labels=[f"{i} → {o}" for i, o in ss],
+                       title="LPF 1-D closed loop (stand-in controllers)")
     path = ctx.output / "lpf_bode.png"
     fig.savefig(path)
     ctx.say(f"  wrote {path}")
@@ -59,21 +49,14 @@ def run(ctx: DemoContext) -> None:
     # a 4e4 s run has 5 bins in the band with >= 9 averages: the band mean scatters by ~7 %
     ctx.check(abs(level / 5.2e-15 - 1) < 0.3,
               f"Delta g between 0.7 and 20 mHz: {level * 1e15:.2f} fm s^-2 Hz^-1/2 (2016: 5.2)")
-    fig = Figure(figsize=(8, 5))
-    ax = fig.subplots()
-    lo, hi = asd.procinfo["asd_lower"], asd.procinfo["asd_upper"]
-    ax.fill_between(asd.f, lo, hi, alpha=0.3, label="68 % band")
-    ax.loglog(asd.f, asd.y, "o-", label="simulated Δg (2016 noise configuration)")
     fr = np.logspace(-4, 0, 200)
-    for which, style in (("LPF", "--"), ("LISA", ":")):
-        r = lt.lpf.requirement(which, fr)
-        ax.loglog(r.f, r.y, style, label=r.name)
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("Δg ASD [m s⁻² Hz⁻¹ᐟ²]")
-    ax.set_ylim(1e-15, 1e-10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.suptitle(f"Δg of a {nsecs:.0f} s simulated noise run")
+    reqs = [lt.lpf.requirement(which, fr) for which in ("LPF", "LISA")]
+    fig = lt.iplot(asd, *reqs, markers=["o", None, None], linestyles=["-", "--", ":"], ylim=(1e-15, 1e-10),
+                   labels=["simulated Δg (2016 noise configuration)", *(r.name for r in reqs)],
+                   title=f"Δg of a {nsecs:.0f} s simulated noise run")
+    fig.axes[0].fill_between(asd.f, asd.procinfo["asd_lower"], asd.procinfo["asd_upper"], alpha=0.3,
+                             color=fig.axes[0].lines[0].get_color(), label="68 % band")
+    fig.axes[0].legend(loc="best")
     path = ctx.output / "lpf_dg_asd.png"
     fig.savefig(path)
     ctx.say(f"  wrote {path}")

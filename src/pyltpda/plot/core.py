@@ -96,9 +96,21 @@ def _quantity(obj: Any, kind: str) -> str:
             return _SCALE_NAMES.get(str(info["scale"]), str(info["scale"]))
         if info.get("type") in ("MS", "C"):
             return "Coherence"
+        if not obj.is_complex and _hz_power(getattr(obj, "yunits", None)) == -0.5:
+            return "ASD"  # per root hertz is an amplitude spectral density, whoever made it
     if kind == "time":
         return "Amplitude"
     return ""
+
+
+def _hz_power(unit: Any) -> float | None:
+    import astropy.units as u
+
+    try:
+        powers = dict(zip(unit.bases, unit.powers, strict=True))
+    except AttributeError:
+        return None
+    return float(powers[u.Hz]) if u.Hz in powers else None
 
 
 def _model_grid(models: list[Any], data_f: list[np.ndarray], f: Any) -> np.ndarray | None:
