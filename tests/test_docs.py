@@ -29,14 +29,34 @@ def test_catalogue_is_current():
 
 
 def test_manual_and_api_reference_build_strictly(tmp_path):
-    """`make docs` builds the manual with its API reference (mkdocstrings) with --strict."""
+    """`make docs` builds the manual with its API reference (mkdocstrings) with --strict.
+
+    As `make docs` does, the images of the manual are made first (they are not in git): the
+    docs are copied to ``tmp_path`` and built from there, so a fresh checkout passes and the
+    source tree is not written to."""
+    import os
+    import shutil
     import subprocess
     import sys
 
     root = DOCS.parent
+    book = tmp_path / "book"
+    shutil.copytree(DOCS, book / "docs", ignore=shutil.ignore_patterns("images"))
+    config = (root / "mkdocs.yml").read_text()
+    assert "docs_dir: docs\n" in config and "paths: [src]" in config
+    config = config.replace("docs_dir: docs\n", f"docs_dir: {book / 'docs'}\n")
+    config = config.replace("paths: [src]", f"paths: [{root / 'src'}]")
+    (book / "mkdocs.yml").write_text(config)
+    env = dict(os.environ, MPLBACKEND="Agg")
+    images = subprocess.run([sys.executable, str(root / "scripts" / "docs_images.py"),
+                             str(book / "docs" / "plotting.md")], capture_output=True, text=True,
+                            check=False, cwd=tmp_path, env=env, timeout=600)
+    assert images.returncode == 0, images.stderr[-4000:]
+    assert (book / "docs" / "images" / "plotting" / "bode.png").read_bytes()[:4] == b"\x89PNG"
     out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir",
-                          str(tmp_path / "site"), "--config-file", str(root / "mkdocs.yml")],
-                         capture_output=True, text=True, check=False, cwd=root, timeout=900)
+                          str(tmp_path / "site"), "--config-file", str(book / "mkdocs.yml")],
+                         capture_output=True, text=True, check=False, cwd=book, timeout=900, env=env)
     assert out.returncode == 0, out.stderr[-4000:]
     page = (tmp_path / "site" / "api" / "spectral" / "index.html").read_text()
     assert "lpsd" in page and "Parameters" in page
+    assert (tmp_path / "site" / "images" / "plotting" / "spectrogram.png").exists()
