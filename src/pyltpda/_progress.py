@@ -51,6 +51,10 @@ def progress(*, total: int, desc: str, enabled: bool | None = None) -> Any:
     """A tqdm bar; ``enabled=None`` shows it only in a terminal or a notebook."""
     if enabled is None:
         enabled = interactive_output()
+    elif not isinstance(enabled, bool):
+        from pyltpda.validation import as_bool
+
+        as_bool(enabled, "progress", opname=desc)
     if not enabled:
         return _Silent()
     from tqdm.auto import tqdm

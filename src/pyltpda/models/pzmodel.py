@@ -13,7 +13,7 @@ from pyltpda.history.registry import operation
 from pyltpda.models import _tf
 from pyltpda.models.base import TransferModel
 from pyltpda.objects.base import as_subclass, readonly
-from pyltpda.units import parse_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["PZModel"]
 
@@ -104,7 +104,7 @@ class PZModel(TransferModel, PZModelMethods):
         # Each specification is kept with the very roots array made from it: a copy whose roots
         # change (simplify, ...) no longer matches and falls back to the roots.
         return cls._make(gain=gain, poles_s=poles_s, zeros_s=zeros_s, delay=delay,
-                         iunits=parse_unit(iunits), ounits=parse_unit(ounits), name=name,
+                         iunits=as_unit(iunits, "iunits"), ounits=as_unit(ounits, "ounits"), name=name,
                          description=description, poles_spec=None if pspec is None else (pspec, poles_s),
                          zeros_spec=None if zspec is None else (zspec, zeros_s))
 

@@ -21,7 +21,8 @@ from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject, Series
 from pyltpda.objects.naming import derived
-from pyltpda.units import DIMENSIONLESS, display_unit, format_unit, parse_unit
+from pyltpda.units import DIMENSIONLESS, display_unit, format_unit
+from pyltpda.validation import as_unit
 
 __all__ = ["add", "div", "mul", "neg", "power", "sub"]
 
@@ -372,7 +373,7 @@ def to_units(obj: Any, units: Any) -> Any:
     >>> lt.CData(1.5, yunits="km").to_units("m").value
     1500.0
     """
-    target = parse_unit(units)
+    target = as_unit(units, "units", opname="to_units")
     try:
         k = 1.0 if obj.yunits == target else float(obj.yunits.to(target))
     except u.UnitConversionError:
@@ -393,7 +394,7 @@ def set_yunits(obj: Any, units: Any) -> Any:
     >>> lt.CData(2.0).set_yunits("V").yunits
     Unit("V")
     """
-    return obj._replace(yunits=parse_unit(units))
+    return obj._replace(yunits=as_unit(units, "units", opname="set_yunits"))
 
 
 # -- reductions --------------------------------------------------------------------------------
