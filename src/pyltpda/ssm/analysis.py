@@ -299,7 +299,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
     from pyltpda._progress import progress as progress_bar
 
     long_run = N * max(n, 1) > 20_000_000
-    enabled = bool(progress) if progress is not None else (None if long_run else False)
+    enabled = progress if progress is not None else (None if long_run else False)
     with progress_bar(total=N, desc="simulate", enabled=enabled) as bar:
         Y, X, xf = _simkernel.simulate_arrays(model.A, model.B[:, order], model.C[out_idx, :],
                                               model.D[np.ix_(out_idx, order)], U, x,
