@@ -71,6 +71,7 @@ __all__ = [
     "check_size",
     "evenly_sampled",
     "finite_data",
+    "in_units",
     "limits",
     "max_samples",
     "one_of",
@@ -169,6 +170,40 @@ def _to_value(value: Any, name: str, unit: u.UnitBase | None, opname: str | None
 
         want = format_unit(target) or "dimensionless"
         raise UnitsError(f"{_where(opname)}{name}={value!r} cannot be converted to [{want}]") from None
+
+
+def in_units(value: Any, name: str, unit: u.UnitBase | str, *, opname: str | None = None) -> Any:
+    """``value`` with every Quantity in it replaced by its value in ``unit``.
+
+    For parameters checked by their own code: a Quantity becomes a float (or a
+    float array), lists and tuples (also nested, e.g. ``[(t1, t2)]``) keep their
+    shape with their Quantities converted, anything else is returned as given
+    (plain numbers are taken to be in ``unit``).  A Quantity whose units do not
+    convert raises :class:`~pyltpda.errors.UnitsError` naming ``name``.
+
+    Examples
+    --------
+    >>> import astropy.units as u
+    >>> from pyltpda.validation import in_units
+    >>> in_units(0.01 * u.kHz, "fs", "Hz"), in_units([(10 * u.s, 2 * u.min)], "times", u.s)
+    (10.0, [(10.0, 120.0)])
+    """
+    if isinstance(unit, str):
+        from pyltpda.units import parse_unit
+
+        unit = parse_unit(unit)
+    if isinstance(value, u.Quantity):
+        out = _to_value(value, name, unit, opname)
+        return float(out) if np.ndim(out) == 0 else np.asarray(out, dtype=np.float64)
+    if isinstance(value, list | tuple) and _holds_quantity(value):
+        items = [in_units(v, name, unit, opname=opname) for v in value]
+        return tuple(items) if isinstance(value, tuple) else items
+    return value
+
+
+def _holds_quantity(value: Any) -> bool:
+    return any(isinstance(v, u.Quantity) or (isinstance(v, list | tuple) and _holds_quantity(v))
+               for v in value)
 
 
 def as_float(value: Any, name: str, *, minimum: float | None = None, maximum: float | None = None,

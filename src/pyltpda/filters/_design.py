@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 from scipy import fft as _fft
 from scipy import signal
 
 from pyltpda.errors import ParameterError
+from pyltpda.validation import in_units
 
 __all__ = ["apply_fir", "apply_sos", "bilinear_sos", "iir_design", "sos_response"]
 
@@ -26,6 +28,7 @@ def check_order(order: Any) -> int:
 
 
 def check_fs(fs: Any) -> float:
+    fs = in_units(fs, "fs", u.Hz)
     try:
         v = float(fs)
     except (TypeError, ValueError):
@@ -36,6 +39,7 @@ def check_fs(fs: Any) -> float:
 
 
 def check_corners(fc: Any, fs: float, n: int) -> Any:
+    fc = in_units(fc, "fc", u.Hz)
     vals = np.atleast_1d(np.asarray(fc, dtype=float)) if not isinstance(fc, str) else None
     if vals is None or vals.size != n:
         want = "one corner frequency" if n == 1 else "two corner frequencies (f1, f2)"

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 
 from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries, as_time
+from pyltpda.validation import in_units
 
 __all__ = ["INJECTION_AMPLITUDES", "injection", "requirement"]
 
@@ -62,6 +64,8 @@ def injection(channel: str = "x1", *, fs: float = 10.0, gaps: float = 700.0, t0:
     """
     if channel not in INJECTION_AMPLITUDES:
         raise ParameterError(f"injection: channel={channel!r} must be 'x1' or 'x12'")
+    fs, gaps, pre, post = (in_units(v, n, unit) for v, n, unit in
+                           ((fs, "fs", u.Hz), (gaps, "gaps", u.s), (pre, "pre", u.s), (post, "post", u.s)))
     for name, val in (("fs", fs), ("gaps", gaps), ("pre", pre), ("post", post)):
         if not np.isfinite(val) or val < 0 or (name == "fs" and val <= 0):
             raise ParameterError(f"injection: {name}={val!r} must be a {'positive' if name == 'fs' else 'non-negative'} number")
@@ -87,7 +91,7 @@ def _freq_arg(f: Any) -> np.ndarray:
         return np.logspace(-4, 0, 200)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(f, dtype=float).reshape(-1)
+    arr = np.asarray(in_units(f, "f", u.Hz), dtype=float).reshape(-1)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0) or np.any(np.diff(arr) <= 0):
         raise ParameterError("requirement: f must be positive, increasing frequencies in Hz")
     return arr

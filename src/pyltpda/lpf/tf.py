@@ -21,6 +21,7 @@ from __future__ import annotations
 import functools
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 
 from pyltpda.errors import ParameterError
@@ -29,6 +30,7 @@ from pyltpda.lpf import blocks as _b
 from pyltpda.lpf._params import PARAMETERS
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.ssm.blocks import port_list, resolve
+from pyltpda.validation import in_units
 
 __all__ = ["TFModel", "tf_bode", "tf_model"]
 
@@ -267,7 +269,7 @@ def _freqs(f: Any) -> np.ndarray:
         return np.logspace(-5, 0, 500)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(f, dtype=np.float64).reshape(-1)
+    arr = np.asarray(in_units(f, "f", u.Hz), dtype=np.float64).reshape(-1)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ParameterError("f must be finite, positive frequencies in Hz (the drag-free "
                              "controller has an integrator: no response at f = 0)")

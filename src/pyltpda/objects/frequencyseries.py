@@ -13,7 +13,7 @@ from pyltpda.errors import InvalidObjectError, XAxisError
 from pyltpda.objects.base import as_subclass, freeze
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
 from pyltpda.units import display_unit
-from pyltpda.validation import as_unit
+from pyltpda.validation import as_unit, in_units
 
 __all__ = ["FrequencySeries"]
 
@@ -81,7 +81,7 @@ class FrequencySeries(Series, FrequencySeriesMethods):
                name: str = "", description: str = "", enbw: Any = None, navs: Any = None,
                copy: bool = True, procinfo: Mapping[str, Any] | None = None) -> FrequencySeries:
         yarr = as_data_array(y) if copy else y
-        farr = as_data_array(f, "f") if copy else f
+        farr = as_data_array(in_units(f, "f", u.Hz), "f") if copy else f
         if yarr.ndim != 1 or farr.ndim != 1 or farr.dtype.kind == "c":
             raise InvalidObjectError("y and f must be 1-D and f real")
         if farr.shape != yarr.shape:

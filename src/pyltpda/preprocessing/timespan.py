@@ -13,6 +13,7 @@ from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeErro
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import LTPDAObject, as_subclass
 from pyltpda.objects.timeseries import TimeSeries, as_time
+from pyltpda.validation import in_units
 
 __all__ = ["Timespan", "common_interval", "series_span", "timespan_of"]
 
@@ -60,7 +61,7 @@ class Timespan(LTPDAObject):
             if d < 0:
                 raise ParameterError(f"Timespan: end={t_end.isot} is before start={t_start.isot}")
         else:
-            d = float(duration)  # type: ignore[arg-type]
+            d = float(in_units(duration, "duration", u.s))
             if not np.isfinite(d) or d < 0:
                 raise ParameterError(f"Timespan: duration={duration!r} must be a finite number >= 0")
         return cls._make(start=t_start, duration=d, name=name, description=description)

@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import astropy.units as u
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
@@ -29,6 +30,7 @@ from pyltpda.ssm.blocks import (
     subset_blocks,
 )
 from pyltpda.units import format_unit
+from pyltpda.validation import in_units
 
 __all__ = ["Core", "append", "assemble", "check_core", "minreal", "parallel", "select", "series"]
 
@@ -537,6 +539,7 @@ def discretize_core(core: Core, dt: float, method: str = "internal", antialias: 
     # bool is an int subclass: float(True) == 1.0 would silently discretise at 1 s
     if isinstance(dt, bool | np.bool_):
         raise ParameterError(f"dt={dt!r} must be a positive time step in s")
+    dt = in_units(dt, "dt", u.s)
     try:
         step = float(dt)
     except (TypeError, ValueError):

@@ -23,7 +23,7 @@ from pyltpda.ssm import _linalg, _simkernel
 from pyltpda.ssm.blocks import Block, port_list, resolve
 from pyltpda.ssm.model import SSM
 from pyltpda.units import DIMENSIONLESS, format_unit
-from pyltpda.validation import as_float, as_int, check_size
+from pyltpda.validation import as_float, as_int, check_size, in_units
 
 __all__ = ["bode", "psd", "simulate"]
 
@@ -348,7 +348,7 @@ def _freqs(model: SSM, f: Any) -> np.ndarray:
         return np.logspace(np.log10(lo), np.log10(hi), 1000)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(f, dtype=np.float64).reshape(-1)
+    arr = np.asarray(in_units(f, "f", u.Hz), dtype=np.float64).reshape(-1)
     if arr.size == 0:
         raise ParameterError("f is empty")
     if not np.all(np.isfinite(arr)) or np.any(arr < 0):

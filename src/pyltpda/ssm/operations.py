@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 
 from pyltpda.errors import ParameterError, ParameterTypeError
@@ -23,6 +24,7 @@ from pyltpda.ssm.builtin import (
     variant_recipe,
 )
 from pyltpda.ssm.model import SSM, compose, recipe_parameters, replay
+from pyltpda.validation import in_units
 
 __all__ = ["append", "assemble", "ssm_model", "ssm_models"]
 
@@ -379,6 +381,7 @@ def discretize(model: SSM, dt: float, *, method: str = "internal", antialias: bo
     >>> d.timestep, d.fs
     (0.1, 10.0)
     """
+    dt = in_units(dt, "dt", u.s)
     core = _core.discretize_core(model._core(), dt, method, antialias)
     recipe, fixed = compose("discretize", [model], dt=float(dt), method=method,
                             antialias=bool(antialias))
