@@ -86,7 +86,10 @@ def _parse_string(text: str) -> u.UnitBase:
     try:
         return u.Unit(text, parse_strict="raise")
     except ValueError as exc:
-        raise UnitsError(f"cannot parse unit {text!r}: {exc}") from exc
+        # astropy's message goes on about custom units and its docs: keep what is wrong
+        detail = str(exc).split(" If this is meant", 1)[0].strip()
+        detail = detail.removeprefix(f"{text!r} did not parse as unit:").strip() or detail
+        raise UnitsError(f"cannot parse unit {text!r}: {detail}") from exc
 
 
 def _unit_hint(name: str) -> str:

@@ -88,6 +88,20 @@ def test_typos_suggest_the_closest_name():
         from pyltpda.demos import run_demo
 
         run_demo(Path("/nonexistent-demo-output"), ["spectra"])
+    # the same class elsewhere: a mistyped keyword argument, filter type
+    with pytest.raises(ParameterError, match=r"psd: got an unexpected keyword argument 'nav'; did you mean 'navs'\?"):
+        x.psd(nav=4)
+    with pytest.raises(ParameterError, match=r"type='buterworth' .*; did you mean 'butterworth' or 'butter'\?"):
+        lt.MIIR.lowpass(order=2, fc=1.0, fs=10.0, type="buterworth")
+
+
+def test_a_unit_that_does_not_parse_gets_a_short_message():
+    # astropy's own message adds three sentences on custom units and a link to its docs
+    with pytest.raises(UnitsError) as info:
+        lt.TimeSeries([1.0], fs=1.0, yunits="meter^2x")
+    text = str(info.value)
+    assert "meter^2x" in text and "x is not a valid unit" in text
+    assert "def_unit" not in text and "https://" not in text and "did not parse" not in text
 
 
 def test_version_and_parts_and_help(capsys):

@@ -60,7 +60,10 @@ def iir_design(order: int, fc: Any, fs: float, btype: str, ftype: str, ripple: f
     """Second-order sections of a classic IIR design (scipy.signal.iirfilter)."""
     ft = IIR_TYPES.get(str(ftype).lower())
     if ft is None:
-        raise ParameterError(f"type={ftype!r} must be one of {sorted(set(IIR_TYPES.values()))}")
+        from pyltpda._suggest import did_you_mean
+
+        raise ParameterError(f"type={ftype!r} must be one of {sorted(set(IIR_TYPES.values()))}"
+                             f"{did_you_mean(str(ftype), IIR_TYPES)}")
     if ft in ("cheby1", "ellip") and not (np.isfinite(ripple) and ripple > 0):
         raise ParameterError(f"ripple={ripple!r} (dB) must be > 0")
     if ft in ("cheby2", "ellip") and not (np.isfinite(attenuation) and attenuation > 0):

@@ -81,6 +81,15 @@ class Operation:
     def parameters(self) -> list[str]:
         return list(self.signature.parameters)
 
+    def _keyword_hint(self, kwargs: dict[str, Any]) -> str:
+        """``"; did you mean 'navs'?"`` for a mistyped keyword argument."""
+        from pyltpda._suggest import did_you_mean
+
+        if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in self.signature.parameters.values()):
+            return ""
+        unknown = [k for k in kwargs if k not in self.signature.parameters]
+        return did_you_mean(unknown[0], self.parameters) if unknown else ""
+
     def call(self, *args: Any, **kwargs: Any) -> Any:
         """Run the operation and record its history on the result(s)."""
         renamed = renames_of(self.func)
@@ -89,7 +98,7 @@ class Operation:
         try:
             bound = self.signature.bind(*args, **kwargs)
         except TypeError as exc:
-            raise ParameterError(f"{self.name}: {exc}") from None
+            raise ParameterError(f"{self.name}: {exc}{self._keyword_hint(kwargs)}") from None
         bound.apply_defaults()
         arguments = dict(bound.arguments)
         # Flatten **kwargs-style parameters into the recorded dict.
