@@ -153,9 +153,9 @@ def _range_text(minimum: Any, maximum: Any, low: str = "inclusive", high: str = 
 def _unit_text(unit: u.UnitBase | None) -> str:
     if unit is None or unit == u.dimensionless_unscaled:
         return ""
-    from pyltpda.units import format_unit
+    from pyltpda.units import display_unit
 
-    return f" [{format_unit(unit)}]"
+    return f" [{display_unit(unit)}]"
 
 
 def _to_value(value: Any, name: str, unit: u.UnitBase | None, opname: str | None) -> Any:
@@ -166,9 +166,9 @@ def _to_value(value: Any, name: str, unit: u.UnitBase | None, opname: str | None
     try:
         return value.to_value(target)
     except u.UnitConversionError:
-        from pyltpda.units import format_unit
+        from pyltpda.units import display_unit
 
-        want = format_unit(target) or "dimensionless"
+        want = display_unit(target) or "dimensionless"
         raise UnitsError(f"{_where(opname)}{name}={value!r} cannot be converted to [{want}]") from None
 
 

@@ -4,6 +4,7 @@ accessors; progress bars; lt.load."""
 import sys
 import warnings
 
+import astropy.units as u
 import numpy as np
 import pytest
 
@@ -67,6 +68,25 @@ def test_units_print_the_way_yunits_prints():
     assert lt.display_unit(s.yunits, style="ltpda") == lt.format_unit(s.yunits) == "m^2 Hz^-1"
     with pytest.raises(lt.errors.UnitsError, match="style='matlab' must be 'astropy' or 'ltpda'"):
         lt.set_unit_style("matlab")
+
+
+def test_messages_print_units_as_repr_does():
+    # Errors and warnings wrote units in LTPDA's spelling (m^2 Hz^-1) while repr and .yunits
+    # print astropy's (m2 / Hz): one style everywhere, the chosen one.
+    s = lt.TimeSeries.randn(fs=10, nsecs=20, seed=1, yunits="m^2 Hz^-1", name="s")
+    lp = lt.MIIR.lowpass(order=2, fc=1.0, fs=10.0, iunits="V")
+    with pytest.warns(lt.errors.UnitsWarning, match=r"is in \[m2 / Hz\]; the result is in \[m2 / \(Hz V\)\]"):
+        s.filter(lp)
+    with pytest.raises(lt.errors.UnitsError, match=r"cannot add \[m2 / Hz\] and \[s\]"):
+        s + lt.TimeSeries.randn(fs=10, nsecs=20, seed=2, yunits="s")
+    with pytest.raises(lt.errors.UnitsError, match=r"cannot be converted to \[Hz\]"):
+        lt.TimeSeries.sine(fs=10 * u.m, nsecs=1, f=1.0)
+    previous = lt.set_unit_style("ltpda")
+    try:
+        with pytest.warns(lt.errors.UnitsWarning, match=r"is in \[m\^2 Hz\^-1\]"):
+            s.filter(lp)
+    finally:
+        lt.set_unit_style(previous)
 
 
 def test_describe_returns_the_text_without_printing_it(capsys):

@@ -16,7 +16,7 @@ from pyltpda.filters.miir import MIIR, DigitalFilter, discretise
 from pyltpda.history.registry import operation
 from pyltpda.models.base import TransferModel, TransferObject
 from pyltpda.objects.timeseries import TimeSeries
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 
 __all__ = ["fftfilt", "filter", "filtfilt"]
 
@@ -56,9 +56,9 @@ def _result(ts: TimeSeries, y: np.ndarray, flt: TransferObject, power: int = 1,
     iunits = flt.iunits
     if iunits != u.dimensionless_unscaled and ts.yunits != iunits:
         validation.warn(
-            f"the filter {flt.name!r} expects input in [{format_unit(iunits)}] but the data {ts.name!r} is "
-            f"in [{format_unit(ts.yunits) or 'dimensionless'}]; the result is in "
-            f"[{format_unit(ts.yunits * flt.units ** power) or 'dimensionless'}] (convert the data with "
+            f"the filter {flt.name!r} expects input in [{display_unit(iunits)}] but the data {ts.name!r} is "
+            f"in [{display_unit(ts.yunits) or 'dimensionless'}]; the result is in "
+            f"[{display_unit(ts.yunits * flt.units ** power) or 'dimensionless'}] (convert the data with "
             "to_units, or design the filter with matching iunits)", UnitsWarning)
     units = ts.yunits * flt.units ** power
     return ts._replace(y=y, dy=None, yunits=units, procinfo=procinfo or {})

@@ -12,7 +12,7 @@ from pyltpda.errors import InvalidObjectError, ParameterError, UnitsError
 from pyltpda.filters.miir import DigitalFilter
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import as_subclass, object_types
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 
 __all__ = ["FilterBank"]
 
@@ -62,8 +62,8 @@ class FilterBank(DigitalFilter, FilterBankMethods):
         if mode == "series":
             for i in range(1, len(flist)):
                 if flist[i - 1].ounits != flist[i].iunits:
-                    raise UnitsError(f"series: filters[{i - 1}] ounits [{format_unit(flist[i - 1].ounits)}] "
-                                     f"!= filters[{i}] iunits [{format_unit(flist[i].iunits)}]")
+                    raise UnitsError(f"series: filters[{i - 1}] ounits [{display_unit(flist[i - 1].ounits)}] "
+                                     f"!= filters[{i}] iunits [{display_unit(flist[i].iunits)}]")
             iu, ou = flist[0].iunits, flist[-1].ounits
         else:
             for i, f in enumerate(flist[1:], 1):

@@ -12,7 +12,7 @@ from pyltpda.models import _tf
 from pyltpda.models.base import TransferModel
 from pyltpda.models.pzmodel import PZModel
 from pyltpda.models.rational import ParFrac, Rational
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 
 __all__ = ["inverse", "parallel", "series", "simplify", "to_parfrac", "to_pzmodel", "to_rational"]
 
@@ -111,8 +111,8 @@ def to_parfrac(model: Any) -> ParFrac:
 
 def _units_chain(a: TransferModel, b: TransferModel) -> None:
     if a.ounits != b.iunits:
-        raise UnitsError(f"series: ounits of the first model [{format_unit(a.ounits) or 'dimensionless'}] "
-                         f"!= iunits of the second [{format_unit(b.iunits) or 'dimensionless'}]")
+        raise UnitsError(f"series: ounits of the first model [{display_unit(a.ounits) or 'dimensionless'}] "
+                         f"!= iunits of the second [{display_unit(b.iunits) or 'dimensionless'}]")
 
 
 @operation("model_series", category="models", methods=_MODELS, method_name="series",

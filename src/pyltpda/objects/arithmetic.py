@@ -21,7 +21,7 @@ from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject, Series
 from pyltpda.objects.naming import derived
-from pyltpda.units import DIMENSIONLESS, display_unit, format_unit
+from pyltpda.units import DIMENSIONLESS, display_unit
 from pyltpda.validation import as_unit
 
 __all__ = ["add", "div", "mul", "neg", "power", "sub"]
@@ -212,10 +212,10 @@ def power(a: Any, b: Any) -> Any:
     x, y = _Operand(a, "a"), _Operand(b, "b")
     container = _container(x, y, "pow")
     if y.unit is not None and y.unit != DIMENSIONLESS:
-        raise UnitsError(f"pow: the exponent has units [{format_unit(y.unit)}]; it must be dimensionless")
+        raise UnitsError(f"pow: the exponent has units [{display_unit(y.unit)}]; it must be dimensionless")
     if x.unit is not None and x.unit != DIMENSIONLESS:
         if y.y.size != 1:
-            raise UnitsError(f"pow: raising [{format_unit(x.unit)}] to an array of exponents gives "
+            raise UnitsError(f"pow: raising [{display_unit(x.unit)}] to an array of exponents gives "
                              "no single unit")
         unit = x.unit ** float(y.y.reshape(-1)[0].real)
     else:

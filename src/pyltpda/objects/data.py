@@ -68,8 +68,8 @@ def split_quantity(value: Any, units: Any, name: str, *, adopt: bool = True) -> 
     try:
         return value.to_value(parse_unit(units)), units
     except u.UnitConversionError:
-        raise UnitsError(f"{name} in [{format_unit(value.unit) or 'dimensionless'}] cannot be converted to "
-                         f"[{format_unit(parse_unit(units)) or 'dimensionless'}]") from None
+        raise UnitsError(f"{name} in [{display_unit(value.unit) or 'dimensionless'}] cannot be converted to "
+                         f"[{display_unit(parse_unit(units)) or 'dimensionless'}]") from None
 
 
 def as_dy(dy: Any, shape: tuple[int, ...]) -> np.ndarray | None:

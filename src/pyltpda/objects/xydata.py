@@ -65,8 +65,8 @@ class XYData(Series, XYDataMethods):
         if not isinstance(other, XYData):
             raise XAxisError(f"{op}: cannot combine XYData with a {type(other).__name__}")
         if self._xunits != other._xunits:
-            raise XAxisError(f"{op}: x units differ: [{format_unit(self._xunits)}] != "
-                             f"[{format_unit(other._xunits)}]")
+            raise XAxisError(f"{op}: x units differ: [{display_unit(self._xunits)}] != "
+                             f"[{display_unit(other._xunits)}]")
         super()._check_same_axis(other, op)
 
     def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:

@@ -28,7 +28,7 @@ from pyltpda.preprocessing._common import (
     raise_nonfinite,
     to_x,
 )
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 from pyltpda.validation import (
     as_float,
     as_float_array,
@@ -550,13 +550,13 @@ def _value_in(obj: DataObject, value: Any, opname: str, name: str) -> Any:
             return value.to_value(obj.yunits)
         except u.UnitConversionError:
             raise UnitsError(f"{opname}: {name}={value} cannot be converted to the data's units "
-                             f"[{format_unit(obj.yunits)}]") from None
+                             f"[{display_unit(obj.yunits)}]") from None
     if isinstance(value, CData):
         try:
             return value.y * float(value.yunits.to(obj.yunits))
         except u.UnitConversionError:
-            raise UnitsError(f"{opname}: {name} has units [{format_unit(value.yunits)}], the data "
-                             f"[{format_unit(obj.yunits)}]") from None
+            raise UnitsError(f"{opname}: {name} has units [{display_unit(value.yunits)}], the data "
+                             f"[{display_unit(obj.yunits)}]") from None
     return value
 
 

@@ -23,7 +23,7 @@ from pyltpda.preprocessing._common import (
     like,
     seconds_between,
 )
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 from pyltpda.validation import as_bool, as_float, as_float_array, as_int, check_size, one_of
 
 __all__ = ["consolidate", "delay", "downsample", "dsmean", "fixfs", "heterodyne", "interp", "interpmissing",
@@ -74,7 +74,7 @@ def _interp_values(obj: Any, xnew: np.ndarray, method: str, extrapolate: bool, o
         eps = 1e-9 * max(1.0, abs(float(x[-1])), abs(float(x[0])))
         lo, hi = float(xnew.min()), float(xnew.max())
         if lo < x[0] - eps or hi > x[-1] + eps:
-            unit = format_unit(obj.xunits)
+            unit = display_unit(obj.xunits)
             raise ParameterError(f"{opname}: the new x grid ({lo:g} to {hi:g} [{unit}]) reaches beyond "
                                  f"the data ({float(x[0]):g} to {float(x[-1]):g} [{unit}]); "
                                  "pass extrapolate=True to extrapolate")

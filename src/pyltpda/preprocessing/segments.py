@@ -28,7 +28,7 @@ from pyltpda.preprocessing._common import (
     to_x,
 )
 from pyltpda.preprocessing.timespan import Timespan, series_span
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 from pyltpda.validation import as_bool, as_float, as_float_array, as_int, check_size, one_of
 
 __all__ = ["find", "join", "pad", "removeval", "select", "sort", "split", "timeshift", "zeropad"]
@@ -42,7 +42,7 @@ def _span_text(obj: Series) -> str:
         return (f"the data {obj.name!r} spans x = {a:g} s to {b:g} s from t0 "
                 f"({(obj.t0 + a * u.s).isot} to {(obj.t0 + b * u.s).isot} UTC)")
     x = obj.x
-    return f"the data {obj.name!r} spans x = {x[0]:g} to {x[-1]:g} [{format_unit(obj.xunits)}]"
+    return f"the data {obj.name!r} spans x = {x[0]:g} to {x[-1]:g} [{display_unit(obj.xunits)}]"
 
 
 def _interval_slice(obj: Series, lo: float, hi: float, closed: bool, strict: bool, what: str) -> slice:
@@ -281,8 +281,8 @@ def join(objects: Sequence[Any], *, fill: str | None = None, overlap: str = "dro
             raise ParameterTypeError(f"join: objects[{i}] is a {type(o).__name__}, objects[0] a "
                                      f"{type(first).__name__}")
         if o.yunits != first.yunits:
-            raise UnitsError(f"join: objects[{i}] ({o.name!r}) has units [{format_unit(o.yunits)}] but "
-                             f"objects[0] ({first.name!r}) has [{format_unit(first.yunits)}]; "
+            raise UnitsError(f"join: objects[{i}] ({o.name!r}) has units [{display_unit(o.yunits)}] but "
+                             f"objects[0] ({first.name!r}) has [{display_unit(first.yunits)}]; "
                              "convert with to_units first")
     if fill is not None and fill not in _FILLS:
         raise ParameterError(f"join: fill={fill!r} must be None (refuse gaps) or one of {_FILLS}")

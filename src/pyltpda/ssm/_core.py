@@ -29,7 +29,7 @@ from pyltpda.ssm.blocks import (
     resolve,
     subset_blocks,
 )
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 from pyltpda.validation import in_units
 
 __all__ = ["Core", "append", "assemble", "check_core", "minreal", "parallel", "select", "series"]
@@ -245,8 +245,8 @@ def assemble(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None = No
             if not _same_units(p.units, q.units):
                 raise UnitsError(
                     f"{what}: units differ between output {bo.name}.{q.name} "
-                    f"[{format_unit(q.units)}] of model {ko} and input {b.name}.{p.name} "
-                    f"[{format_unit(p.units)}] of model {k}")
+                    f"[{display_unit(q.units)}] of model {ko} and input {b.name}.{p.name} "
+                    f"[{display_unit(p.units)}] of model {k}")
             source[off + i] = ooff + j
 
     # Explicit connections ("OUT.port", "IN.port"); an input name may match several models' inputs.
@@ -269,8 +269,8 @@ def assemble(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None = No
                 for ii, oo in zip(iidx, oidx, strict=True):
                     pin, pout = b.ports[ii], _port_at(all_out, oo)
                     if not _same_units(pin.units, pout.units):
-                        raise UnitsError(f"{what}: connect {oname!r} [{format_unit(pout.units)}] to "
-                                         f"{iname!r} [{format_unit(pin.units)}]: units differ")
+                        raise UnitsError(f"{what}: connect {oname!r} [{display_unit(pout.units)}] to "
+                                         f"{iname!r} [{display_unit(pin.units)}]: units differ")
                     source[off + ii] = oo
                 matched = True
             if not matched:
@@ -385,7 +385,7 @@ def _blockdiag_dense(mats: Sequence[np.ndarray]) -> np.ndarray:
 
 
 def _ports_text(b: Block) -> str:
-    return ", ".join(f"{p.name} [{format_unit(p.units)}]" for p in b.ports)
+    return ", ".join(f"{p.name} [{display_unit(p.units)}]" for p in b.ports)
 
 
 def _port_at(blocks: Sequence[Block], index: int):
@@ -418,8 +418,8 @@ def _check_ports_match(a: Sequence[Block], b: Sequence[Block], what: str, kinds:
                              f"{len(pb)} ports ({addresses(b)})")
     for (xa, p), (xb, q) in zip(pa, pb, strict=True):
         if not _same_units(p.units, q.units):
-            raise UnitsError(f"{what}: {xa.name}.{p.name} [{format_unit(p.units)}] and "
-                             f"{xb.name}.{q.name} [{format_unit(q.units)}] have different units")
+            raise UnitsError(f"{what}: {xa.name}.{p.name} [{display_unit(p.units)}] and "
+                             f"{xb.name}.{q.name} [{display_unit(q.units)}] have different units")
 
 
 def series(first: Core, second: Core) -> Core:

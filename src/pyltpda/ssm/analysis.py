@@ -22,7 +22,7 @@ from pyltpda.objects.timeseries import TimeSeries, as_time
 from pyltpda.ssm import _linalg, _simkernel
 from pyltpda.ssm.blocks import Block, port_list, resolve
 from pyltpda.ssm.model import SSM
-from pyltpda.units import DIMENSIONLESS, format_unit
+from pyltpda.units import DIMENSIONLESS, display_unit
 from pyltpda.validation import as_float, as_int, check_size, in_units
 
 __all__ = ["bode", "psd", "simulate"]
@@ -44,7 +44,7 @@ def _as_float(value: Any, unit: u.UnitBase, where: str) -> float:
         try:
             return float(value.to_value(unit))
         except u.UnitConversionError:
-            raise UnitsError(f"{where}={value!r} cannot be converted to [{format_unit(unit)}]") from None
+            raise UnitsError(f"{where}={value!r} cannot be converted to [{display_unit(unit)}]") from None
     try:
         out = float(value)
     except (TypeError, ValueError):
@@ -240,8 +240,8 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
             try:
                 scale = ts.yunits.to(unit)
             except u.UnitConversionError:
-                raise UnitsError(f"inputs[{used[i]!r}] has units [{format_unit(ts.yunits)}] but port "
-                                 f"{model.input_names[i]} needs [{format_unit(unit)}]") from None
+                raise UnitsError(f"inputs[{used[i]!r}] has units [{display_unit(ts.yunits)}] but port "
+                                 f"{model.input_names[i]} needs [{display_unit(unit)}]") from None
             y = y * scale
         columns.append((i, y))
 
@@ -453,8 +453,8 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
                 try:
                     scale = series.yunits.to(unit) if series.yunits != DIMENSIONLESS else 1.0
                 except u.UnitConversionError:
-                    raise UnitsError(f"noise_psd[{key!r}] has units [{format_unit(series.yunits)}] "
-                                     f"but needs [{format_unit(unit)}]") from None
+                    raise UnitsError(f"noise_psd[{key!r}] has units [{display_unit(series.yunits)}] "
+                                     f"but needs [{display_unit(unit)}]") from None
                 if series.is_complex or np.any(series.y < 0):
                     raise ParameterError(f"noise_psd[{key!r}] must be real and non-negative")
                 j = nidx.index(i)
