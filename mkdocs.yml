@@ -46,6 +46,7 @@ nav:
   - Coming from LTPDA: ltpda.md
   - References: references.md
   - Repositories: repository.md
+  - Security: security.md
   - Method catalogue: catalogue.md
   - API reference:
       - api/index.md

@@ -138,6 +138,21 @@ from pyltpda import lpf
 __all__ += ["lpf"]
 
 # --- repository ---
-from pyltpda.repository import Repository
+# Imported lazily: `import pyltpda` does not import SQLAlchemy (``lt.Repository`` does).
+from typing import TYPE_CHECKING
+
+from pyltpda import repository  # noqa: F401  (registers `pyltpda repo`; light, see its __getattr__)
+
+if TYPE_CHECKING:
+    from pyltpda.repository.store import Repository
 
 __all__ += ["Repository"]
+
+
+def __getattr__(name: str) -> object:
+    if name == "Repository":
+        from pyltpda.repository.store import Repository
+
+        globals()["Repository"] = Repository
+        return Repository
+    raise AttributeError(f"module 'pyltpda' has no attribute {name!r}")

@@ -136,3 +136,14 @@ def test_every_option_of_the_core_commands_has_help():
 def test_console_version():
     out = subprocess.run([sys.executable, "-m", "pyltpda.cli.main", "--version"], capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.startswith("pyltpda ")
+
+
+def test_writing_into_a_missing_directory_names_the_path_given(tmp_path):
+    # save named its hidden temporary file; export_hdf5 named 'x.h5.tmp' inside h5py's message
+    ts = lt.TimeSeries([1.0, 2.0], fs=1.0, name="x")
+    for write, name in ((lt.save, "x.lt"), (lt.export_hdf5, "x.h5"), (lt.export_text, "x.csv")):
+        target = tmp_path / "nosuch" / name
+        with pytest.raises(FileNotFoundError) as info:
+            write(ts, target)
+        assert info.value.filename == str(target), (write.__name__, str(info.value))
+        assert ".tmp" not in str(info.value), (write.__name__, str(info.value))

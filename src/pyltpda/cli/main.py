@@ -20,15 +20,18 @@ def register_command(add: Callable[[argparse._SubParsersAction], None]) -> None:
 
 def _info(args: argparse.Namespace) -> int:
     import pyltpda as lt
+    from pyltpda.history.stored import printable
 
+    # Stored text (names, descriptions, parameter values) is shown with control characters
+    # escaped: a name cannot move the cursor, clear the screen or fake further lines.
     for obj in lt.load_all(args.file):
-        print(repr(obj))
+        print(printable(repr(obj)))
         for key, value in obj._summary().items():
-            print(f"  {key}: {value}")
+            print(f"  {printable(str(key))}: {printable(str(value))}")
         steps = obj.history.steps()
         print(f"  history ({len(steps)} steps):")
         for step in steps:
-            print(f"    {step}")
+            print(f"    {printable(str(step))}")
     return 0
 
 
@@ -143,10 +146,27 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     args = build_parser().parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # inside the try: a closed pipe is noticed here, not at exit
+        return code
+    except BrokenPipeError:
+        # the reader went away (`pyltpda repo query --json | head`): stop quietly, as Unix tools do
+        _silence_stdout()
+        return 141  # 128 + SIGPIPE
     except (PyltpdaError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+
+
+def _silence_stdout() -> None:
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # pragma: no cover - stdout is no real file
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import stat
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -61,10 +62,18 @@ def is_ltpda_xml(path: str | os.PathLike[str]) -> bool:
     if p.suffix.lower() == ".xml":
         return True
     try:
-        with open(p, "rb") as fh:
-            head = fh.read(256).lstrip(b"\xef\xbb\xbf \t\r\n")
+        # O_NONBLOCK and a regular-file check: peeking must never wait on a named pipe
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except (OSError, ValueError):
+        return False
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return False
+        head = os.read(fd, 256).lstrip(b"\xef\xbb\xbf \t\r\n")
     except OSError:
         return False
+    finally:
+        os.close(fd)
     return head.startswith((b"<?xml", b"<ltpda_object"))
 
 
