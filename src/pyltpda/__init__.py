@@ -11,14 +11,14 @@ writes it as a standalone Python script.
 Unit("m")
 """
 
-from pyltpda import errors
+from pyltpda import errors, plot
 from pyltpda._version import __version__
 from pyltpda.history import History, Verification, describe, operation, operations, rebuild, verify
 from pyltpda.io import export_hdf5, export_text, import_hdf5, import_text, load, load_all, save
 from pyltpda.objects import CData, FrequencySeries, LTPDAObject, TimeSeries, XYData
 from pyltpda.objects.constructors import as_type
 from pyltpda.plot import iplot
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, format_unit, parse_unit, set_unit_style
 
 __all__ = [
     "CData",
@@ -31,6 +31,7 @@ __all__ = [
     "__version__",
     "as_type",
     "describe",
+    "display_unit",
     "errors",
     "export_hdf5",
     "export_text",
@@ -43,8 +44,10 @@ __all__ = [
     "operation",
     "operations",
     "parse_unit",
+    "plot",
     "rebuild",
     "save",
+    "set_unit_style",
     "verify",
 ]
 

@@ -81,8 +81,8 @@ def test_steps_dot_and_str():
 
 def test_history_plot_headless():
     a = (lt.TimeSeries.sine(fs=10, nsecs=1, f=1.0) + lt.TimeSeries.ones(fs=10, nsecs=1)).abs()
-    ax = a.history.plot()
-    assert sum(t.get_text().startswith('#') for t in ax.texts) == 4
+    fig = a.history.plot()
+    assert sum(t.get_text().startswith('#') for t in fig.axes[0].texts) == 4
 
 
 def test_deep_chain_is_linear_and_iterative():
@@ -171,7 +171,7 @@ def test_to_script_embed_limit():
 def test_describe_and_operations(capsys):
     text = lt.describe("sine")
     assert "amplitude = 1.0" in text and "constructors" in text
-    assert "sine" in capsys.readouterr().out
+    assert capsys.readouterr().out == ""  # returned, not printed (the REPL would show it twice)
     ops = lt.operations()
     assert {"arithmetic", "constructors", "maths", "reductions"} <= set(ops)
     with pytest.raises(HistoryError, match="unknown operation 'nope'"):

@@ -11,6 +11,7 @@ and never evaluates anything.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 from collections.abc import Iterable
@@ -54,6 +55,9 @@ def export_hdf5(objs: LTPDAObject | Iterable[LTPDAObject], path: str | os.PathLi
     if not items:
         raise ParameterError("objs=[]: nothing to export")
     header, store = encode_objects(items)
+    parent = os.path.dirname(os.path.abspath(os.fspath(path)))
+    if not os.path.isdir(parent):  # else h5py names the temporary file, not the path given
+        raise FileNotFoundError(errno.ENOENT, "cannot export: no such directory", os.fspath(path))
     tmp = f"{os.fspath(path)}.tmp"
     try:
         with h5py.File(tmp, "w") as f:

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 
 from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries, as_time
-from pyltpda.validation import as_float, check_size, one_of
+from pyltpda.validation import as_float, check_size, in_units, one_of
 
 __all__ = ["INJECTION_AMPLITUDES", "injection", "requirement"]
 
@@ -90,7 +91,7 @@ def _freq_arg(f: Any) -> np.ndarray:
         return np.logspace(-4, 0, 200)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(f, dtype=float).reshape(-1)
+    arr = np.asarray(in_units(f, "f", u.Hz), dtype=float).reshape(-1)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0) or np.any(np.diff(arr) <= 0):
         raise ParameterError("requirement: f must be positive, increasing frequencies in Hz")
     return arr

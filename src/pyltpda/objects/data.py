@@ -17,7 +17,7 @@ import numpy as np
 from pyltpda._methods import DataObjectMethods
 from pyltpda.errors import InvalidObjectError, ParameterError, UnitsError, XAxisError
 from pyltpda.objects.base import LTPDAObject, readonly
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, format_unit, parse_unit
 
 __all__ = ["DataObject", "Series", "as_data_array", "as_dy", "as_number", "split_quantity"]
 
@@ -68,8 +68,8 @@ def split_quantity(value: Any, units: Any, name: str, *, adopt: bool = True) -> 
     try:
         return value.to_value(parse_unit(units)), units
     except u.UnitConversionError:
-        raise UnitsError(f"{name} in [{format_unit(value.unit) or 'dimensionless'}] cannot be converted to "
-                         f"[{format_unit(parse_unit(units)) or 'dimensionless'}]") from None
+        raise UnitsError(f"{name} in [{display_unit(value.unit) or 'dimensionless'}] cannot be converted to "
+                         f"[{display_unit(parse_unit(units)) or 'dimensionless'}]") from None
 
 
 def as_dy(dy: Any, shape: tuple[int, ...]) -> np.ndarray | None:
@@ -162,7 +162,7 @@ class DataObject(LTPDAObject, DataObjectMethods):
     def _summary(self) -> dict[str, Any]:
         s = super()._summary()
         s["length"] = self._y.size
-        s["yunits"] = format_unit(self._yunits) or "(dimensionless)"
+        s["yunits"] = display_unit(self._yunits) or "(dimensionless)"
         s["dtype"] = str(self._y.dtype)
         s["uncertainty"] = "yes" if self._dy is not None else "no"
         return s

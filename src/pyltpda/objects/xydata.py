@@ -12,7 +12,7 @@ from pyltpda._methods import XYDataMethods
 from pyltpda.errors import InvalidObjectError, XAxisError
 from pyltpda.objects.base import as_subclass
 from pyltpda.objects.data import Series, as_data_array, as_dy
-from pyltpda.units import format_unit, parse_unit
+from pyltpda.units import display_unit, format_unit, parse_unit
 from pyltpda.validation import as_unit
 
 __all__ = ["XYData"]
@@ -65,8 +65,8 @@ class XYData(Series, XYDataMethods):
         if not isinstance(other, XYData):
             raise XAxisError(f"{op}: cannot combine XYData with a {type(other).__name__}")
         if self._xunits != other._xunits:
-            raise XAxisError(f"{op}: x units differ: [{format_unit(self._xunits)}] != "
-                             f"[{format_unit(other._xunits)}]")
+            raise XAxisError(f"{op}: x units differ: [{display_unit(self._xunits)}] != "
+                             f"[{display_unit(other._xunits)}]")
         super()._check_same_axis(other, op)
 
     def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -85,5 +85,5 @@ class XYData(Series, XYDataMethods):
                           description=common["description"], copy=False)
 
     def __repr__(self) -> str:
-        return (f"<XYData {self.name!r}: {len(self)} points, xunits=[{format_unit(self._xunits)}], "
-                f"yunits=[{format_unit(self._yunits)}]>")
+        return (f"<XYData {self.name!r}: {len(self)} points, xunits=[{display_unit(self._xunits)}], "
+                f"yunits=[{display_unit(self._yunits)}]>")

@@ -15,6 +15,7 @@ from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import derived
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
 from pyltpda.preprocessing import _kernels as K
@@ -27,7 +28,7 @@ from pyltpda.preprocessing._common import (
     raise_nonfinite,
     to_x,
 )
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 from pyltpda.validation import (
     as_float,
     as_float_array,
@@ -194,7 +195,7 @@ def integrate(ts: Any, *, method: str = "trapezoid", initial: float = 0.0) -> An
     units = ts.yunits * ts.xunits
     if method == "trapezoid":
         val = _integrate.trapezoid(ts.y, ts.x)
-        return CData._build(np.asarray(val), yunits=units, name=f"integral({ts.name})")
+        return CData._build(np.asarray(val), yunits=units, name=derived("integral", ts.name))
     if method == "cumulative":
         y = _integrate.cumulative_trapezoid(ts.y, ts.x, initial=0.0) + float(initial)
         return like(ts, y, yunits=units)
@@ -549,13 +550,13 @@ def _value_in(obj: DataObject, value: Any, opname: str, name: str) -> Any:
             return value.to_value(obj.yunits)
         except u.UnitConversionError:
             raise UnitsError(f"{opname}: {name}={value} cannot be converted to the data's units "
-                             f"[{format_unit(obj.yunits)}]") from None
+                             f"[{display_unit(obj.yunits)}]") from None
     if isinstance(value, CData):
         try:
             return value.y * float(value.yunits.to(obj.yunits))
         except u.UnitConversionError:
-            raise UnitsError(f"{opname}: {name} has units [{format_unit(value.yunits)}], the data "
-                             f"[{format_unit(obj.yunits)}]") from None
+            raise UnitsError(f"{opname}: {name} has units [{display_unit(value.yunits)}], the data "
+                             f"[{display_unit(obj.yunits)}]") from None
     return value
 
 

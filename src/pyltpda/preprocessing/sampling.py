@@ -12,6 +12,7 @@ from scipy import signal as _signal
 from pyltpda.errors import ParameterError, ParameterTypeError, XAxisError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import part
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
 from pyltpda.preprocessing import _kernels as K
@@ -22,7 +23,7 @@ from pyltpda.preprocessing._common import (
     like,
     seconds_between,
 )
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 from pyltpda.validation import as_bool, as_float, as_float_array, as_int, check_size, one_of
 
 __all__ = ["consolidate", "delay", "downsample", "dsmean", "fixfs", "heterodyne", "interp", "interpmissing",
@@ -73,7 +74,7 @@ def _interp_values(obj: Any, xnew: np.ndarray, method: str, extrapolate: bool, o
         eps = 1e-9 * max(1.0, abs(float(x[-1])), abs(float(x[0])))
         lo, hi = float(xnew.min()), float(xnew.max())
         if lo < x[0] - eps or hi > x[-1] + eps:
-            unit = format_unit(obj.xunits)
+            unit = display_unit(obj.xunits)
             raise ParameterError(f"{opname}: the new x grid ({lo:g} to {hi:g} [{unit}]) reaches beyond "
                                  f"the data ({float(x[0]):g} to {float(x[-1]):g} [{unit}]); "
                                  "pass extrapolate=True to extrapolate")
@@ -518,9 +519,9 @@ def heterodyne(ts: TimeSeries, f0: float, *, bandwidth: float | None = None, ord
     z = z[::k]
     fs_out = ts.fs / k
     if output == "complex":
-        return like(ts, z, fs=fs_out, dy=None, name=f"heterodyne({ts.name}, {f0:g} Hz)")
-    return [like(ts, z.real, fs=fs_out, name=f"I({ts.name}, {f0:g} Hz)"),
-            like(ts, z.imag, fs=fs_out, name=f"Q({ts.name}, {f0:g} Hz)")]
+        return like(ts, z, fs=fs_out, dy=None, name=ts.name)
+    return [like(ts, z.real, fs=fs_out, name=part(ts.name, "I")),
+            like(ts, z.imag, fs=fs_out, name=part(ts.name, "Q"))]
 
 
 @operation("delay", category="preprocessing", methods=(TimeSeries,))

@@ -23,8 +23,8 @@ from pyltpda.objects.timeseries import TimeSeries, as_time
 from pyltpda.ssm import _freqresp, _linalg, _simkernel
 from pyltpda.ssm.blocks import Block, port_list, resolve
 from pyltpda.ssm.model import SSM
-from pyltpda.units import DIMENSIONLESS, format_unit
-from pyltpda.validation import as_float, as_int, check_size
+from pyltpda.units import DIMENSIONLESS, display_unit
+from pyltpda.validation import as_float, as_int, check_size, in_units
 
 __all__ = ["bode", "psd", "simulate"]
 
@@ -45,7 +45,7 @@ def _as_float(value: Any, unit: u.UnitBase, where: str) -> float:
         try:
             return float(value.to_value(unit))
         except u.UnitConversionError:
-            raise UnitsError(f"{where}={value!r} cannot be converted to [{format_unit(unit)}]") from None
+            raise UnitsError(f"{where}={value!r} cannot be converted to [{display_unit(unit)}]") from None
     try:
         out = float(value)
     except (TypeError, ValueError):
@@ -67,10 +67,11 @@ def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any
     given = [x is not None for x in (noise_cov, noise_psd)]
     if all(given):
         raise ParameterError("give noise_cov or noise_psd, not both")
+    label = "noise"  # the argument the user gave, for the messages
     if isinstance(noise_psd, Mapping):
         if noise is not None:
             raise ParameterError("noise_psd given as a dict: leave noise=None")
-        noise, kind, matrix_arg = noise_psd, "psd", None
+        noise, kind, matrix_arg, label = noise_psd, "psd", None, "noise_psd"
     elif noise_psd is not None or noise_cov is not None:
         kind = "psd" if noise_psd is not None else "cov"
         matrix_arg = noise_psd if noise_psd is not None else noise_cov
@@ -84,13 +85,13 @@ def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any
         idx: list[int] = []
         levels: list[float] = []
         for key, value in noise.items():
-            for i in resolve(key, model.inputs, "noise input"):
+            for i in resolve(key, model.inputs, f"{label} input"):
                 if i in idx:
-                    raise ParameterError(f"noise input {key!r} is given twice")
+                    raise ParameterError(f"{label} input {key!r} is given twice")
                 unit = ports[i].units ** 2 / (u.Hz if kind == "psd" else 1)
-                level = _as_float(value, unit, f"noise[{key!r}]")
+                level = _as_float(value, unit, f"{label}[{key!r}]")
                 if level < 0:
-                    raise ParameterError(f"noise[{key!r}]={value!r} must be non-negative")
+                    raise ParameterError(f"{label}[{key!r}]={value!r} must be non-negative")
                 idx.append(i)
                 levels.append(level)
         return idx, np.diag(levels), kind
@@ -125,7 +126,7 @@ def _factor(cov: np.ndarray) -> np.ndarray:
 def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: Any = None,
              noise_psd: Any = None, constants: Any = None, outputs: Any = None, states: Any = None,
              nsamples: int | None = None, nsecs: float | None = None, x0: Any = None,
-             t0: Any = None, seed: int | None = None) -> dict[str, TimeSeries]:
+             t0: Any = None, seed: int | None = None, progress: bool | None = None) -> dict[str, TimeSeries]:
     """Simulate a discrete model; returns ``{"BLOCK.port": TimeSeries}`` for outputs and states.
 
     Parameters
@@ -164,6 +165,9 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         Start time when no input series is given.
     seed : int, optional
         Seed of the noise generator (drawn and recorded when None).
+    progress : bool, optional
+        Show a progress bar (default: for long simulations, in a terminal or a
+        notebook).  A display option: it never changes the result.
 
     Every returned series carries ``procinfo["final_state"]`` (the state
     after the last sample, in the order of ``procinfo["state_names"]``).
@@ -242,8 +246,8 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
             try:
                 scale = ts.yunits.to(unit)
             except u.UnitConversionError:
-                raise UnitsError(f"inputs[{used[i]!r}] has units [{format_unit(ts.yunits)}] but port "
-                                 f"{model.input_names[i]} needs [{format_unit(unit)}]") from None
+                raise UnitsError(f"inputs[{used[i]!r}] has units [{display_unit(ts.yunits)}] but port "
+                                 f"{model.input_names[i]} needs [{display_unit(unit)}]") from None
             y = y * scale
         columns.append((i, y))
 
@@ -313,9 +317,14 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         if not np.all(np.isfinite(x)):
             raise ParameterError("x0 must be finite")
 
-    Y, X, xf = _simkernel.simulate_arrays(model.A, model.B[:, order], model.C[out_idx, :],
-                                          model.D[np.ix_(out_idx, order)], U, x,
-                                          np.asarray(state_idx, dtype=np.int64))
+    from pyltpda._progress import progress as progress_bar
+
+    long_run = N * max(n, 1) > 20_000_000
+    enabled = progress if progress is not None else (None if long_run else False)
+    with progress_bar(total=N, desc="simulate", enabled=enabled) as bar:
+        Y, X, xf = _simkernel.simulate_arrays(model.A, model.B[:, order], model.C[out_idx, :],
+                                              model.D[np.ix_(out_idx, order)], U, x,
+                                              np.asarray(state_idx, dtype=np.int64), bar=bar)
     if series:
         first = series[0][1]
         start, toffset = first.t0, first.toffset
@@ -360,7 +369,7 @@ def _freqs(model: SSM, f: Any) -> np.ndarray:
         return np.logspace(np.log10(lo), np.log10(hi), 1000)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(f, dtype=np.float64).reshape(-1)
+    arr = np.asarray(in_units(f, "f", u.Hz), dtype=np.float64).reshape(-1)
     if arr.size == 0:
         raise ParameterError("f is empty")
     if not np.all(np.isfinite(arr)) or np.any(arr < 0):
@@ -472,8 +481,8 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
                 try:
                     scale = series.yunits.to(unit) if series.yunits != DIMENSIONLESS else 1.0
                 except u.UnitConversionError:
-                    raise UnitsError(f"noise_psd[{key!r}] has units [{format_unit(series.yunits)}] "
-                                     f"but needs [{format_unit(unit)}]") from None
+                    raise UnitsError(f"noise_psd[{key!r}] has units [{display_unit(series.yunits)}] "
+                                     f"but needs [{display_unit(unit)}]") from None
                 if series.is_complex or np.any(series.y < 0):
                     raise ParameterError(f"noise_psd[{key!r}] must be real and non-negative")
                 j = nidx.index(i)
