@@ -189,10 +189,14 @@ def _band(f: Any, fs: float, N: int, L: int | None = None) -> np.ndarray:
     if f is None:
         f1, f2 = 0.0, fs / 2
     else:
+        from pyltpda.validation import in_units
+
+        given = f
+        f = in_units(f, "f", "Hz")  # a Quantity (or a pair of them) in any frequency unit
         try:
             f1, f2 = (float(v) for v in f)
         except (TypeError, ValueError):
-            raise ParameterError(f"f={f!r} must be a pair (f1, f2) in Hz") from None
+            raise ParameterError(f"f={given!r} must be a pair (f1, f2) in Hz") from None
         if not 0 <= f1 < f2:
             raise ParameterError(f"f={f!r}: need 0 ≤ f1 < f2")
         if f1 > fs / 2:
