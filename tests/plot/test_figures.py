@@ -17,6 +17,8 @@ def _all_plots():
     m = lt.PZModel(poles=[1.0], name="m")
     rng = np.random.default_rng(0)
     xy = lt.XYData([1.0, 2.0, 3.0], x=[1.0, 2.0, 3.0], dy=0.1)
+    fit = lt.XYData([1.1, 1.9, 3.2, 3.9], x=[1.0, 2.0, 3.0, 4.0], dy=0.1).polyfit(1)
+    gauss = lt.Pest([1.0, 2.0], names=["a", "b"], cov=[[1.0, 0.5], [0.5, 2.0]])
     return {
         "iplot": lambda **kw: lt.iplot(ts, **kw),
         "obj.plot": lambda **kw: ts.plot(**kw),
@@ -27,6 +29,8 @@ def _all_plots():
         "fit_residuals": lambda **kw: lt.plot.fit_residuals(xy, [1.0, 2.0, 3.0], **kw),
         "corner": lambda **kw: lt.plot.corner(rng.normal(size=(300, 2)), **kw),
         "trace": lambda **kw: lt.plot.trace(rng.normal(size=(300, 2)), **kw),
+        "pest.plot(fit)": lambda **kw: fit.plot(**kw),
+        "pest.plot(corner)": lambda **kw: gauss.plot(**kw),
     }
 
 
@@ -42,7 +46,7 @@ def test_every_plot_returns_a_figure_and_saves(name, tmp_path, render):
 
 def test_axes_argument_is_accepted_everywhere():
     needed = {"iplot": 1, "obj.plot": 1, "model.plot": 2, "bode": 2, "spectrogram": 1, "history.plot": 1,
-              "fit_residuals": 2, "corner": 4, "trace": 2}
+              "fit_residuals": 2, "corner": 4, "trace": 2, "pest.plot(fit)": 2, "pest.plot(corner)": 4}
     for name, make in _all_plots().items():
         fig = MplFigure()
         axs = fig.subplots(needed[name], 1, squeeze=False).reshape(-1)

@@ -1,4 +1,6 @@
-"""Figures of fit results: corner plots, chain traces, fit and residuals (matplotlib Figure only)."""
+"""Figures of fit results, drawn with :mod:`pyltpda.plot` (one Figure type, ``axes=``, ``title=``,
+``filename=`` everywhere): corner plots of chains or of the Gaussian approximation, chain traces,
+and the data with the fit and its residuals."""
 
 from __future__ import annotations
 
@@ -7,75 +9,51 @@ from typing import Any
 import numpy as np
 
 from pyltpda.errors import ParameterError
-from pyltpda.units import format_unit
+from pyltpda.plot import _figure
 
-__all__ = ["corner", "plot_pest"]
-
-
-def _label(name: str, unit: Any) -> str:
-    text = format_unit(unit)
-    return f"{name} [{text}]" if text else name
+__all__ = ["gaussian_corner", "plot_pest"]
 
 
-def corner(samples: np.ndarray | None, names: list[str], *, mean: np.ndarray | None = None,
-           cov: np.ndarray | None = None, truths: Any = None, bins: int = 30,
-           labels: list[str] | None = None, title: str = "") -> Any:
-    """A corner plot: 1-D histograms on the diagonal, 2-D histograms below.
-
-    With ``samples`` None, draws the Gaussian N(mean, cov): densities on the
-    diagonal and the 1σ and 2σ ellipses below.
-    """
-    from matplotlib.figure import Figure
-
-    p = len(names)
-    labels = labels or names
-    size = min(2.4 * p, 12.0)
-    fig = Figure(figsize=(max(size, 3.0), max(size, 3.0)), layout="constrained")
-    axes = fig.subplots(p, p, squeeze=False)
-    truths_a = None if truths is None else np.asarray(truths, dtype=float).reshape(-1)
-    if samples is None and (mean is None or cov is None):
-        raise ValueError("corner: give samples, or mean and cov")
-    if samples is not None:
-        lo = np.percentile(samples, 0.5, axis=0)
-        hi = np.percentile(samples, 99.5, axis=0)
+def gaussian_corner(mean: np.ndarray, cov: np.ndarray, labels: list[str], *, truths: Any = None,
+                    axes: Any = None) -> Any:
+    """Corner plot of N(mean, cov): densities on the diagonal, the 1σ and 2σ ellipses below."""
+    p = mean.size
+    if axes is None:
+        size = max(min(2.4 * p, 12.0), 3.0)
+        fig, grid = _figure.new_figure(p, p, figsize=(size, size))
+        flat = list(grid.flat)
     else:
-        assert mean is not None and cov is not None
-        s = np.sqrt(np.clip(np.diag(cov), 0, None))
-        lo, hi = mean - 3.5 * s, mean + 3.5 * s
+        flat = _figure.target_axes(axes, p * p, "Pest.plot")
+        fig = _figure.figure_of(flat[0])
+    truths_a = None if truths is None else np.asarray(truths, dtype=float).reshape(-1)
+    s = np.sqrt(np.clip(np.diag(cov), 0, None))
+    lo, hi = mean - 3.5 * s, mean + 3.5 * s
     span = np.where(hi > lo, hi - lo, np.abs(lo) * 1e-6 + 1e-300)
     lo, hi = lo - 0.05 * span, hi + 0.05 * span
+    t = np.linspace(0, 2 * np.pi, 200)
     for i in range(p):
         for j in range(p):
-            ax = axes[i, j]
+            ax = flat[i * p + j]
             if j > i:
                 ax.set_visible(False)
                 continue
             if i == j:
-                if samples is not None:
-                    ax.hist(samples[:, i], bins=bins, range=(lo[i], hi[i]), color="C0",
-                            histtype="stepfilled", alpha=0.6)
-                else:
-                    assert mean is not None and cov is not None
-                    x = np.linspace(lo[i], hi[i], 200)
-                    sd = np.sqrt(cov[i, i]) if cov[i, i] > 0 else 1.0
-                    ax.plot(x, np.exp(-0.5 * ((x - mean[i]) / sd) ** 2), color="C0")
+                x = np.linspace(lo[i], hi[i], 200)
+                sd = s[i] if s[i] > 0 else 1.0
+                ax.plot(x, np.exp(-0.5 * ((x - mean[i]) / sd) ** 2), color="C0")
                 ax.set_yticks([])
             else:
-                if samples is not None:
-                    ax.hist2d(samples[:, j], samples[:, i], bins=bins,
-                              range=[[lo[j], hi[j]], [lo[i], hi[i]]], cmap="Blues")
-                else:
-                    assert mean is not None and cov is not None
-                    sub = cov[np.ix_([j, i], [j, i])]
-                    w, v = np.linalg.eigh(sub)
-                    t = np.linspace(0, 2 * np.pi, 200)
-                    for k in (1.0, 2.0):
-                        pts = (v @ (np.sqrt(np.clip(w, 0, None))[:, None]
-                                    * np.vstack([np.cos(t), np.sin(t)]))) * k
-                        ax.plot(mean[j] + pts[0], mean[i] + pts[1], color="C0")
+                w, v = np.linalg.eigh(cov[np.ix_([j, i], [j, i])])
+                for k in (1.0, 2.0):
+                    pts = (v @ (np.sqrt(np.clip(w, 0, None))[:, None] * np.vstack([np.cos(t), np.sin(t)]))) * k
+                    ax.plot(mean[j] + pts[0], mean[i] + pts[1], color="C0")
                 ax.set_ylim(lo[i], hi[i])
                 if truths_a is not None:
                     ax.axhline(truths_a[i], color="C3", lw=0.8)
+                if j == 0:
+                    ax.set_ylabel(labels[i])
+                else:
+                    ax.set_yticklabels([])
             ax.set_xlim(lo[j], hi[j])
             if truths_a is not None:
                 ax.axvline(truths_a[j], color="C3", lw=0.8)
@@ -83,113 +61,65 @@ def corner(samples: np.ndarray | None, names: list[str], *, mean: np.ndarray | N
                 ax.set_xlabel(labels[j])
             else:
                 ax.set_xticklabels([])
-            if j == 0 and i > 0:
-                ax.set_ylabel(labels[i])
-            elif j > 0 or i == 0:
-                ax.set_yticklabels([]) if i != j else None
-    if title:
-        fig.suptitle(title)
     return fig
 
 
-def _traces(pest: Any) -> Any:
-    from matplotlib.figure import Figure
-
-    chains = pest.chains
-    p = chains.shape[2]
-    fig = Figure(figsize=(8, 1.8 * (p + 1)), layout="constrained")
-    axes = fig.subplots(p + 1, 1, sharex=True, squeeze=False)[:, 0]
-    n = np.arange(chains.shape[1])
-    for c in range(chains.shape[0]):
-        axes[0].plot(n, pest.logpost[c], lw=0.6)
-        for i in range(p):
-            axes[i + 1].plot(n, chains[c, :, i], lw=0.6)
-    axes[0].set_ylabel("log posterior")
-    for i in range(p):
-        axes[i + 1].set_ylabel(_label(pest.names[i], pest.units[i]))
-    for ax in axes:
-        if pest.burnin:
-            ax.axvline(pest.burnin, color="k", ls="--", lw=0.8)
-    axes[-1].set_xlabel("sample")
-    return fig
-
-
-def _fit_figure(pest: Any) -> Any:
-    from matplotlib.figure import Figure
+def _fit_data(pest: Any) -> Any:
+    """The fitted data as a data object on the fit's x (the series itself when it is one)."""
+    from pyltpda.objects import FrequencySeries, TimeSeries, XYData
 
     fit = pest._fit
-    x, y, yfit = fit["x"], fit["y"], fit["yfit"]
-    dy = fit.get("dy")
     data = pest._fitdata
-    xunits = getattr(data, "xunits", "") if pest.model is None or pest.model.get("kind") != "line" \
-        else pest.info.get("xunits", "")
-    yunits = getattr(data, "yunits", "")
-    complex_ = np.iscomplexobj(y) or np.iscomplexobj(yfit)
-    logxy = type(data).__name__ == "FrequencySeries"
-    fig = Figure(figsize=(8, 6), layout="constrained")
-    ax, axr = fig.subplots(2, 1, sharex=True, height_ratios=[2, 1])
-    if complex_:
-        ax.plot(x, np.abs(y), ".", ms=3, label="|data|")
-        ax.plot(x, np.abs(yfit), "-", label="|fit|")
-        axr.plot(x, np.abs(y - yfit), ".", ms=3)
-        axr.set_ylabel(_label("|residual|", yunits))
-    else:
-        if dy is not None and y.size <= 2000:
-            ax.errorbar(x, y, yerr=dy, fmt=".", ms=3, lw=0.6, label="data")
-        else:
-            ax.plot(x, y, ".", ms=3, label="data")
-        order = np.argsort(x)
-        ax.plot(x[order], yfit[order], "-", label="fit")
-        r = y - yfit
-        if dy is not None and np.all(dy > 0):
-            axr.plot(x, r / dy, ".", ms=3)
-            axr.set_ylabel("residual / dy")
-        else:
-            axr.plot(x, r, ".", ms=3)
-            axr.set_ylabel(_label("residual", yunits))
-        axr.axhline(0.0, color="k", lw=0.6)
-    if logxy:
-        ax.set_xscale("log")
-        if complex_ or np.all(y > 0):
-            ax.set_yscale("log")
-    ax.set_ylabel(_label("y", yunits))
-    axr.set_xlabel(_label("x", xunits))
-    ax.legend()
-    ax.set_title(f"{pest.method}: " + ", ".join(
-        f"{n}={v:.4g}" for n, v in zip(pest.names, pest.values, strict=True))[:120])
-    return fig
+    x = np.asarray(fit["x"])
+    if isinstance(data, TimeSeries | FrequencySeries | XYData) and len(data) == x.size \
+            and np.array_equal(np.asarray(data.x, dtype=float), x.astype(float)):
+        return data
+    xunits = pest.info.get("xunits", "") if pest.model is not None and pest.model.get("kind") == "line" \
+        else getattr(data, "xunits", "")
+    return XYData(np.asarray(fit["y"]), x=x, dy=fit.get("dy"), xunits=xunits or "",
+                  yunits=getattr(data, "yunits", ""), name=getattr(data, "name", "") or "data")
 
 
 def plot_pest(pest: Any, *, kind: str | None = None, truths: Any = None, bins: int = 30,
-              filename: Any = None) -> Any:
+              axes: Any = None, title: str | None = None, filename: Any = None) -> Any:
     """The default figure of a Pest (see :meth:`Pest.plot`)."""
+    from pyltpda.plot.fit import corner, fit_residuals, trace
+    from pyltpda.units import format_unit
+
     if kind is None:
-        if pest.chains is not None:
-            kind = "corner"
-        elif pest._fit is not None and "yfit" in pest._fit:
-            kind = "fit"
-        else:
-            kind = "corner"
-    labels = [_label(n, un) for n, un in zip(pest.names, pest.units, strict=True)]
+        kind = "fit" if pest.chains is None and pest._fit is not None and "yfit" in pest._fit else "corner"
+    names, units = list(pest.names), list(pest.units)
+    heading = title if title is not None else (pest.name or pest.method)
     if kind == "corner":
         if pest.chains is not None:
-            fig = corner(pest.chain, list(pest.names), truths=truths, bins=bins, labels=labels,
-                         title=pest.name or pest.method)
-        elif pest.cov is not None:
-            fig = corner(None, list(pest.names), mean=np.asarray(pest.values), cov=np.asarray(pest.cov),
-                         truths=truths, labels=labels, title=pest.name or pest.method)
-        else:
+            return corner(pest.chains, names, units=units, truths=truths, bins=bins, burn=pest.burnin,
+                          axes=axes, title=heading, filename=filename)
+        if pest.cov is None:
             raise ParameterError("plot: this Pest has neither a chain nor a covariance")
-    elif kind == "trace":
+        labels = [f"{n} [{format_unit(un)}]" if format_unit(un) else n for n, un in zip(names, units, strict=True)]
+        fig = gaussian_corner(np.asarray(pest.values), np.asarray(pest.cov), labels, truths=truths, axes=axes)
+        return _figure.finish(fig, title=heading, filename=filename)
+    if kind == "trace":
         if pest.chains is None:
             raise ParameterError("plot(kind='trace') needs MCMC chains")
-        fig = _traces(pest)
-    elif kind == "fit":
+        p = len(names)
+        if axes is None:  # the log posterior on top, then one panel per parameter
+            fig, grid = _figure.new_figure(p + 1, 1, sharex=True, figsize=(8.0, 1.8 * (p + 1)))
+            flat = list(grid[:, 0])
+        else:
+            flat = _figure.target_axes(axes, p + 1, "Pest.plot")
+            fig = _figure.figure_of(flat[0])
+        steps = np.arange(pest.chains.shape[1])
+        for c in range(pest.chains.shape[0]):
+            flat[0].plot(steps, pest.logpost[c], lw=0.6)
+        flat[0].set_ylabel("log posterior")
+        if pest.burnin:
+            flat[0].axvline(pest.burnin, color="k", ls="--", lw=0.8)
+        trace(pest.chains, names, units=units, burn=pest.burnin, truths=truths, axes=flat[1:])
+        return _figure.finish(fig, title=heading, filename=filename)
+    if kind == "fit":
         if pest._fit is None or "yfit" not in pest._fit:
             raise ParameterError("plot(kind='fit') needs a curve fit")
-        fig = _fit_figure(pest)
-    else:
-        raise ParameterError(f"kind={kind!r} must be 'corner', 'trace' or 'fit'")
-    if filename is not None:
-        fig.savefig(filename)
-    return fig
+        return fit_residuals(_fit_data(pest), np.asarray(pest._fit["yfit"]), axes=axes,
+                             labels=("data", "fit"), title=heading, filename=filename)
+    raise ParameterError(f"kind={kind!r} must be 'corner', 'trace' or 'fit'")

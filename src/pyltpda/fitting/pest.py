@@ -387,7 +387,9 @@ class Pest(LTPDAObject, PestMethods):
         data with the fitted curve and the residuals for curve fits.
 
         Keywords: ``kind`` (``"corner"``, ``"trace"`` or ``"fit"``), ``truths`` (values to
-        mark), ``bins``, ``filename`` (also save the figure there).
+        mark), ``bins``, ``axes`` (draw into these matplotlib Axes: p × p for a corner plot,
+        p + 1 for the traces, 2 for a fit), ``title`` and ``filename`` (also save the figure
+        there), as every :mod:`pyltpda.plot` function.  Returns a :class:`pyltpda.plot.Figure`.
 
         Examples
         --------
