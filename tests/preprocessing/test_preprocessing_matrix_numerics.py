@@ -96,9 +96,9 @@ def test_detrend_order_minus_one_is_the_identity():
 
 
 def test_detrend_works_in_chunks_beyond_one_chunk():
-    from pyltpda.preprocessing import _kernels
+    from pyltpda import _detrend
 
-    n = _kernels._CHUNK + 12345
+    n = _detrend._CHUNK + 12345
     t = np.linspace(-1, 1, n)
     y = 2 + 3 * t - 4 * t**2 + 0.5 * t**3 + np.sin(40 * t)
     out = series("even", y).detrend(order=3)

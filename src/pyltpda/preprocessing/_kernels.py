@@ -12,6 +12,8 @@ from scipy import interpolate as _interp
 from scipy import ndimage as _ndimage
 from scipy import signal as _signal
 
+from pyltpda._detrend import detrend_poly
+
 __all__ = [
     "antialias_taps",
     "detrend_poly",
@@ -24,61 +26,7 @@ __all__ = [
     "stencil_derivative",
 ]
 
-_CHUNK = 1 << 19
-
-
-# -- detrending ----------------------------------------------------------------------------------
-
-def detrend_poly(y: np.ndarray, order: int, x: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Subtract the least-squares polynomial of ``order`` from ``y``.
-
-    The fit uses Legendre polynomials of x mapped onto [-1, 1], whose Gram
-    matrix is close to diagonal for sampled data, so orders up to 10 are well
-    conditioned.  Works in chunks: memory is O(order · chunk), not O(order · N).
-    ``x=None`` means evenly spaced samples.  Returns (residual, Legendre coefficients).
-    """
-    n = y.shape[0]
-    k = order + 1
-    if x is None:
-        scale = 2.0 / (n - 1) if n > 1 else 0.0
-
-        def u_of(a: int, b: int) -> np.ndarray:
-            return np.arange(a, b, dtype=np.float64) * scale - 1.0
-    else:
-        lo, hi = float(np.min(x)), float(np.max(x))
-        c, h = 0.5 * (lo + hi), 0.5 * (hi - lo) if hi > lo else 1.0
-
-        def u_of(a: int, b: int) -> np.ndarray:
-            return (x[a:b] - c) / h
-
-    def basis(a: int, b: int) -> np.ndarray:
-        u = u_of(a, b)
-        p = np.empty((k, b - a))
-        p[0] = 1.0
-        if k > 1:
-            p[1] = u
-        for j in range(2, k):
-            p[j] = ((2 * j - 1) * u * p[j - 1] - (j - 1) * p[j - 2]) / j
-        return p
-
-    dtype = np.result_type(y.dtype, np.float64)
-    if order == 0:
-        coef = np.array([y.mean()])
-        return y - coef[0], coef
-    gram = np.zeros((k, k))
-    rhs = np.zeros(k, dtype=dtype)
-    for a in range(0, n, _CHUNK):
-        b = min(n, a + _CHUNK)
-        p = basis(a, b)
-        gram += p @ p.T
-        rhs += p @ y[a:b]
-    coef = np.linalg.solve(gram, rhs)
-    out = np.empty(n, dtype=dtype)
-    for a in range(0, n, _CHUNK):
-        b = min(n, a + _CHUNK)
-        np.subtract(y[a:b], coef @ basis(a, b), out=out[a:b])
-    return out, coef
-
+# -- detrending: the shared detrender (pyltpda._detrend), re-exported for the toolkit -----------
 
 # -- resampling ----------------------------------------------------------------------------------
 
