@@ -39,14 +39,17 @@ nav:
   - Files: files.md
   - Preprocessing: preprocessing.md
   - Spectral estimation: spectral.md
+  - Plotting: plotting.md
   - Models and filters: models_filters.md
   - State-space models: ssm.md
+  - Fitting and parameter estimation: fitting.md
+  - Noise generation and whitening: noise.md
   - LISA Pathfinder models: lpf.md
   - Coming from LTPDA: ltpda.md
-  - References: references.md
   - Repositories: repository.md
   - Security: security.md
   - Method catalogue: catalogue.md
+  - References: references.md
   - API reference:
       - api/index.md
       - Objects: api/objects.md

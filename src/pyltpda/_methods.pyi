@@ -9,8 +9,10 @@ from typing import Any
 
 from pyltpda.filters.mfir import MFIR
 from pyltpda.filters.miir import MIIR
+from pyltpda.fitting.pest import Pest
 from pyltpda.models.pzmodel import PZModel
 from pyltpda.models.rational import ParFrac, Rational
+from pyltpda.objects.base import LTPDAObject
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
@@ -362,6 +364,12 @@ class FrequencySeriesMethods:
         Recorded operation ``linedetect``; see :func:`pyltpda.describe`.
         """
 
+    def polyfit(self, order: int = ..., *, cov: str = ...) -> Pest:
+        """Fit a polynomial ``y = a0 + a1 x + … + aN x^N`` in the series' own x (weighted by ``dy``).
+
+        Recorded operation ``polyfit``; see :func:`pyltpda.describe`.
+        """
+
     def psdconf(self, *, conf: float = ..., dof: str = ...) -> tuple[FrequencySeries, FrequencySeries]:
         """Lower and upper χ² confidence bounds of a ``psd``/``lpsd`` estimate (LTPDA ``psdconf``).
 
@@ -659,6 +667,16 @@ class ParFracMethods:
         """
 
 
+class PestMethods:
+    __slots__ = ()
+
+    def to_model(self) -> LTPDAObject:
+        """The fitted model: the model with the estimated values set, or the fitted curve.
+
+        Recorded operation ``pest_to_model``; see :func:`pyltpda.describe`.
+        """
+
+
 class RationalMethods:
     __slots__ = ()
 
@@ -787,7 +805,7 @@ class SSMMethods:
         Recorded operation ``ssm_set_parameters``; see :func:`pyltpda.describe`.
         """
 
-    def simulate(self, inputs: Any = ..., *, noise: Any = ..., noise_cov: Any = ..., noise_psd: Any = ..., constants: Any = ..., outputs: Any = ..., states: Any = ..., nsamples: int | None = ..., nsecs: float | None = ..., x0: Any = ..., t0: Any = ..., seed: int | None = ...) -> dict[str, TimeSeries]:
+    def simulate(self, inputs: Any = ..., *, noise: Any = ..., noise_cov: Any = ..., noise_psd: Any = ..., constants: Any = ..., outputs: Any = ..., states: Any = ..., nsamples: int | None = ..., nsecs: float | None = ..., x0: Any = ..., t0: Any = ..., seed: int | None = ..., progress: bool | None = ...) -> dict[str, TimeSeries]:
         """Simulate a discrete model; returns ``{"BLOCK.port": TimeSeries}`` for outputs and states.
 
         Recorded operation ``ssm_simulate``; see :func:`pyltpda.describe`.
@@ -900,6 +918,12 @@ class TimeSeriesMethods:
         Recorded operation ``find``; see :func:`pyltpda.describe`.
         """
 
+    def firwhiten(self, *, ntaps: int = ..., nfft: int | None = ..., bw: int = ..., navs: int = ...) -> TimeSeries:
+        """Whiten with an FIR built from the data's smoothed ASD (LTPDA's firwhiten).
+
+        Recorded operation ``firwhiten``; see :func:`pyltpda.describe`.
+        """
+
     def fixfs(self, fs: float | None = ..., *, method: str = ..., antialias: bool = ..., atten: float = ..., passband: float = ...) -> TimeSeries:
         """Make a series evenly sampled at ``fs`` by interpolation (LTPDA ``fixfs``).
 
@@ -911,6 +935,13 @@ class TimeSeriesMethods:
         """A time series from a safe expression of ``t`` (seconds from t0).
 
         Recorded operation ``from_expression``; see :func:`pyltpda.describe`.
+        """
+
+    @staticmethod
+    def from_pzmodel(model: Any, *, fs: float, nsecs: float, seed: int | None = ..., t0: Any = ..., state: Any = ..., name: str = ...) -> TimeSeries:
+        """Stationary coloured noise from a pole-zero model (Franklin's method), from its first sample.
+
+        Recorded operation ``from_pzmodel``; see :func:`pyltpda.describe`.
         """
 
     @staticmethod
@@ -974,6 +1005,12 @@ class TimeSeriesMethods:
         Recorded operation ``ltfe``; see :func:`pyltpda.describe`.
         """
 
+    def noisegen1d(self, model: Any, *, seed: int | None = ..., extrapolate: bool = ..., min_order: int = ..., max_order: int = ..., fittol: float = ...) -> TimeSeries:
+        """Colour a given white series to a PSD model: ``white.noisegen1d(model)``.
+
+        Recorded operation ``noisegen1d_white``; see :func:`pyltpda.describe`.
+        """
+
     @staticmethod
     def ones(*, fs: float, nsecs: float, t0: Any = ..., yunits: Any = ..., name: str = ...) -> TimeSeries:
         """A time series of ones.
@@ -985,6 +1022,12 @@ class TimeSeriesMethods:
         """Add ``before``/``after`` samples to an evenly sampled series (``numpy.pad`` modes).
 
         Recorded operation ``pad``; see :func:`pyltpda.describe`.
+        """
+
+    def polyfit(self, order: int = ..., *, cov: str = ...) -> Pest:
+        """Fit a polynomial ``y = a0 + a1 x + … + aN x^N`` in the series' own x (weighted by ``dy``).
+
+        Recorded operation ``polyfit``; see :func:`pyltpda.describe`.
         """
 
     def psd(self, *, nfft: int | None = ..., navs: int | None = ..., win: Any = ..., olap: float | None = ..., order: int = ..., scale: str = ..., drop_window_bins: bool = ..., progress: bool | None = ...) -> FrequencySeries:
@@ -1092,6 +1135,12 @@ class TimeSeriesMethods:
         Recorded operation ``upsample``; see :func:`pyltpda.describe`.
         """
 
+    def whiten1d(self, model: Any = ..., *, estimator: str = ..., navs: int = ..., model_order: int = ..., min_order: int = ..., max_order: int = ..., fittol: float = ..., extrapolate: bool = ..., initial: str = ...) -> TimeSeries:
+        """Whiten a series: unit-variance white noise if its PSD is the model (LTPDA's whiten1D).
+
+        Recorded operation ``whiten1d``; see :func:`pyltpda.describe`.
+        """
+
     def zeropad(self, *, factor: float | None = ..., n: int | None = ..., position: str = ...) -> TimeSeries:
         """Pad with zeros to ``factor`` × the length, or by ``n`` samples (LTPDA ``zeropad``).
 
@@ -1149,6 +1198,12 @@ class XYDataMethods:
         """Fill missing samples: NaN values, and (unevenly sampled data) gaps in time.
 
         Recorded operation ``interpmissing``; see :func:`pyltpda.describe`.
+        """
+
+    def polyfit(self, order: int = ..., *, cov: str = ...) -> Pest:
+        """Fit a polynomial ``y = a0 + a1 x + … + aN x^N`` in the series' own x (weighted by ``dy``).
+
+        Recorded operation ``polyfit``; see :func:`pyltpda.describe`.
         """
 
     def removeval(self, *, values: Any = ..., nan: bool = ..., inf: bool = ...) -> Any:

@@ -1,4 +1,4 @@
-"""The transfer-function form of the 1-D LTP closed loop (LPF.md §1.1–§1.2).
+"""The transfer-function form of the 1-D LTP closed loop (docs/references.md, *LISA Pathfinder: equations of motion along x* and *closed-loop transfer function*).
 
 Per frequency, with x = (x1, x12), o = (o1, o12) and generalised ω_i² → w_i(s) = −k_i + d_i s:
 
@@ -21,6 +21,7 @@ from __future__ import annotations
 import functools
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 
 from pyltpda.errors import ParameterError
@@ -29,6 +30,7 @@ from pyltpda.lpf import blocks as _b
 from pyltpda.lpf._params import PARAMETERS
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.ssm.blocks import port_list, resolve
+from pyltpda.validation import in_units, one_of
 
 __all__ = ["TFModel", "tf_bode", "tf_model"]
 
@@ -230,7 +232,7 @@ def tf_model(*, form: str = "exact", delay: str = "exact", **params: float) -> T
     Parameters
     ----------
     form : {"exact", "seed"}
-        ``"exact"``: the equations of motion of LPF.md §1.1 with the full
+        ``"exact"``: the equations of motion of docs/references.md, *LISA Pathfinder: equations of motion along x*, with the full
         control matrix; ``"seed"``: the seed paper's simplified form with a
         diagonal C (the reaction of TM2's actuation on the spacecraft dropped).
     delay : {"exact", "pade"}
@@ -255,10 +257,8 @@ def tf_model(*, form: str = "exact", delay: str = "exact", **params: float) -> T
     >>> bool(abs(h.y[0] + 1) < 1e-3)           # at high loop gain the readout follows -guidance
     True
     """
-    if form not in _FORMS:
-        raise ParameterError(f"tf_model: form={form!r} must be one of {_FORMS}")
-    if delay not in _DELAYS:
-        raise ParameterError(f"tf_model: delay={delay!r} must be one of {_DELAYS}")
+    form = one_of(form, "form", _FORMS, opname="tf_model")
+    delay = one_of(delay, "delay", _DELAYS, opname="tf_model")
     return TFModel(_check_params(params), form, delay)
 
 
@@ -267,7 +267,7 @@ def _freqs(f: Any) -> np.ndarray:
         return np.logspace(-5, 0, 500)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(f, dtype=np.float64).reshape(-1)
+    arr = np.asarray(in_units(f, "f", u.Hz), dtype=np.float64).reshape(-1)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ParameterError("f must be finite, positive frequencies in Hz (the drag-free "
                              "controller has an integrator: no response at f = 0)")

@@ -78,10 +78,12 @@ class PZModel(TransferModel, PZModelMethods):
     np.float64(-10.0)
     """
 
-    __slots__ = ("_gain", "_poles_s", "_zeros_s")
+    __slots__ = ("_gain", "_poles_s", "_poles_spec", "_zeros_s", "_zeros_spec")
     _gain: float
     _poles_s: np.ndarray
     _zeros_s: np.ndarray
+    _poles_spec: tuple[tuple[Any, ...], np.ndarray] | None  # (as given, the roots made from it)
+    _zeros_spec: tuple[tuple[Any, ...], np.ndarray] | None
 
     def __new__(cls, gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: float = 0.0,
                 iunits: Any = "", ounits: Any = "", name: str = "", description: str = "") -> PZModel:
@@ -90,14 +92,28 @@ class PZModel(TransferModel, PZModelMethods):
 
     @classmethod
     def _build(cls, *, gain: float, poles_s: np.ndarray, zeros_s: np.ndarray, delay: float,
-               iunits: Any, ounits: Any, name: str = "", description: str = "") -> PZModel:
+               iunits: Any, ounits: Any, name: str = "", description: str = "",
+               poles_spec: Any = None, zeros_spec: Any = None) -> PZModel:
+        """Validate and build (no history); ``*_spec``: the user's specification, kept for
+        the accessors (the roots are derived from it)."""
         gain = _finite(gain, "gain")
         delay = _finite(delay, "delay")
-        poles_s = _tf.clean_conjugates(_tf.as_complex_vector(poles_s, "poles"))
-        zeros_s = _tf.clean_conjugates(_tf.as_complex_vector(zeros_s, "zeros"))
-        return cls._make(gain=gain, poles_s=readonly(poles_s), zeros_s=readonly(zeros_s), delay=delay,
+        poles_s = readonly(_tf.clean_conjugates(_tf.as_complex_vector(poles_s, "poles")))
+        zeros_s = readonly(_tf.clean_conjugates(_tf.as_complex_vector(zeros_s, "zeros")))
+        pspec, zspec = _spec(poles_spec), _spec(zeros_spec)
+        # Each specification is kept with the very roots array made from it: a copy whose roots
+        # change (simplify, ...) no longer matches and falls back to the roots.
+        return cls._make(gain=gain, poles_s=poles_s, zeros_s=zeros_s, delay=delay,
                          iunits=as_unit(iunits, "iunits"), ounits=as_unit(ounits, "ounits"), name=name,
-                         description=description)
+                         description=description, poles_spec=None if pspec is None else (pspec, poles_s),
+                         zeros_spec=None if zspec is None else (zspec, zeros_s))
+
+    def _given(self, which: str) -> tuple[Any, ...] | None:
+        """The specification as given, while the roots are still the ones made from it."""
+        entry = getattr(self, f"_{which}_spec", None)
+        if entry is None or entry[1] is not getattr(self, f"_{which}_s"):
+            return None
+        return entry[0]
 
     # -- accessors --------------------------------------------------------------------------
     @property
@@ -117,13 +133,18 @@ class PZModel(TransferModel, PZModelMethods):
 
     @property
     def poles(self) -> list[Any]:
-        """Poles in LTPDA's form: f (Hz) for a real pole, (f, Q) for a complex pair."""
-        return _tf.spec_from_roots(self._poles_s)
+        """Poles in LTPDA's form, as they were given: f (Hz) for a real pole, (f, Q) for a complex
+        pair (a pair with Q < 0.5 stays (f, Q): ``poles_s`` has its two real roots); a complex
+        s-plane root is described as (f, Q).  A model made from roots (``from_zpk``,
+        conversions, ``simplify``) describes its roots in that form."""
+        spec = self._given("poles")
+        return list(spec) if spec is not None else _tf.spec_from_roots(self._poles_s)
 
     @property
     def zeros(self) -> list[Any]:
-        """Zeros in LTPDA's form: f (Hz) for a real zero, (f, Q) for a complex pair."""
-        return _tf.spec_from_roots(self._zeros_s)
+        """Zeros as they were given, or in LTPDA's form (see :attr:`poles`)."""
+        spec = self._given("zeros")
+        return list(spec) if spec is not None else _tf.spec_from_roots(self._zeros_s)
 
     @property
     def k(self) -> float:
@@ -156,6 +177,10 @@ class PZModel(TransferModel, PZModelMethods):
     def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         meta = self._common_meta()
         meta.update(gain=self._gain, delay=self._delay)
+        for which in ("poles", "zeros"):
+            encoded = _spec_json(self._given(which))
+            if encoded is not None:
+                meta[f"{which}_spec"] = encoded
         return meta, {"poles": self._poles_s, "zeros": self._zeros_s}
 
     @classmethod
@@ -163,7 +188,8 @@ class PZModel(TransferModel, PZModelMethods):
         common = cls._common_from_meta(meta)
         try:
             return cls._build(gain=meta["gain"], poles_s=arrays["poles"], zeros_s=arrays["zeros"],
-                              delay=meta.get("delay", 0.0), **common)
+                              delay=meta.get("delay", 0.0), poles_spec=_spec_from_json(meta.get("poles_spec")),
+                              zeros_spec=_spec_from_json(meta.get("zeros_spec")), **common)
         except (KeyError, ParameterError) as exc:
             raise InvalidObjectError(f"bad PZModel state: {exc}") from None
 
@@ -180,6 +206,65 @@ class PZModel(TransferModel, PZModelMethods):
         d = f", delay={self._delay:g} s" if self._delay else ""
         return (f"<PZModel {self.name!r}: gain={self._gain:g}, poles={fmt(self.poles)}, "
                 f"zeros={fmt(self.zeros)}{d}, {self._units_text()}>")
+
+
+def _number(v: Any) -> Any:
+    v = v.item() if isinstance(v, np.generic) else v
+    return v if isinstance(v, int | float | complex) and not isinstance(v, bool) else None
+
+
+def _spec(items: Any) -> tuple[Any, ...] | None:
+    """The user's pole/zero specification as a tuple of numbers and (f, Q) tuples (already
+    validated by ``roots_from_spec``); None when it has another form."""
+    if items is None:
+        return None
+    if isinstance(items, np.ndarray):
+        items = [tuple(row) for row in items] if items.ndim == 2 else list(items.reshape(-1))
+    elif isinstance(items, int | float | complex | np.number):
+        items = [items]
+    out: list[Any] = []
+    for item in items:
+        if isinstance(item, tuple | list | np.ndarray):
+            vals = [_number(v) for v in np.asarray(item, dtype=object).reshape(-1)]
+            if any(v is None for v in vals) or len(vals) not in (1, 2):
+                return None
+            out.append(vals[0] if len(vals) == 1 else (vals[0], vals[1]))
+        else:
+            v = _number(item)
+            if v is None:
+                return None
+            if isinstance(v, complex):  # an s-plane root: described in LTPDA's form
+                out.extend(_tf.spec_from_roots(_tf.roots_from_spec([v], "root")))
+            else:
+                out.append(v)
+    return tuple(out)
+
+
+def _spec_json(spec: tuple[Any, ...] | None) -> list[Any] | None:
+    """A JSON form of a specification; None if not finite."""
+    if spec is None:
+        return None
+    out: list[Any] = []
+    for item in spec:
+        values = item if isinstance(item, tuple) else (item,)
+        if not all(np.isfinite(v) for v in values):
+            return None
+        out.append(list(item) if isinstance(item, tuple) else item)
+    return out
+
+
+def _spec_from_json(value: Any) -> tuple[Any, ...] | None:
+    if not isinstance(value, list):
+        return None
+    out: list[Any] = []
+    for item in value:
+        if isinstance(item, list):
+            out.append(tuple(item))
+        elif isinstance(item, int | float) and not isinstance(item, bool):
+            out.append(item)
+        else:
+            return None
+    return _spec(out)
 
 
 def _record(items: Any) -> Any:
@@ -208,7 +293,7 @@ def _pzmodel_op(gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: floa
     p = _tf.roots_from_spec(poles, "poles")
     z = _tf.roots_from_spec(zeros, "zeros")
     return PZModel._build(gain=gain, poles_s=p, zeros_s=z, delay=delay, iunits=iunits, ounits=ounits,
-                          name=name, description=description)
+                          name=name, description=description, poles_spec=poles, zeros_spec=zeros)
 
 
 @operation("model_from_zpk", category="models", constructor_of=PZModel, method_name="from_zpk")

@@ -11,7 +11,7 @@ from pyltpda._methods import CDataMethods
 from pyltpda.errors import XAxisError
 from pyltpda.objects.base import as_subclass
 from pyltpda.objects.data import DataObject, as_data_array, as_dy
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 from pyltpda.validation import as_unit
 
 __all__ = ["CData"]
@@ -86,7 +86,7 @@ class CData(DataObject, CDataMethods):
                           description=common["description"], copy=False)
 
     def __repr__(self) -> str:
-        units = format_unit(self._yunits) or "dimensionless"
+        units = display_unit(self._yunits) or "dimensionless"
         if self._y.size == 1:
             val = self._y.reshape(-1)[0]
             err = f" ± {self._dy.reshape(-1)[0]:g}" if self._dy is not None else ""

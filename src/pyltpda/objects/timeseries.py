@@ -13,7 +13,7 @@ from pyltpda._methods import TimeSeriesMethods
 from pyltpda.errors import InvalidObjectError, ParameterError, XAxisError
 from pyltpda.objects.base import as_subclass
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 from pyltpda.validation import as_unit
 
 __all__ = ["DEFAULT_T0", "TimeSeries", "as_time"]
@@ -34,10 +34,13 @@ def as_time(value: Any, name: str = "t0") -> Time:
         return value.utc
     if isinstance(value, str):
         try:
-            return Time(value, scale="utc")
-        except ValueError as exc:
-            raise ParameterError(f"{name}={value!r} is not a time: {exc}") from None
-    if isinstance(value, int | float | np.number):
+            return Time(value.strip(), scale="utc")
+        except ValueError:
+            # astropy lists every format it tried: ten lines that do not say what to type
+            raise ParameterError(f"{name}={value!r} is not a time: give an ISO UTC time such as "
+                                 "'2016-03-01T12:00:00' or '2016-03-01', an astropy Time, "
+                                 "or GPS seconds") from None
+    if isinstance(value, int | float | np.number) and not isinstance(value, bool):
         return Time(float(value), format="gps").utc
     raise ParameterError(f"{name}={value!r} is not a time (Time, ISO string or GPS seconds)")
 
@@ -250,13 +253,19 @@ class TimeSeries(Series, TimeSeriesMethods):
     def _summary(self) -> dict[str, Any]:
         s = super()._summary()
         s["fs"] = f"{self._fs:g} Hz" if self._fs else "unevenly sampled"
+        s["start"] = self.start.isot
         s["t0"] = self._t0.isot
+        if self._toffset:
+            s["toffset"] = f"{self._toffset:g} s"
         s["nsecs"] = f"{self.nsecs:g} s"
         return s
 
     def __repr__(self) -> str:
         sampling = f"fs={self._fs:g} Hz" if self._fs else "uneven"
-        units = format_unit(self._yunits) or "dimensionless"
+        units = display_unit(self._yunits) or "dimensionless"
         kind = ", complex" if self.is_complex else ""
+        start = f"start={self.start.isot}"
+        if self._toffset:
+            start += f" (t0={self._t0.isot} + {self._toffset:g} s)"
         return (f"<TimeSeries {self.name!r}: {len(self)} samples, {sampling}, "
-                f"t0={self._t0.isot}, nsecs={self.nsecs:g}, yunits=[{units}]{kind}>")
+                f"{start}, nsecs={self.nsecs:g}, yunits=[{units}]{kind}>")
