@@ -42,6 +42,7 @@ nav:
   - Models and filters: models_filters.md
   - State-space models: ssm.md
   - Fitting and parameter estimation: fitting.md
+  - Noise generation and whitening: noise.md
   - LISA Pathfinder models: lpf.md
   - Coming from LTPDA: ltpda.md
   - Repositories: repository.md

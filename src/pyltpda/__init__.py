@@ -144,3 +144,19 @@ from pyltpda import fitting
 from pyltpda.fitting import Pest, crb, fit_psd, linfit, lscov, mcmc, polyfit, sysid, xfit
 
 __all__ += ["Pest", "crb", "fit_psd", "fitting", "linfit", "lscov", "mcmc", "polyfit", "sysid", "xfit"]
+
+# --- noise generation and whitening (issue 13) ---
+from pyltpda import noise
+from pyltpda.noise import (
+    build_whitener1d,
+    firwhiten,
+    noisegen,
+    noisegen1d,
+    noisegen1d_filter,
+    noisegen2d,
+    whiten1d,
+    whiten2d,
+)
+
+__all__ += ["build_whitener1d", "firwhiten", "noise", "noisegen", "noisegen1d", "noisegen1d_filter",
+            "noisegen2d", "whiten1d", "whiten2d"]

@@ -918,6 +918,12 @@ class TimeSeriesMethods:
         Recorded operation ``find``; see :func:`pyltpda.describe`.
         """
 
+    def firwhiten(self, *, ntaps: int = ..., nfft: int | None = ..., bw: int = ..., navs: int = ...) -> TimeSeries:
+        """Whiten with an FIR built from the data's smoothed ASD (LTPDA's firwhiten).
+
+        Recorded operation ``firwhiten``; see :func:`pyltpda.describe`.
+        """
+
     def fixfs(self, fs: float | None = ..., *, method: str = ..., antialias: bool = ..., atten: float = ..., passband: float = ...) -> TimeSeries:
         """Make a series evenly sampled at ``fs`` by interpolation (LTPDA ``fixfs``).
 
@@ -990,6 +996,12 @@ class TimeSeriesMethods:
         """Log-frequency transfer-function estimate from ``ts`` to ``other``: ``Sxy / Sxx``.
 
         Recorded operation ``ltfe``; see :func:`pyltpda.describe`.
+        """
+
+    def noisegen1d(self, model: Any, *, seed: int | None = ..., extrapolate: bool = ..., min_order: int = ..., max_order: int = ..., fittol: float = ...) -> TimeSeries:
+        """Colour a given white series to a PSD model: ``white.noisegen1d(model)``.
+
+        Recorded operation ``noisegen1d_white``; see :func:`pyltpda.describe`.
         """
 
     @staticmethod
@@ -1114,6 +1126,12 @@ class TimeSeriesMethods:
         """Raise the sampling frequency by an integer ``factor``.
 
         Recorded operation ``upsample``; see :func:`pyltpda.describe`.
+        """
+
+    def whiten1d(self, model: Any = ..., *, estimator: str = ..., navs: int = ..., model_order: int = ..., min_order: int = ..., max_order: int = ..., fittol: float = ..., extrapolate: bool = ..., initial: str = ...) -> TimeSeries:
+        """Whiten a series: unit-variance white noise if its PSD is the model (LTPDA's whiten1D).
+
+        Recorded operation ``whiten1d``; see :func:`pyltpda.describe`.
         """
 
     def zeropad(self, *, factor: float | None = ..., n: int | None = ..., position: str = ...) -> TimeSeries:
