@@ -44,6 +44,7 @@ nav:
   - Fitting and parameter estimation: fitting.md
   - Noise generation and whitening: noise.md
   - LISA Pathfinder models: lpf.md
+  - The operational exercise: exercise.md
   - Coming from LTPDA: ltpda.md
   - Repositories: repository.md
   - Method catalogue: catalogue.md
@@ -60,6 +61,7 @@ nav:
       - Fitting and parameter estimation: api/fitting.md
       - State-space models: api/ssm.md
       - LISA Pathfinder: api/lpf.md
+      - Operational exercise: api/exercise.md
       - Repositories: api/repository.md
       - Validation: api/validation.md
       - Errors and warnings: api/errors.md

@@ -1,4 +1,4 @@
-"""``pyltpda`` command line: info, script, rebuild, demo, catalogue and repo (repositories)."""
+"""``pyltpda`` command line: info, script, rebuild, demo, catalogue, repo (repositories), exercise."""
 
 from __future__ import annotations
 
@@ -114,6 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     for add in _EXTRA:
         add(sub)
+    from pyltpda.exercise.cli import add_command as _exercise
+
+    _exercise(sub)
     return parser
 
 

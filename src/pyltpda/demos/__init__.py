@@ -1,7 +1,8 @@
 """The parts of ``pyltpda demo``, run in order.
 
 Each part is a module of this package with a ``run(ctx)`` function that
-adds its analysis to the shared :class:`DemoContext`; later issues add parts.
+adds its analysis to the shared :class:`DemoContext`.  The operational exercise runs first: it is
+the main job; the other parts tour the areas it is built from.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ __all__ = ["PARTS", "DemoContext", "run_demo"]
 
 #: Part modules in the order they run.
 PARTS = [
+    "exercise",
     "core",
     "preprocessing",
     "spectral",
