@@ -34,6 +34,12 @@ markdown_extensions:
 nav:
   - Home: index.md
   - Getting started: tutorials/getting-started.md
+  - Training course:
+      - 1 Spectra and noise of LPF data: tutorials/1-lpf-spectra-and-noise.md
+      - 2 The LPF model from blocks: tutorials/2-lpf-model.md
+      - 3 Displacement to acceleration: tutorials/3-displacement-to-acceleration.md
+      - 4 System identification: tutorials/4-system-identification.md
+      - 5 The operational exercise: tutorials/5-operational-exercise.md
   - Objects and units: objects.md
   - History and rebuild: history.md
   - Files: files.md

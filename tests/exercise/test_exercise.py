@@ -163,3 +163,20 @@ def test_other_seeds_mcmc(seed):
     assert 4 / np.sqrt(2 * np.asarray(a.mcmc.ess).min()) <= 0.3
     assert np.all(np.abs(pulls) < 3), pulls
     assert np.all(np.abs(a.mcmc.std / a.crb.std - 1) < 0.3), a.mcmc.std / a.crb.std
+
+
+def test_the_analysis_model_pickles_for_chain_processes():
+    """The analysis model assembles a user-built block; its fixed cores must pickle (the MCMC
+    chains run in processes) and rebuild the same frequency response."""
+    import pickle
+
+    from pyltpda.exercise.analysis import analysis_model
+
+    m = analysis_model()
+    fixed = pickle.loads(pickle.dumps(m._fixed))
+    assert [c.A.tolist() for c in fixed] == [c.A.tolist() for c in m._fixed]
+    f = [1e-3, 1e-2]
+    h = m.bode("GUIDANCE.ifo_x12", "WHITENED.dx12", f=f)["GUIDANCE.ifo_x12->WHITENED.dx12"].y
+    g = lt.ssm_model("LTP").bode("GUIDANCE.ifo_x12", "DELAY_IFO.x12", f=f)["GUIDANCE.ifo_x12->DELAY_IFO.x12"].y
+    z = np.exp(-2j * np.pi * np.asarray(f) * 0.1)
+    np.testing.assert_allclose(h, (1 - z) * g, rtol=1e-10)   # the first difference, exactly

@@ -185,9 +185,9 @@ def montecarlo(realisations: int, *, seed: int = 1000, workers: int = 2, schedul
         futures = []
         seed_of: dict[Any, int] = {}
         for s in seeds:
-            kw = dict((options or {}).get(s, {}))
-            fut = client.submit(realisation, s, duration=duration, mcmc_samples=mcmc_samples,
-                                noise=noise, retries=int(retries), pure=False,
+            kw = {"duration": duration, "mcmc_samples": mcmc_samples, "noise": noise,
+                  **dict((options or {}).get(s, {}))}
+            fut = client.submit(realisation, s, retries=int(retries), pure=False,
                                 key=f"exercise-realisation-{s}-{time.time_ns()}", **kw)
             futures.append(fut)
             seed_of[fut.key] = s

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -46,6 +47,12 @@ class Core:
     states: tuple[Block, ...]
     outputs: tuple[Block, ...]
     params: Mapping[str, Parameter] = field(default_factory=dict)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # ``params`` may be a read-only mapping proxy, which pickle refuses: send a plain dict (a
+        # fitted model's fixed blocks go to the MCMC chain processes this way)
+        return (Core, (self.A, self.B, self.C, self.D, self.timestep, self.inputs, self.states,
+                       self.outputs, dict(self.params)))
 
     @property
     def nstates(self) -> int:
