@@ -28,6 +28,8 @@ NO_EXAMPLES = frozenset({
     "pyltpda.demos", "pyltpda.demos.core", "pyltpda.demos.filters", "pyltpda.demos.fitting",
     "pyltpda.demos.lpf", "pyltpda.demos.noise", "pyltpda.demos.preprocessing",
     "pyltpda.demos.repository", "pyltpda.demos.spectral", "pyltpda.demos.ssm",
+    "pyltpda.demos.exercise", "pyltpda.exercise", "pyltpda.exercise.cli",
+    "pyltpda.exercise.report", "pyltpda.exercise.run",   # need a whole exercise: tests/exercise
 })
 
 

@@ -71,6 +71,13 @@ class Analysis:
 
 
 def result_keywords(exercise: str) -> list[str]:
+    """The keywords of the analysis results of ``exercise``.
+
+    Examples
+    --------
+    >>> result_keywords("week1")
+    ['pyltpda-exercise', 'exercise-week1', 'result']
+    """
     return [KEYWORD, f"exercise-{exercise}", "result"]
 
 
@@ -139,6 +146,12 @@ def analysis_model() -> Any:
     same measurement gives 1.0): the identity DFT(Δy) = (1 − e^{−iω}) DFT(y) holds exactly for
     records that start and end at rest, so no information is lost.  x1 (a rising spectrum) is
     fitted as read out.
+
+    Examples
+    --------
+    >>> m = analysis_model()
+    >>> m.input_names[:2], m.output_names[-2:]
+    (('GUIDANCE.ifo_x1', 'GUIDANCE.ifo_x12'), ('WHITENED.x1', 'WHITENED.dx12'))
     """
     import pyltpda as lt
 

@@ -71,7 +71,14 @@ class GenerationResult:
 
 
 def delivery_keywords(exercise: str, day: Day, what: str = "telemetry") -> list[str]:
-    """The keywords that let the analysis find a day's telemetry by repository query."""
+    """The keywords that let the analysis find a day's telemetry by repository query.
+
+    Examples
+    --------
+    >>> from pyltpda.exercise.schedule import Day
+    >>> delivery_keywords("week1", Day(2, "x1"))
+    ['pyltpda-exercise', 'exercise-week1', 'telemetry', 'day2', 'kind-x1']
+    """
     return [KEYWORD, f"exercise-{exercise}", what, day.label, f"kind-{day.kind}"]
 
 

@@ -95,7 +95,16 @@ class MonteCarloResult:
         return np.array([r["pull"] for r in rows])
 
     def summary(self) -> dict[str, Any]:
-        """Per parameter: mean and standard deviation of the pulls, mean σ/CRB."""
+        """Per parameter: mean and standard deviation of the pulls, mean σ/CRB.
+
+        Examples
+        --------
+        >>> rows = [{"seed": k, "names": ["a"], "pull": [z], "sigma_over_crb": [1.0]}
+        ...         for k, z in enumerate([-1.0, 0.0, 1.0])]
+        >>> s = MonteCarloResult(results=rows).summary()
+        >>> s["realisations"], s["parameters"]["a"]["pull_mean"], s["parameters"]["a"]["pull_std"]
+        (3, 0.0, 1.0)
+        """
         out: dict[str, Any] = {"realisations": len(self.results), "failed": self.failures,
                                "wall_seconds": round(self.wall_seconds, 2), "workers": self.workers,
                                "scheduler": self.scheduler, "parameters": {}}

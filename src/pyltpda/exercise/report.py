@@ -26,6 +26,7 @@ from pyltpda.exercise.schedule import Truth
 
 __all__ = ["DG_BAND", "dg_comparison", "summary", "write_report"]
 
+
 #: The band of the Δg level and of the comparison with the injected force noise.
 DG_BAND = (1e-3, 30e-3)
 PUBLISHED_2016 = 5.2e-15  # m s^-2 Hz^-1/2, 0.7-20 mHz (docs/references.md, LISA Pathfinder: published figures)

@@ -93,6 +93,14 @@ def default_schedule(*, days: int = 4, duration: float = 1.0) -> list[Day]:
     Returns
     -------
     list of Day
+
+    Examples
+    --------
+    >>> from pyltpda.exercise import default_schedule
+    >>> [(d.index, d.kind) for d in default_schedule()]
+    [(1, 'noise'), (2, 'x1'), (3, 'x12'), (4, 'long')]
+    >>> default_schedule(days=5, duration=0.5)[-1].nsecs
+    50000.0
     """
     if int(days) != days or days < 4:
         raise ParameterError(f"exercise: {days=} must be an integer >= 4 (noise, x1, x12, long)")
@@ -151,6 +159,13 @@ def draw_truth(seed: int, *, names: Sequence[str] = FIT_PARAMETERS,
     -------
     dict
         name -> value.
+
+    Examples
+    --------
+    >>> from pyltpda.exercise import draw_truth
+    >>> t = draw_truth(1)
+    >>> list(t) == list(FIT_PARAMETERS), round(t["FEEPS_XX"], 4), draw_truth(1) == t
+    (True, 0.9844, True)
     """
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x7A17]))
     out = {}
