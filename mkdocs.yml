@@ -53,6 +53,7 @@ nav:
   - The operational exercise: exercise.md
   - Coming from LTPDA: ltpda.md
   - Repositories: repository.md
+  - Security: security.md
   - Method catalogue: catalogue.md
   - References: references.md
   - API reference:

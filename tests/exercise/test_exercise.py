@@ -22,6 +22,8 @@ from pyltpda.exercise.generation import simulate_exercise
 from pyltpda.exercise.run import run_exercise
 
 SHORT = 0.5
+# the module fixture runs a whole exercise: keep this module's tests on one xdist worker
+pytestmark = pytest.mark.xdist_group("exercise")
 
 
 @pytest.fixture(scope="module")

@@ -24,7 +24,7 @@ def load_all(path: str | os.PathLike[str]) -> list[LTPDAObject]:
     InvalidObjectError
         When the file is truncated, corrupted, of an unknown version, or hostile.
     """
-    if is_ltpda_xml(path):
+    if is_ltpda_xml(_native._check_path(path)):
         return read_ltpda_xml(path)
     return _native.load_all(path)
 
