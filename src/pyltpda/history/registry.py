@@ -81,6 +81,15 @@ class Operation:
     def parameters(self) -> list[str]:
         return list(self.signature.parameters)
 
+    def _keyword_hint(self, kwargs: dict[str, Any]) -> str:
+        """``"; did you mean 'navs'?"`` for a mistyped keyword argument."""
+        from pyltpda._suggest import did_you_mean
+
+        if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in self.signature.parameters.values()):
+            return ""
+        unknown = [k for k in kwargs if k not in self.signature.parameters]
+        return did_you_mean(unknown[0], self.parameters) if unknown else ""
+
     def call(self, *args: Any, **kwargs: Any) -> Any:
         """Run the operation and record its history on the result(s)."""
         renamed = renames_of(self.func)
@@ -89,7 +98,7 @@ class Operation:
         try:
             bound = self.signature.bind(*args, **kwargs)
         except TypeError as exc:
-            raise ParameterError(f"{self.name}: {exc}") from None
+            raise ParameterError(f"{self.name}: {exc}{self._keyword_hint(kwargs)}") from None
         bound.apply_defaults()
         arguments = dict(bound.arguments)
         # Flatten **kwargs-style parameters into the recorded dict.
@@ -338,10 +347,30 @@ def registry() -> Mapping[str, Operation]:
     return dict(_REGISTRY)
 
 
+class Description(str):
+    """The text of :func:`describe`; the REPL shows it as text (not as a quoted string)."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return str(self)
+
+    def _repr_pretty_(self, printer: Any, cycle: bool) -> None:
+        printer.text(str(self))
+
+
 def describe(name: str, *, file: Any = None) -> str:
     """Describe an operation's parameters, defaults and documentation.
 
-    Returns the text and prints it (to ``file`` if given, else stdout).
+    Returns the text (a ``str`` that the REPL and Jupyter show as text); prints it
+    only when ``file`` is given (e.g. ``file=sys.stdout``).
+
+    Examples
+    --------
+    >>> import pyltpda as lt
+    >>> text = lt.describe("sine")
+    >>> text.split()[:3]
+    ['sine', '(category:', 'constructors,']
     """
     op = get_operation(name)
     lines = [f"{op.name}  (category: {op.category}, version {op.version})", ""]
@@ -358,8 +387,9 @@ def describe(name: str, *, file: Any = None) -> str:
         lines.append("")
         lines.append("Method of: " + ", ".join(op.methods))
     lines += ["", textwrap.indent(op.doc, "  ")]
-    text = "\n".join(lines)
-    print(text, file=file)
+    text = Description("\n".join(lines))
+    if file is not None:
+        print(text, file=file)
     return text
 
 

@@ -643,8 +643,23 @@ def load_all(path: str | os.PathLike[str]) -> list[LTPDAObject]:
         return _load_stream(fh, st.st_size)
 
 
-def load(path: str | os.PathLike[str]) -> Any:
-    """Load ``path``: the object if the file holds one, else the list of objects.
+def load(path: str | os.PathLike[str], *, index: int | None = None) -> Any:
+    """Load the object stored in ``path``; :func:`load_all` gives the list of all of them.
+
+    The rule: ``lt.load`` returns one object, ``lt.load_all`` a list, whatever the
+    file holds.  A file of several objects given to ``lt.load`` still returns the
+    list, with a ``FutureWarning``: that will become an error; use
+    ``lt.load_all(path)`` or ``lt.load(path, index=i)``.
+
+    Parameters
+    ----------
+    path : path
+    index : int, optional
+        Which object of a file of several to return (0-based).
+
+    Returns
+    -------
+    LTPDAObject
 
     Examples
     --------
@@ -655,8 +670,25 @@ def load(path: str | os.PathLike[str]) -> Any:
     >>> lt.load(p).yunits
     Unit("V")
     """
-    objs = load_all(path)
-    return objs[0] if len(objs) == 1 else objs
+    return pick_one(load_all(path), path, index)
+
+
+def pick_one(objs: list[LTPDAObject], path: str | os.PathLike[str], index: int | None) -> Any:
+    """The rule of :func:`load` applied to the objects ``objs`` read from ``path``."""
+    if index is not None:
+        if isinstance(index, bool) or not isinstance(index, int) or not -len(objs) <= index < len(objs):
+            from pyltpda.errors import ParameterError
+
+            raise ParameterError(f"index={index!r} but {os.fspath(path)!r} holds {len(objs)} object(s)")
+        return objs[index]
+    if len(objs) == 1:
+        return objs[0]
+    import warnings
+
+    warnings.warn(f"{os.fspath(path)!r} holds {len(objs)} objects: lt.load will return only one object "
+                  "(and refuse files of several); use lt.load_all(path) for the list, or "
+                  "lt.load(path, index=i)", FutureWarning, stacklevel=3)
+    return objs
 
 
 def read_bytes(data: bytes) -> list[LTPDAObject]:

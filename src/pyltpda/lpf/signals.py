@@ -4,18 +4,19 @@ from __future__ import annotations
 
 from typing import Any
 
+import astropy.units as u
 import numpy as np
 
 from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries, as_time
-from pyltpda.validation import as_float, check_size, one_of
+from pyltpda.validation import as_float, check_size, in_units, one_of
 
 __all__ = ["INJECTION_AMPLITUDES", "injection", "requirement"]
 
 #: Burst amplitudes (m) of the reconstructed sine trains, read off the LTPDA training figures
-#: (LPF.md §2.6, approximate): burst k has frequency 2^(k-1) / 1200 s and lasts 1200 s.
+#: (LTPDA training session 2, topics 4.2 and 5.3; approximate): burst k has frequency 2^(k-1) / 1200 s and lasts 1200 s.
 INJECTION_AMPLITUDES: dict[str, tuple[float, ...]] = {
     "x1": (1.0e-6, 1.0e-6, 1.0e-6, 1.0e-6, 0.59e-6, 0.29e-6, 0.15e-6),
     "x12": (0.80e-6, 0.48e-6, 0.19e-6, 0.09e-6, 0.10e-6, 0.18e-6, 0.46e-6),
@@ -90,7 +91,7 @@ def _freq_arg(f: Any) -> np.ndarray:
         return np.logspace(-4, 0, 200)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(f, dtype=float).reshape(-1)
+    arr = np.asarray(in_units(f, "f", u.Hz), dtype=float).reshape(-1)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0) or np.any(np.diff(arr) <= 0):
         raise ParameterError("requirement: f must be positive, increasing frequencies in Hz")
     return arr

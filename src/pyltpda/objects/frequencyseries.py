@@ -12,8 +12,8 @@ from pyltpda._methods import FrequencySeriesMethods
 from pyltpda.errors import InvalidObjectError, XAxisError
 from pyltpda.objects.base import as_subclass, freeze
 from pyltpda.objects.data import Series, as_data_array, as_dy, as_number
-from pyltpda.units import format_unit
-from pyltpda.validation import as_unit
+from pyltpda.units import display_unit
+from pyltpda.validation import as_unit, in_units
 
 __all__ = ["FrequencySeries"]
 
@@ -81,7 +81,7 @@ class FrequencySeries(Series, FrequencySeriesMethods):
                name: str = "", description: str = "", enbw: Any = None, navs: Any = None,
                copy: bool = True, procinfo: Mapping[str, Any] | None = None) -> FrequencySeries:
         yarr = as_data_array(y) if copy else y
-        farr = as_data_array(f, "f") if copy else f
+        farr = as_data_array(in_units(f, "f", u.Hz), "f") if copy else f
         if yarr.ndim != 1 or farr.ndim != 1 or farr.dtype.kind == "c":
             raise InvalidObjectError("y and f must be 1-D and f real")
         if farr.shape != yarr.shape:
@@ -173,6 +173,6 @@ class FrequencySeries(Series, FrequencySeriesMethods):
 
     def __repr__(self) -> str:
         rng = f"{self._f[0]:g}–{self._f[-1]:g} Hz" if len(self) else "empty"
-        units = format_unit(self._yunits) or "dimensionless"
+        units = display_unit(self._yunits) or "dimensionless"
         kind = ", complex" if self.is_complex else ""
         return f"<FrequencySeries {self.name!r}: {len(self)} bins, f={rng}, yunits=[{units}]{kind}>"

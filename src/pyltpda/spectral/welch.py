@@ -34,6 +34,7 @@ from pyltpda._progress import progress as progress_bar
 from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
+from pyltpda.objects.naming import derived
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.spectral._common import (
     check_olap,
@@ -221,7 +222,7 @@ def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     f, p, dp = _dropped(window, drop_window_bins, info, f, p, dp)
     return FrequencySeries._build(p, f=f, yunits=scaled_units(ts.yunits, scale), fs=ts.fs, dy=dp,
                                   enbw=window.enbw(ts.fs), navs=info["navs"],
-                                  name=f"{scale.lower()}({ts.name})", procinfo=info)
+                                  name=derived(scale.lower(), ts.name), procinfo=info)
 
 
 
@@ -243,7 +244,7 @@ def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     check_series(ts, "asd")  # so that bad data is reported by asd, not by the psd it delegates to
     return psd.operation.func(ts, nfft=nfft, navs=navs, win=win, olap=olap, order=order, scale="ASD",
                               drop_window_bins=drop_window_bins,
-                              progress=progress)._replace(name=f"asd({ts.name})")
+                              progress=progress)._replace(name=derived("asd", ts.name))
 
 
 
@@ -287,7 +288,7 @@ def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: in
     f, p, dp = _dropped(window, drop_window_bins, info, f, p, dp)
     unit = ts.yunits * other.yunits / (u.Hz if scale == "PSD" else 1)
     return FrequencySeries._build(p, f=f, yunits=unit, fs=ts.fs, dy=dp, enbw=window.enbw(ts.fs),
-                                  navs=info["navs"], name=f"cpsd({ts.name},{other.name})", procinfo=info)
+                                  navs=info["navs"], name=derived("cpsd", ts.name, other.name), procinfo=info)
 
 
 
@@ -336,7 +337,7 @@ def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int
     f, t, dy = _dropped(window, drop_window_bins, info, f, t, dy)
     return FrequencySeries._build(t, f=f, yunits=other.yunits / ts.yunits, fs=ts.fs, dy=dy,
                                   enbw=window.enbw(ts.fs), navs=info["navs"],
-                                  name=f"tfe({ts.name},{other.name})", procinfo=info)
+                                  name=derived("tfe", ts.name, other.name), procinfo=info)
 
 
 
@@ -376,6 +377,6 @@ def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: 
         dy = None
     f, y, dy = _dropped(window, drop_window_bins, info, f, y, dy)
     return FrequencySeries._build(y, f=f, yunits="", fs=ts.fs, dy=dy, enbw=window.enbw(ts.fs),
-                                  navs=info["navs"], name=f"cohere({ts.name},{other.name})",
+                                  navs=info["navs"], name=derived("cohere", ts.name, other.name),
                                   procinfo=info)
 

@@ -36,7 +36,7 @@ from pyltpda.ssm.blocks import (
     blocks_from_json,
     blocks_json,
 )
-from pyltpda.units import format_unit
+from pyltpda.units import display_unit
 
 __all__ = ["SSM"]
 
@@ -385,8 +385,10 @@ class SSM(LTPDAObject, SSMMethods):
         _builder_params(self._recipe, known)
         for k, v in values.items():
             if k not in known:
+                from pyltpda._suggest import did_you_mean
+
                 listing = ", ".join(sorted(known)) or "none: this model was not made by a builder"
-                raise ParameterError(f"set_parameters: unknown parameter {k!r} "
+                raise ParameterError(f"set_parameters: unknown parameter {k!r}{did_you_mean(k, known)} "
                                      f"(settable: {listing})")
             try:
                 fv = float(v)
@@ -443,7 +445,7 @@ class SSM(LTPDAObject, SSMMethods):
         s["inputs"] = ", ".join(f"{b.name}[{len(b)}]" for b in self._inputs) or "none"
         s["states"] = ", ".join(f"{b.name}[{len(b)}]" for b in self._states) or "none"
         s["outputs"] = ", ".join(f"{b.name}[{len(b)}]" for b in self._outputs) or "none"
-        s["parameters"] = ", ".join(f"{p.name}={p.value:g} {format_unit(p.units)}".strip()
+        s["parameters"] = ", ".join(f"{p.name}={p.value:g} {display_unit(p.units)}".strip()
                                     for p in self._params.values()) or "none"
         return s
 
@@ -463,7 +465,7 @@ class SSM(LTPDAObject, SSMMethods):
             for b in blocks:
                 lines.append(f"  {b.name}" + (f"  — {b.description}" if b.description else ""))
                 for p in b.ports:
-                    units = format_unit(p.units) or "-"
+                    units = display_unit(p.units) or "-"
                     lines.append(f"    {b.name}.{p.name} [{units}]"
                                  + (f"  {p.description}" if p.description else ""))
         return "\n".join(lines)
