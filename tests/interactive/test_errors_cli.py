@@ -112,7 +112,7 @@ def test_version_and_parts_and_help(capsys):
         main(["demo", "--parts", "nosuch"])
     err = capsys.readouterr().err
     assert info.value.code == 2 and "Traceback" not in err
-    assert "invalid choice: 'nosuch' (choose from 'core', 'preprocessing', 'spectral'" in err
+    assert "invalid choice: 'nosuch' (choose from 'exercise', 'core', 'preprocessing', 'spectral'" in err
     top = build_parser().format_help()
     assert "``" not in top and ":func:" not in top and ":class:" not in top
     assert "--version" in top
