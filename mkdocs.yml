@@ -34,6 +34,12 @@ markdown_extensions:
 nav:
   - Home: index.md
   - Getting started: tutorials/getting-started.md
+  - Training course:
+      - 1 Spectra and noise of LPF data: tutorials/1-lpf-spectra-and-noise.md
+      - 2 The LPF model from blocks: tutorials/2-lpf-model.md
+      - 3 Displacement to acceleration: tutorials/3-displacement-to-acceleration.md
+      - 4 System identification: tutorials/4-system-identification.md
+      - 5 The operational exercise: tutorials/5-operational-exercise.md
   - Objects and units: objects.md
   - History and rebuild: history.md
   - Files: files.md
@@ -45,6 +51,7 @@ nav:
   - Fitting and parameter estimation: fitting.md
   - Noise generation and whitening: noise.md
   - LISA Pathfinder models: lpf.md
+  - The operational exercise: exercise.md
   - Coming from LTPDA: ltpda.md
   - Repositories: repository.md
   - Security: security.md
@@ -62,6 +69,7 @@ nav:
       - Fitting and parameter estimation: api/fitting.md
       - State-space models: api/ssm.md
       - LISA Pathfinder: api/lpf.md
+      - Operational exercise: api/exercise.md
       - Repositories: api/repository.md
       - Validation: api/validation.md
       - Errors and warnings: api/errors.md
