@@ -467,41 +467,11 @@ _COMMON_DOC = """    model : SSM
 
 #: The common parameters without those the Fisher matrix does not use (it is the Whittle
 #: likelihood's, with one segment).
-_CRB_DOC = """    model : SSM
-        A state-space model with settable parameters (made by ``ssm_model``
-        builders, assembled and discretised as needed); discrete models must
-        have the data's sampling rate.
-    experiments : dict or list of dict
-        ``{"inputs": {port: TimeSeries}, "outputs": {port: TimeSeries}}``
-        per experiment: the injected signals and the measured outputs
-        (simultaneous series, same rate and length).  Log-likelihoods of the
-        experiments add.
-    noise : dict or list of dict
-        The noise of the outputs: noise-only series ``{output: TimeSeries}``
-        (the cross-spectral matrix is estimated with ``noise_navs``,
-        ``noise_win``, ``noise_olap``, ``noise_order`` and interpolated
-        linearly onto the fit frequencies), or a model ``{output: one-sided
-        PSD level or FrequencySeries, "OUT1,OUT2": cross-spectrum}``; a list
-        gives one per experiment.  None with ``likelihood="marginal"``.
-    params : list of str
-        Names of the parameters to estimate (settable parameters of ``model``).
-    x0 : list, dict or Pest
-        Start values (the model's other parameters keep their values).
-    f : (f1, f2), optional
-        Frequency band in Hz (default: every DFT bin above 0).
-    bounds : dict or pair, optional
-        ``{name: (lower, upper)}``; proposals outside are rejected.
-    win : str, optional
-        Window applied to the data before the DFT (default none).
-    noise_navs, noise_win, noise_olap, noise_order
-        Welch settings of the noise estimate (averages, window, overlap %,
-        detrending order).
-    steps : dict or list, optional
-        Numerical-derivative steps per parameter (default: chosen automatically).
-    kernel : {"auto", "hessenberg", "lu"}
-        Frequency-response kernel: the fast Hessenberg one, or a dense LU per
-        frequency; ``"auto"`` uses Hessenberg when it agrees with LU to 1e-10 of
-        each output's peak response at x0 (``info["kernel"]``)."""
+_CRB_DOC = _COMMON_DOC.replace("""    likelihood : {"whittle", "marginal"}
+        Whittle (noise known) or noise-marginalised (Vitale et al. 2014).
+""", "").replace("""    navs : int
+        Segments of the marginal likelihood.
+""", "")
 
 
 def _crb(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, f: Any = None,
