@@ -66,11 +66,6 @@ LTP_START = {"FEEPS_XX": 1.0, "CAPACT_TM2_XX": 1.0, "IFO_X12X1": 1e-4,
              "EOM_TM1_STIFF_XX": 1e-6, "EOM_TM2_STIFF_XX": 1e-6}
 
 
-def _ltp_available():
-    return "LTP" in lt.ssm_models()
-
-
-@pytest.mark.skipif(not _ltp_available(), reason="lt.ssm_model('LTP') is not registered yet")
 def test_case5_ltp_model():
     """The LTPDA training's system identification (LPF.md §2.3, §3.6): injections in x1 and x12,
     outputs DELAY_IFO.x1 and DELAY_IFO.x12, white readout noise added to the outputs (its PSD is
