@@ -57,6 +57,7 @@ def test_simulate_noise_psd_errors_name_noise_psd():
     ("t[0]", r"'t\[0\]' is not allowed \(indexing\)"),
     ("(lambda: 1)()", r"calling 'lambda: 1' is not allowed"),
     ("tt + 1", r"unknown name 'tt'; did you mean 't'\?"),
+    ("sin + t", r"'sin' is a function: call it, e.g. sin\(t\)"),
 ])
 def test_expression_errors_quote_the_expression_not_the_syntax_tree(expr, message):
     with pytest.raises(ParameterError, match=message) as info:
@@ -91,7 +92,7 @@ def test_typos_suggest_the_closest_name():
     # the same class elsewhere: a mistyped keyword argument, filter type
     with pytest.raises(ParameterError, match=r"psd: got an unexpected keyword argument 'nav'; did you mean 'navs'\?"):
         x.psd(nav=4)
-    with pytest.raises(ParameterError, match=r"type='buterworth' .*; did you mean 'butterworth' or 'butter'\?"):
+    with pytest.raises(ParameterError, match=r"type='buterworth' .*; did you mean 'butterworth'\?"):
         lt.MIIR.lowpass(order=2, fc=1.0, fs=10.0, type="buterworth")
 
 
@@ -147,3 +148,25 @@ def test_writing_into_a_missing_directory_names_the_path_given(tmp_path):
             write(ts, target)
         assert info.value.filename == str(target), (write.__name__, str(info.value))
         assert ".tmp" not in str(info.value), (write.__name__, str(info.value))
+
+
+@pytest.mark.parametrize(("typed", "choices", "expected"), [
+    ("foo", ["floor", "cos"], []),          # 2 edits in 3 letters: not a typo
+    ("x", ["exp", "sinh", "t"], []),
+    ("nav", ["navs", "nfft"], ["navs"]),
+    ("hanningg", ["Hanning", "Hamming"], ["Hanning"]),
+    ("TimeSerie", ["TimeSeries", "FrequencySeries"], ["TimeSeries"]),
+    ("Buterworth", ["butter", "butterworth", "cheby1"], ["butterworth"]),
+])
+def test_suggestions_are_plausible_typos_only(typed, choices, expected):
+    from pyltpda._suggest import closest, edit_distance
+    assert closest(typed, choices) == expected
+    for hit in expected:  # the rule stated in the module: max(1, len // 3) edits
+        assert edit_distance(typed.lower(), hit.lower()) <= max(1, len(typed) // 3)
+
+
+def test_an_unknown_expression_name_far_from_everything_gets_no_hint():
+    with pytest.raises(ParameterError) as info:
+        lt.TimeSeries.from_expression("foo * t", fs=10, nsecs=1)
+    assert "did you mean" not in str(info.value)
+    assert "unknown name 'foo'" in str(info.value)

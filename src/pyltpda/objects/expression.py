@@ -119,6 +119,9 @@ class _Walker:
             if node.id in CONSTANTS:
                 return CONSTANTS[node.id]
             names = sorted(set(self.variables) | set(CONSTANTS))
+            if node.id in FUNCTIONS:
+                raise ParameterError(f"expression: {node.id!r} is a function: call it, "
+                                     f"e.g. {node.id}({next(iter(self.variables), 'x')})")
             hint = did_you_mean(node.id, [*names, *FUNCTIONS])
             raise ParameterError(f"expression: unknown name {node.id!r}{hint} (allowed: {', '.join(names)})")
         if isinstance(node, ast.BinOp):
