@@ -125,6 +125,15 @@ def test_spectrum_masks_dc_labels_units_and_draws_confidence(render):
     a = x.asd(navs=8)
     fig = render(lt.iplot(a))
     assert fig.axes[0].get_ylabel() == "ASD [$\\mathrm{m\\,Hz^{-1/2}}$]"
+    # The square root of a PSD keeps the PSD's processing info but is an ASD: the label follows
+    # the units, so it never says "PSD" of m/Hz^1/2 (nor "PSD, ASD" beside a real ASD).
+    fig = render(lt.iplot(s.sqrt(), a))
+    assert fig.axes[0].get_ylabel() == "ASD [$\\mathrm{m\\,Hz^{-1/2}}$]"
+    fig = render(lt.iplot(a * a))
+    assert fig.axes[0].get_ylabel() == "PSD [$\\mathrm{m^{2}\\,Hz^{-1}}$]"
+    # Data in Hz (frequency noise): the PSD is in Hz, an integer power, and stays a PSD.
+    hz = lt.TimeSeries.randn(fs=10, nsecs=100, seed=2, yunits="Hz").psd(navs=8)
+    assert render(lt.iplot(hz)).axes[0].get_ylabel().startswith("PSD [")
     # Confidence band from psdconf, replacing the dy band.
     fig = render(lt.iplot(s, conf=90))
     ax = fig.axes[0]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import astropy.units as u
 import numpy as np
 
 import pyltpda as lt
@@ -20,8 +21,10 @@ def run(ctx: DemoContext) -> None:
     ctx.objects["whitened_noise"] = w
     ctx.say(f"  noisegen1d: {x!r}, filter order {x.procinfo['order']}, PSD fit error "
             f"{x.procinfo['max_error']:.2g}")
-    sx = x.lpsd(jdes=150)
-    sw = w.lpsd(jdes=150)
+    # few averages, fine resolution: below 3 mHz the model falls as f^-6, and the default 100
+    # averages would smear the window's main lobe over a decade of that slope (a 5x bias at 1 mHz)
+    sx = x.lpsd(kdes=10, jdes=300)
+    sw = w.lpsd(jdes=150)  # white: no slope to smear, so the default 100 averages
     hi = (sx.f > 1e-2) & (sx.f < 4)
     ratio = float(np.mean(sx.y[hi] / np.interp(sx.f[hi], f, S)))
     ctx.check(abs(ratio - 1) < 0.05, f"generated PSD / model above 10 mHz = {ratio:.3f}")
@@ -29,23 +32,18 @@ def run(ctx: DemoContext) -> None:
     ctx.check(abs(flat - 1) < 0.05, f"whitened PSD · fs/2 = {flat:.3f} (unit-variance white noise)")
     ctx.check(lt.rebuild(x).equals(x), "the coloured series rebuilds from its seed bit for bit")
 
+    # drawn with pyltpda's own plots, into one two-panel layout (axes=)
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(8, 6), layout="constrained")
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    ax1.loglog(sx.f, np.sqrt(sx.y), color="C0", lw=1.2, label="noisegen1d (LPSD)")
-    ax1.loglog(f[1:], np.sqrt(S[1:]), color="k", lw=0.8, ls="--", label="model")
-    ax1.set_ylabel("ASD [m Hz^-1/2]")
-    ax1.set_xlim(sx.f[0], fs / 2)
-    ax1.legend()
-    ax1.grid(True, which="both", alpha=0.3)
-    ax2.semilogx(sw.f, sw.y * fs / 2, color="C3", lw=1.2, label="whiten1d (LPSD · fs/2)")
-    ax2.axhline(1.0, color="k", lw=0.8, ls="--", label="white, unit variance")
-    ax2.set_ylim(0, 2)
-    ax2.set_xlabel("Frequency [Hz]")
-    ax2.set_ylabel("PSD · fs/2")
-    ax2.legend()
-    ax2.grid(True, which="both", alpha=0.3)
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    band = (float(sx.f[0]), fs / 2)
+    lt.iplot(sx.sqrt(), model.sqrt(), axes=top, labels=["noisegen1d (LPSD)", "model"],
+             colors=["C0", "k"], linestyles=["-", "--"], linewidths=[1.2, 0.8], xlim=band)
+    white = lt.FrequencySeries(np.ones(sw.f.size), f=sw.f, name="white, unit variance")
+    lt.iplot(sw * (fs / 2 * u.Hz), white, axes=bottom, labels=["whiten1d (LPSD · fs/2)", "white, unit variance"],
+             colors=["C3", "k"], linestyles=["-", "--"], linewidths=[1.2, 0.8], yscale="linear",
+             ylim=(0, 2), xlim=band)
     fig.suptitle("Coloured noise from a PSD model, and whitened")
     path = ctx.output / "noise_coloured_whitened.png"
     fig.savefig(path, dpi=110)

@@ -92,12 +92,22 @@ def _kind(obj: Any) -> str:
 def _quantity(obj: Any, kind: str) -> str:
     info = getattr(obj, "procinfo", {})
     if kind == "frequency":
+        hz = None if obj.is_complex else _hz_power(getattr(obj, "yunits", None))
         if "scale" in info and not obj.is_complex:
-            return _SCALE_NAMES.get(str(info["scale"]), str(info["scale"]))
+            scale = str(info["scale"]).upper()
+            # the estimator's label holds only while the units still say so: the square root of
+            # a PSD keeps the PSD's processing info but is an amplitude spectral density (a
+            # half-integer power of Hz; data in Hz make the integer part anything)
+            half = None if hz is None else (hz % 1.0 == 0.5)
+            stale = (scale == "PSD" and half is True) or (scale == "ASD" and half is False)
+            if not stale:
+                return _SCALE_NAMES.get(str(info["scale"]), str(info["scale"]))
         if info.get("type") in ("MS", "C"):
             return "Coherence"
-        if not obj.is_complex and _hz_power(getattr(obj, "yunits", None)) == -0.5:
+        if hz == -0.5:
             return "ASD"  # per root hertz is an amplitude spectral density, whoever made it
+        if hz == -1.0 and str(info.get("scale", "")).upper() == "ASD":
+            return "PSD"  # a squared ASD
     if kind == "time":
         return "Amplitude"
     return ""
