@@ -21,8 +21,9 @@ from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject, Series
 from pyltpda.objects.naming import derived
+from pyltpda._docs import fill_doc
 from pyltpda.units import DIMENSIONLESS, display_unit
-from pyltpda.validation import as_unit
+from pyltpda.validation import as_float, as_int, as_unit, series
 
 __all__ = ["add", "div", "mul", "neg", "power", "sub"]
 
@@ -58,7 +59,9 @@ def _big_int(value: int, where: str) -> float:
 def _container(a: _Operand, b: _Operand, op: str) -> DataObject:
     """The object whose axis and metadata the result keeps; checks axes."""
     first = a.obj if a.obj is not None else b.obj
-    assert first is not None
+    if first is None:
+        raise ParameterError(f"{op}: a= or b= must be a pyltpda data object (got two "
+                             f"{_what(a)}s); compute plain numbers with numpy")
     if a.obj is not None and b.obj is not None:
         x, y = a.obj, b.obj
         if (isinstance(x, Series) and isinstance(y, Series)) or (isinstance(x, CData) and isinstance(y, CData)):
@@ -131,9 +134,23 @@ def _unit(op: _Operand) -> u.UnitBase:
     return op.unit if op.unit is not None else DIMENSIONLESS
 
 
+#: The operands of the binary operators.
+_OPERANDS_DOC = """a, b : DataObject, number, array_like or Quantity
+    The operands; at least one is a pyltpda data object, whose axis and metadata the
+    result keeps.  Two series must share their x axis (same fs, start and length, or the
+    same frequencies); an array must have the shape of the data, a CData be a scalar or
+    of that shape.  A plain number or array is taken in the other operand's units
+    (additive operators) or as dimensionless (``*``, ``/``, ``**``)."""
+
+
 @operation("add", category="arithmetic", script="operator:+", methods=(DataObject,))
+@fill_doc(operands=_OPERANDS_DOC)
 def add(a: Any, b: Any) -> Any:
     """``a + b``; units must be equal or convertible (``b`` is converted to ``a``'s units).
+
+    Parameters
+    ----------
+    %(operands)s
 
     Examples
     --------
@@ -146,8 +163,13 @@ def add(a: Any, b: Any) -> Any:
 
 
 @operation("sub", category="arithmetic", script="operator:-", methods=(DataObject,))
+@fill_doc(operands=_OPERANDS_DOC)
 def sub(a: Any, b: Any) -> Any:
     """``a - b``; units must be equal or convertible.
+
+    Parameters
+    ----------
+    %(operands)s
 
     Examples
     --------
@@ -159,8 +181,13 @@ def sub(a: Any, b: Any) -> Any:
 
 
 @operation("mul", category="arithmetic", script="operator:*", methods=(DataObject,))
+@fill_doc(operands=_OPERANDS_DOC)
 def mul(a: Any, b: Any) -> Any:
     """``a * b`` with unit algebra (m · m → m²).
+
+    Parameters
+    ----------
+    %(operands)s
 
     Examples
     --------
@@ -178,8 +205,15 @@ def mul(a: Any, b: Any) -> Any:
 
 
 @operation("div", category="arithmetic", script="operator:/", methods=(DataObject,))
+@fill_doc(operands=_OPERANDS_DOC)
 def div(a: Any, b: Any) -> Any:
     """``a / b`` with unit algebra.
+
+    Division by zero gives ±inf or NaN (numpy's rules), without a warning.
+
+    Parameters
+    ----------
+    %(operands)s
 
     Examples
     --------
@@ -202,6 +236,15 @@ def div(a: Any, b: Any) -> Any:
 @operation("pow", category="arithmetic", script="operator:**", methods=(DataObject,))
 def power(a: Any, b: Any) -> Any:
     """``a ** b``; the exponent must be a dimensionless scalar when ``a`` has units.
+
+    Parameters
+    ----------
+    a : DataObject, number, array_like or Quantity
+        The base.  When it has units, ``b`` must be one dimensionless number, and the
+        result has those units to the power ``b``.
+    b : DataObject, number, array_like or Quantity
+        The exponent, dimensionless.  At least one of ``a`` and ``b`` is a pyltpda data
+        object; a negative base with a non-integer exponent gives NaN (numpy's rules).
 
     Examples
     --------
@@ -242,12 +285,18 @@ def _log(x: np.ndarray) -> np.ndarray:
 def neg(a: Any) -> Any:
     """``-a``.
 
+    Parameters
+    ----------
+    a : DataObject
+        The data object to negate (units and uncertainties are kept).
+
     Examples
     --------
     >>> import pyltpda as lt
     >>> (-lt.CData(2.0)).value
     -2.0
     """
+    series(a, "neg", "a", kinds=(DataObject,))
     x = _Operand(a, "a")
     assert x.obj is not None
     return _result(x.obj, -x.y, x.dy, _unit(x), x, x)
@@ -325,8 +374,14 @@ def _make_elementwise(fname: str) -> Callable[..., Any]:
         return _result(obj, out, dy, unit_rule(obj.yunits), _Operand(obj, "obj"), _Operand(obj, "obj"))
 
     elementwise.__name__ = fname
+    what = {_KEEP: "any units (kept or transformed as the function does)",
+            _DIMLESS: "dimensionless (or convertible to dimensionless, e.g. rad or m/km)",
+            _ANGLE: "an angle (rad, deg, ...) or dimensionless, taken as radians"}[rule]
     elementwise.__doc__ = (f"Elementwise ``{func.__name__}`` of the data (units: {rule}); "
                            "uncertainties propagate to first order.\n\n"
+                           "Parameters\n----------\n"
+                           "obj : DataObject\n"
+                           f"    The data, real or complex, in {what}.\n\n"
                            "Examples\n--------\n>>> import pyltpda as lt\n"
                            f">>> lt.CData([0.5, 0.25]).{fname}().y.shape\n(2,)\n")
     return operation(fname, category="maths", methods=(DataObject,),
@@ -348,6 +403,15 @@ def unwrap(obj: Any, *, discont: float | None = None) -> Any:
     The data keeps its angle units (dimensionless data is taken as radians);
     ``discont`` is in radians (default π).
 
+    Parameters
+    ----------
+    obj : DataObject
+        A phase: data in angle units or dimensionless (radians), unwrapped along its
+        last axis.
+    discont : float, optional
+        Jumps larger than this (radians, > 0, finite) are unwrapped; default π.  Values
+        below π act as π (numpy's ``unwrap``).
+
     Examples
     --------
     >>> import pyltpda as lt, numpy as np
@@ -355,6 +419,9 @@ def unwrap(obj: Any, *, discont: float | None = None) -> Any:
     >>> bool(abs(p.y[1] - (2 * np.pi - 3.0)) < 1e-12)
     True
     """
+    series(obj, "unwrap", "obj", kinds=(DataObject,))
+    if discont is not None:
+        discont = as_float(discont, "discont", minimum=0, low="exclusive", unit=u.rad, opname="unwrap")
     k = _angle_scale(obj, "unwrap")
     y = obj.y
     out = np.unwrap(y, discont=None if discont is None else discont / k, period=2 * np.pi / k) \
@@ -367,12 +434,22 @@ def unwrap(obj: Any, *, discont: float | None = None) -> Any:
 def to_units(obj: Any, units: Any) -> Any:
     """Convert the data to other (convertible) units.
 
+    Values and uncertainties are multiplied by the conversion factor.
+
+    Parameters
+    ----------
+    obj : DataObject
+        The data to convert.
+    units : str or astropy unit
+        The target units, convertible from ``obj.yunits`` (LTPDA spellings accepted).
+
     Examples
     --------
     >>> import pyltpda as lt
     >>> lt.CData(1.5, yunits="km").to_units("m").value
     1500.0
     """
+    series(obj, "to_units", "obj", kinds=(DataObject,))
     target = as_unit(units, "units", opname="to_units")
     try:
         k = 1.0 if obj.yunits == target else float(obj.yunits.to(target))
@@ -388,12 +465,20 @@ def to_units(obj: Any, units: Any) -> Any:
 def set_yunits(obj: Any, units: Any) -> Any:
     """Replace the y units without changing the values (LTPDA's ``setYunits``).
 
+    Parameters
+    ----------
+    obj : DataObject
+        The data whose units are replaced.
+    units : str or astropy unit
+        The new units (any; LTPDA spellings accepted; ``""`` for dimensionless).
+
     Examples
     --------
     >>> import pyltpda as lt
     >>> lt.CData(2.0).set_yunits("V").yunits
     Unit("V")
     """
+    series(obj, "set_yunits", "obj", kinds=(DataObject,))
     return obj._replace(yunits=as_unit(units, "units", opname="set_yunits"))
 
 
@@ -405,6 +490,8 @@ def _make_reduction(rname: str, func: Callable, unit_rule: Callable, err: Callab
             raise ParameterError(f"{rname}: obj must be a pyltpda data object")
         if obj.y.size == 0:
             raise ParameterError(f"{rname}: the data {obj.name!r} is empty")
+        if axis is not None:
+            axis = as_int(axis, "axis", minimum=-obj.y.ndim, maximum=obj.y.ndim - 1, opname=rname)
         value = func(obj.y, axis=axis)
         dy = None if (err is None or obj.dy is None) else err(obj.dy, axis)
         return CData._build(np.asarray(value), yunits=unit_rule(obj.yunits), dy=dy,
@@ -412,6 +499,12 @@ def _make_reduction(rname: str, func: Callable, unit_rule: Callable, err: Callab
 
     reduction.__name__ = rname
     reduction.__doc__ = (f"The {rname} of the data, as a CData with units.\n\n"
+                         "Parameters\n----------\n"
+                         "obj : DataObject\n"
+                         "    The data (not empty).\n"
+                         "axis : int, optional\n"
+                         "    Reduce along this axis of ``obj.y`` (an integer in [−ndim, ndim − 1]);\n"
+                         "    default None: over every value, giving a scalar.\n\n"
                          "Examples\n--------\n>>> import pyltpda as lt\n"
                          f">>> lt.TimeSeries([1.0, 2.0, 3.0], fs=1, yunits='m').{rname}().yunits is not None\n"
                          "True\n")

@@ -16,6 +16,7 @@ import astropy.units as u
 import numpy as np
 from scipy import signal as _signal
 
+from pyltpda._docs import fill_doc
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import LTPDAObject, object_types, readonly
@@ -44,11 +45,47 @@ def _arr(value: Any) -> Any:
     return value
 
 
+#: Parameters shared by the data constructors.
+_DY_DOC = """dy : array_like or float, optional
+    Standard uncertainty (1σ) of each value, in the units of ``y``, ≥ 0: one number for
+    every value or one per value (a Quantity is converted to ``yunits``).  Default None:
+    no uncertainty."""
+_YUNITS_DOC = """yunits : str or astropy unit
+    Units of ``y`` (default ``""``, dimensionless); LTPDA spellings such as ``"m s^-2"``
+    are accepted.  When ``y`` is a Quantity and ``yunits`` is given, ``y`` is converted."""
+_NAME_DOC = """name, description : str
+    Free text kept with the object and its history (default ``""``)."""
+
+
 @operation("TimeSeries", category="constructors", script="function:lt.TimeSeries")
+@fill_doc(yunits=_YUNITS_DOC, dy=_DY_DOC, name=_NAME_DOC)
 def _timeseries_op(y: Any, *, fs: float | None = None, x: Any = None, t0: Any = None,
                    toffset: float = 0.0, yunits: Any = "", name: str = "", description: str = "",
                    dy: Any = None) -> TimeSeries:
-    """Make a TimeSeries from arrays (see :class:`pyltpda.TimeSeries`)."""
+    """Make a TimeSeries from arrays (see :class:`pyltpda.TimeSeries`).
+
+    Parameters
+    ----------
+    y : array_like or Quantity
+        The samples, real or complex, 1-D and finite or NaN (gaps).
+    fs : float, optional
+        Sampling frequency in Hz, > 0, finite: evenly sampled data with sample ``n`` at
+        ``toffset + n / fs`` seconds after ``t0``.  Give ``fs`` or ``x``.
+    x : array_like, optional
+        Sample times in seconds after ``t0``, strictly increasing, one per sample, for
+        unevenly sampled data (a Quantity is converted to seconds).  Evenly spaced ``x``
+        (to 1e-9 of the step) is recognised and stored as ``fs`` and ``toffset``.
+    t0 : astropy.time.Time, str or float, optional
+        Absolute UTC time of x = 0: an astropy Time, an ISO UTC string
+        (``"2016-03-01T12:00:00"``) or GPS seconds.  Default 1970-01-01T00:00:00 UTC,
+        as LTPDA.
+    toffset : float
+        Time of the first sample after ``t0`` in seconds, finite (default 0; evenly
+        sampled data only).
+    %(yunits)s
+    %(name)s
+    %(dy)s
+    """
     return TimeSeries._build(y, fs=fs, x=x, t0=t0, toffset=toffset, yunits=yunits, name=name,
                              description=description, dy=dy)
 
@@ -74,10 +111,32 @@ def timeseries(y: Any, **kw: Any) -> TimeSeries:
 
 
 @operation("FrequencySeries", category="constructors", script="function:lt.FrequencySeries")
+@fill_doc(yunits=_YUNITS_DOC, dy=_DY_DOC, name=_NAME_DOC)
 def _frequencyseries_op(y: Any, *, f: Any, yunits: Any = "", fs: float | None = None, dy: Any = None,
                         name: str = "", description: str = "", enbw: Any = None,
                         navs: Any = None) -> FrequencySeries:
-    """Make a FrequencySeries from arrays (see :class:`pyltpda.FrequencySeries`)."""
+    """Make a FrequencySeries from arrays (see :class:`pyltpda.FrequencySeries`).
+
+    Parameters
+    ----------
+    y : array_like or Quantity
+        The values, 1-D: real (spectral densities) or complex (frequency responses).
+    f : array_like or Quantity
+        Frequencies in Hz, one per value, non-negative and strictly increasing (a
+        Quantity is converted to Hz).
+    %(yunits)s
+    fs : float, optional
+        Sampling frequency in Hz (> 0) of the data the spectrum was estimated from;
+        default None (unknown).
+    %(dy)s
+    %(name)s
+    enbw : float or array_like, optional
+        Equivalent noise bandwidth in Hz (> 0), one value or one per bin (LPSD).
+        Default None (unknown).
+    navs : int or array_like, optional
+        Number of averages (integer ≥ 1), one value or one per bin (LPSD).  Default None
+        (unknown).
+    """
     return FrequencySeries._build(y, f=f, yunits=yunits, fs=fs, dy=dy, name=name,
                                   description=description, enbw=enbw, navs=navs)
 
@@ -91,9 +150,23 @@ def frequencyseries(y: Any, **kw: Any) -> FrequencySeries:
 
 
 @operation("XYData", category="constructors", script="function:lt.XYData")
+@fill_doc(yunits=_YUNITS_DOC, dy=_DY_DOC, name=_NAME_DOC)
 def _xydata_op(y: Any, *, x: Any, xunits: Any = "", yunits: Any = "", dy: Any = None, name: str = "",
                description: str = "") -> XYData:
-    """Make XYData from arrays (see :class:`pyltpda.XYData`)."""
+    """Make XYData from arrays (see :class:`pyltpda.XYData`).
+
+    Parameters
+    ----------
+    y : array_like or Quantity
+        The dependent values, 1-D, real or complex.
+    x : array_like or Quantity
+        The independent values, 1-D, real, one per ``y`` value (any order).
+    xunits : str or astropy unit
+        Units of ``x`` (default ``""``; a Quantity ``x`` gives its own units).
+    %(yunits)s
+    %(dy)s
+    %(name)s
+    """
     return XYData._build(y, x=x, xunits=xunits, yunits=yunits, dy=dy, name=name, description=description)
 
 
@@ -105,8 +178,18 @@ def xydata(y: Any, **kw: Any) -> XYData:
 
 
 @operation("CData", category="constructors", script="function:lt.CData")
+@fill_doc(yunits=_YUNITS_DOC, dy=_DY_DOC, name=_NAME_DOC)
 def _cdata_op(y: Any, *, yunits: Any = "", dy: Any = None, name: str = "", description: str = "") -> CData:
-    """Make a CData constant or array (see :class:`pyltpda.CData`)."""
+    """Make a CData constant or array (see :class:`pyltpda.CData`).
+
+    Parameters
+    ----------
+    y : float, complex, array_like or Quantity
+        The value: a scalar, a vector or an N-d array, real or complex.
+    %(yunits)s
+    %(dy)s
+    %(name)s
+    """
     return CData._build(y, yunits=yunits, dy=dy, name=name, description=description)
 
 
@@ -136,7 +219,24 @@ def _grid(fs: Any, nsecs: Any, opname: str | None = None) -> np.ndarray:
     return np.arange(n, dtype=np.float64) / as_float(fs, "fs", unit=u.Hz)
 
 
+#: Parameters shared by the generators (``nsecs × fs`` samples, sample n at n / fs).
+_GRID_DOC = """fs : float or Quantity
+    Sampling frequency in Hz, > 0 and finite (a Quantity is converted to Hz).
+nsecs : float or Quantity
+    Duration in seconds, > 0; ``nsecs × fs`` must be a whole number of samples (to 1e-9)
+    and not so large that the array would exhaust memory."""
+_T0_DOC = """t0 : astropy.time.Time, str or float, optional
+    Absolute UTC time of the first sample: an astropy Time, an ISO UTC string or GPS
+    seconds (default 1970-01-01T00:00:00 UTC, as LTPDA)."""
+_GEN_YUNITS_DOC = """yunits : str or astropy unit
+    Units of the values (default ``""``, dimensionless); LTPDA spellings such as
+    ``"m s^-2"`` are accepted."""
+_GEN_NAME_DOC = """name : str
+    Name of the series (default: one made from the generator and its parameters)."""
+
+
 @operation("from_expression", category="constructors", constructor_of=TimeSeries)
+@fill_doc(grid=_GRID_DOC, t0=_T0_DOC, yunits=_GEN_YUNITS_DOC)
 def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None, yunits: Any = "",
                     name: str = "", description: str = "") -> TimeSeries:
     """A time series from a safe expression of ``t`` (seconds from t0).
@@ -144,6 +244,19 @@ def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None,
     The expression is parsed, never ``eval``-ed: arithmetic, comparisons,
     whitelisted numpy functions (``sin``, ``exp``, ``sqrt`` …) and the
     constants ``pi``, ``e``, ``j``.  ``^`` means power.
+
+    Parameters
+    ----------
+    expression : str
+        The expression of ``t`` (the sample times in seconds, an array); it must give one
+        value per sample or a scalar (broadcast).  Unknown names or functions are refused.
+    %(grid)s
+    %(t0)s
+    %(yunits)s
+    name : str
+        Name of the series (default: the expression).
+    description : str
+        Free text kept with the series (default ``""``).
 
     Examples
     --------
@@ -163,8 +276,17 @@ def from_expression(expression: str, *, fs: float, nsecs: float, t0: Any = None,
 
 
 @operation("zeros", category="constructors", constructor_of=TimeSeries)
+@fill_doc(grid=_GRID_DOC, t0=_T0_DOC, yunits=_GEN_YUNITS_DOC, name=_GEN_NAME_DOC)
 def zeros(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A time series of zeros.
+
+    Parameters
+    ----------
+    %(grid)s
+    %(t0)s
+    %(yunits)s
+    name : str
+        Name of the series (default ``""``).
 
     Examples
     --------
@@ -177,8 +299,17 @@ def zeros(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: st
 
 
 @operation("ones", category="constructors", constructor_of=TimeSeries)
+@fill_doc(grid=_GRID_DOC, t0=_T0_DOC, yunits=_GEN_YUNITS_DOC, name=_GEN_NAME_DOC)
 def ones(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A time series of ones.
+
+    Parameters
+    ----------
+    %(grid)s
+    %(t0)s
+    %(yunits)s
+    name : str
+        Name of the series (default ``""``).
 
     Examples
     --------
@@ -191,9 +322,24 @@ def ones(*, fs: float, nsecs: float, t0: Any = None, yunits: Any = "", name: str
 
 
 @operation("sine", category="constructors", constructor_of=TimeSeries)
+@fill_doc(grid=_GRID_DOC, t0=_T0_DOC, yunits=_GEN_YUNITS_DOC, name=_GEN_NAME_DOC)
 def sine(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, phase: float = 0.0,
          t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """``amplitude * sin(2π f t + phase)`` (phase in radians).
+
+    Parameters
+    ----------
+    %(grid)s
+    f : float or Quantity
+        Frequency in Hz, ≥ 0 and finite (a Quantity is converted to Hz); above fs/2 it
+        aliases.
+    amplitude : float
+        Peak amplitude, in ``yunits``, finite (default 1).
+    phase : float or Quantity
+        Phase at t = 0 in radians, finite (default 0; a Quantity in degrees is converted).
+    %(t0)s
+    %(yunits)s
+    %(name)s
 
     Examples
     --------
@@ -211,11 +357,27 @@ def sine(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, phase: fl
 
 
 @operation("randn", category="constructors", constructor_of=TimeSeries, random=True)
+@fill_doc(grid=_GRID_DOC, t0=_T0_DOC, yunits=_GEN_YUNITS_DOC, name=_GEN_NAME_DOC)
 def randn(*, fs: float, nsecs: float, sigma: float = 1.0, mean: float = 0.0, seed: int | None = None,
           t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """Gaussian white noise with standard deviation ``sigma``, from a seeded generator.
 
     Without ``seed`` a seed is drawn and recorded, so the series rebuilds exactly.
+    The one-sided PSD of the result is ``2 sigma² / fs`` (units²/Hz).
+
+    Parameters
+    ----------
+    %(grid)s
+    sigma : float
+        Standard deviation of each sample, in ``yunits``, ≥ 0 and finite (default 1).
+    mean : float
+        Mean added to every sample, in ``yunits``, finite (default 0).
+    seed : int, optional
+        Seed of numpy's ``default_rng`` (PCG64), an integer ≥ 0.  Default None: a
+        63-bit seed is drawn and recorded in the history.
+    %(t0)s
+    %(yunits)s
+    %(name)s
 
     Examples
     --------
@@ -237,6 +399,7 @@ def randn(*, fs: float, nsecs: float, sigma: float = 1.0, mean: float = 0.0, see
 
 
 @operation("chirp", category="constructors", constructor_of=TimeSeries)
+@fill_doc(grid=_GRID_DOC, t0=_T0_DOC, yunits=_GEN_YUNITS_DOC, name=_GEN_NAME_DOC)
 def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = None,
           method: str = "linear", amplitude: float = 1.0, t0: Any = None, yunits: Any = "",
           name: str = "") -> TimeSeries:
@@ -244,6 +407,25 @@ def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = N
 
     ``method`` is ``"linear"``, ``"quadratic"``, ``"logarithmic"`` or ``"hyperbolic"``
     (:func:`scipy.signal.chirp`).
+
+    Parameters
+    ----------
+    %(grid)s
+    f0 : float or Quantity
+        Instantaneous frequency at t = 0, in Hz, finite (> 0 for the logarithmic and
+        hyperbolic sweeps).
+    f1 : float or Quantity
+        Instantaneous frequency at ``t1``, in Hz, finite (> 0 for the logarithmic and
+        hyperbolic sweeps); the sweep continues by the same law after ``t1``.
+    t1 : float or Quantity, optional
+        Time in seconds (> 0) at which the frequency reaches ``f1``.  Default: ``nsecs``.
+    method : {"linear", "quadratic", "logarithmic", "hyperbolic"}
+        The frequency law of :func:`scipy.signal.chirp` (default ``"linear"``).
+    amplitude : float
+        Peak amplitude, in ``yunits``, finite (default 1).
+    %(t0)s
+    %(yunits)s
+    %(name)s
 
     Examples
     --------
@@ -266,9 +448,24 @@ def chirp(*, fs: float, nsecs: float, f0: float, f1: float, t1: float | None = N
 
 
 @operation("square", category="constructors", constructor_of=TimeSeries)
+@fill_doc(grid=_GRID_DOC, t0=_T0_DOC, yunits=_GEN_YUNITS_DOC, name=_GEN_NAME_DOC)
 def square(*, fs: float, nsecs: float, f: float, amplitude: float = 1.0, duty: float = 0.5,
            t0: Any = None, yunits: Any = "", name: str = "") -> TimeSeries:
     """A square wave of frequency ``f`` between ±amplitude with duty cycle ``duty``.
+
+    Parameters
+    ----------
+    %(grid)s
+    f : float or Quantity
+        Frequency in Hz, ≥ 0 and finite.
+    amplitude : float
+        The wave is ``+amplitude`` for the first ``duty`` of each period and
+        ``−amplitude`` after (default 1), in ``yunits``.
+    duty : float
+        Fraction of each period at ``+amplitude``, in [0, 1] (default 0.5).
+    %(t0)s
+    %(yunits)s
+    %(name)s
 
     Examples
     --------
@@ -291,6 +488,7 @@ _MAX_TEXT_BYTES = 2**31
 
 @operation("from_text", category="constructors", constructor_of=TimeSeries,
            method_name="from_text_content")
+@fill_doc(t0=_T0_DOC, yunits=_GEN_YUNITS_DOC)
 def from_text_content(content: Any, *, columns: Any = (0, 1), fs: float | None = None,
                       delimiter: str | None = None, comments: str = "#", skiprows: int = 0,
                       t0: Any = None, yunits: Any = "", name: str = "") -> Any:
@@ -300,6 +498,33 @@ def from_text_content(content: Any, *, columns: Any = (0, 1), fs: float | None =
     with ``fs`` reads evenly sampled values; ``columns=(tcol, y1, y2, ...)``
     returns a list of series.  The file's bytes are part of the history, so
     the result rebuilds on a machine that does not have the file.
+
+    Parameters
+    ----------
+    content : array_like of uint8
+        The bytes of the file (as :meth:`TimeSeries.from_text` reads them).
+    columns : sequence of int
+        Zero-based column numbers, at least one (default ``(0, 1)``).  Without ``fs`` the
+        first is the time column (seconds after ``t0``) and every further one a series;
+        with ``fs`` every listed column is a series.
+    fs : float, optional
+        Sampling frequency in Hz (> 0) of evenly sampled columns; default None (times
+        are read from the first column).
+    delimiter : str, optional
+        Column separator (``","`` for CSV); default None: any whitespace.
+    comments : str
+        Characters that start a comment to the end of the line (default ``"#"``).
+    skiprows : int
+        Lines skipped at the start of the file (header), integer ≥ 0 (default 0).
+    %(t0)s
+    %(yunits)s
+    name : str
+        Name of every series read (default ``"column <n>"``).
+
+    Returns
+    -------
+    TimeSeries or list of TimeSeries
+        One series per value column.
     """
     raw = np.asarray(content, dtype=np.uint8).tobytes()
     cols = tuple(int(c) for c in columns)
@@ -347,6 +572,13 @@ def from_text(path: Any, **kwargs: Any) -> Any:
 def set_name(obj: Any, name: str) -> Any:
     """A copy with another name (LTPDA's ``setName``).
 
+    Parameters
+    ----------
+    obj : pyltpda object
+        Any data object, model or filter.
+    name : str
+        The new name.
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -358,7 +590,15 @@ def set_name(obj: Any, name: str) -> Any:
 
 @operation("set_description", category="metadata", methods=(LTPDAObject,))
 def set_description(obj: Any, description: str) -> Any:
-    """A copy with another description."""
+    """A copy with another description.
+
+    Parameters
+    ----------
+    obj : pyltpda object
+        Any data object, model or filter.
+    description : str
+        The new description (free text).
+    """
     return obj._replace(description=str(description))
 
 

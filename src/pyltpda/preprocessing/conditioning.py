@@ -54,6 +54,13 @@ def detrend(ts: Any, *, order: int = 1) -> Any:
     coefficients (Legendre basis on the x range mapped to [-1, 1]) are in
     ``procinfo["coefficients"]``.  Uncertainties ``dy`` are kept.
 
+    Parameters
+    ----------
+    ts : TimeSeries or XYData
+        The data, finite, with more than ``order`` samples.
+    order : int
+        Degree of the polynomial removed, an integer in [−1, 10] (default 1, a line).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -179,6 +186,17 @@ def integrate(ts: Any, *, method: str = "trapezoid", initial: float = 0.0) -> An
     (``"cumulative"``, a series starting at ``initial``).  Units are multiplied by s
     (or the x units).
 
+    Parameters
+    ----------
+    ts : TimeSeries, XYData or FrequencySeries
+        The data, finite, integrated over its x axis (seconds, Hz or the x units;
+        uneven x included).
+    method : {"trapezoid", "cumulative"}
+        The trapezoid rule's total (default) or its running sum, case-insensitive.
+    initial : float
+        Value of the running integral at the first sample, in ``yunits × xunits``,
+        finite (default 0; ``"cumulative"`` only).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -208,6 +226,16 @@ def smoother(obj: Any, *, width: int = 20, method: str = "median") -> Any:
 
     The window is centred; at the ends it repeats the edge value.  Used on
     spectra to estimate a noise floor (LTPDA ``smoother``).
+
+    Parameters
+    ----------
+    obj : TimeSeries, FrequencySeries or XYData
+        The data, finite.  Uncertainties are dropped.
+    width : int
+        Window length in samples, an integer in [1, len(obj)] (default 20).
+    method : {"median", "mean", "min", "max"}
+        The statistic of each window (default ``"median"``, robust to lines in a
+        spectrum), case-insensitive.
 
     Examples
     --------
@@ -244,6 +272,24 @@ def spikecleaning(ts: TimeSeries, *, kspike: float = 3.3, fc: float | None = Non
     (``"previous"``), or Gaussian noise with the mean and standard deviation of
     the good data (``"random"``, LTPDA's default; drawn from ``seed``).  The
     indices replaced are in ``procinfo["spikes"]``.
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Real, evenly sampled, finite data, long enough for the high-pass's padding.
+    kspike : float
+        Threshold in standard deviations of the high-passed data, > 0 (default 3.3,
+        LTPDA's).
+    fc : float or Quantity, optional
+        High-pass corner frequency in Hz, in (0, fs/2); default 0.025 × fs.
+    order : int
+        Order of the Butterworth high-pass, an integer in [1, 20] (default 2).
+    method : {"linear", "mean", "previous", "random"}
+        How spike samples are replaced (see above; default ``"linear"``),
+        case-insensitive.
+    seed : int, optional
+        Seed (integer ≥ 0) of the Gaussian replacement values of ``method="random"``;
+        default None: drawn and recorded.
 
     Examples
     --------
@@ -315,6 +361,21 @@ def gapfilling(ts: TimeSeries, *, gaps: Any = None, method: str = "linear",
     ``"linear"`` draws the line between the samples bounding the gap;
     ``"spline"`` fits a cubic spline through ``npoints`` good samples on each
     side (LTPDA ``gapfilling``).
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        The data; every gap must have good samples on both sides.
+    gaps : list of (start, end), optional
+        Time intervals ``[start, end)``: seconds after ``t0`` (numbers or Quantities) or
+        absolute UTC times (astropy Time or ISO strings); a flat ``[a, b, c, d]`` is read
+        as pairs.  Default None: every run of non-finite samples.
+    method : {"linear", "spline"}
+        Straight line between the samples bounding each gap (default) or a cubic spline
+        through ``npoints`` good samples on each side, case-insensitive.
+    npoints : int
+        Good samples used on each side of a gap by ``"spline"``, an integer ≥ 1
+        (default 10; fewer than 4 in all falls back to a line).
 
     Examples
     --------
@@ -471,6 +532,29 @@ def bin_data(obj: Any, *, resolution: float | None = None, scale: str = "log", e
     spread — ``spread="std"`` (standard deviation) or ``"sem"`` (standard error
     of the mean).  Empty bins are dropped; ``procinfo["counts"]`` has the counts.
 
+    Parameters
+    ----------
+    obj : TimeSeries, FrequencySeries or XYData
+        The data, finite.
+    resolution : float, optional
+        With ``scale="log"``, bins per decade (> 0); with ``scale="lin"``, the bin width
+        in the x units (> 0).  Required unless ``edges`` is given.
+    scale : {"log", "lin"}
+        Logarithmic (default) or linear bins, case-insensitive.
+    edges : array_like, optional
+        Explicit bin edges in the x units (at least 2, strictly increasing); a bin is
+        ``[e_i, e_{i+1})``, the last one closed.  Overrides ``resolution``, ``scale``,
+        ``xmin`` and ``xmax``.
+    method : {"mean", "median"}
+        The y value of each bin (default ``"mean"``), case-insensitive.
+    spread : {"std", "sem"}
+        ``dy`` of each bin: the standard deviation of its samples (default) or the
+        standard error of their mean, case-insensitive.
+    xmin, xmax : float or Quantity, optional
+        Range binned, in the x units (default: the smallest positive x for log bins or
+        the first x for linear bins, up to the last x).  Log bins need
+        ``0 < xmin < xmax``.
+
     Examples
     --------
     >>> import pyltpda as lt, numpy as np
@@ -565,6 +649,14 @@ def offset(obj: Any, value: Any) -> Any:
     """Add a constant (LTPDA ``offset``): a number in the data's units, or a Quantity/CData
     in convertible units.
 
+    Parameters
+    ----------
+    obj : DataObject
+        The data; uncertainties are kept.
+    value : float, Quantity or CData
+        One number, taken in the data's units, or a Quantity or scalar CData in units
+        convertible to them.
+
     Examples
     --------
     >>> import pyltpda as lt, astropy.units as u
@@ -572,7 +664,7 @@ def offset(obj: Any, value: Any) -> Any:
     array([1.005, 2.005])
     """
     if not isinstance(obj, DataObject):
-        raise ParameterTypeError(f"offset: needs a data object, got {type(obj).__name__}")
+        raise ParameterTypeError(f"offset: obj= needs a data object, got {type(obj).__name__}")
     v = np.asarray(_value_in(obj, value, "offset", "value"))
     if v.size != 1 or v.dtype.kind not in "biufc":
         raise ParameterError(f"offset: value={value!r} must be a single number")
@@ -586,6 +678,17 @@ def scale(obj: Any, factor: Any, *, yunits: Any = None) -> Any:
     A Quantity or CData factor multiplies the units too; ``yunits`` sets the
     resulting units instead (e.g. a calibration from V to m).
 
+    Parameters
+    ----------
+    obj : DataObject
+        The data; uncertainties scale with ``|factor|``.
+    factor : float, complex, Quantity or CData
+        One number (dimensionless), or a Quantity or scalar CData whose units multiply
+        the data's.
+    yunits : str or astropy unit, optional
+        Units of the result, replacing those computed from ``factor`` (default None:
+        ``obj.yunits × factor``'s units).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -593,7 +696,7 @@ def scale(obj: Any, factor: Any, *, yunits: Any = None) -> Any:
     Unit("m")
     """
     if not isinstance(obj, DataObject):
-        raise ParameterTypeError(f"scale: needs a data object, got {type(obj).__name__}")
+        raise ParameterTypeError(f"scale: obj= needs a data object, got {type(obj).__name__}")
     unit = obj.yunits
     if isinstance(factor, u.Quantity):
         k, unit = np.asarray(factor.value), obj.yunits * factor.unit

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from scipy import signal as _signal
 
+from pyltpda._docs import fill_doc
 from pyltpda.errors import ParameterError, ParameterTypeError, XAxisError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
@@ -40,6 +41,18 @@ DEFAULT_PASSBAND = 0.8
 MAX_HETERODYNE_ORDER = 50
 #: The highest order of :func:`delay`'s Lagrange interpolation FIR.
 MAX_LAGRANGE_ORDER = 1000
+
+
+#: The anti-alias filter's parameters (resample, downsample, fixfs, consolidate).
+_ANTIALIAS_DOC = """atten : float
+    Stop-band attenuation of the anti-alias FIR in dB, in [10, 400] (default 100); more
+    attenuation means more taps.
+passband : float
+    Pass-band edge as a fraction of the lower Nyquist frequency, in (0, 1) (default 0.8):
+    the transition band runs from there to that Nyquist frequency."""
+_INTERP_METHOD_DOC = """method : {"linear", "spline", "pchip", "nearest", "previous", "next"}
+    Interpolation: piecewise linear (default), cubic spline, shape-preserving cubic
+    (PCHIP), or the nearest / previous / next sample; case-insensitive."""
 
 
 def _method(method: str) -> str:
@@ -83,20 +96,25 @@ def _interp_values(obj: Any, xnew: np.ndarray, method: str, extrapolate: bool, o
 
 
 @operation("interp", category="preprocessing", methods=_SERIES)
+@fill_doc(method=_INTERP_METHOD_DOC)
 def interp(obj: Any, *, x: Any = None, fs: float | None = None, method: str = "linear",
            extrapolate: bool = False) -> Any:
     """Interpolate onto a new x grid or a new sampling frequency.
 
     Parameters
     ----------
+    obj : TimeSeries, FrequencySeries or XYData
+        The data, finite, at least 2 samples.
     x : array_like or Series, optional
-        The new x values (seconds from ``t0`` for a time series), or a series
-        whose samples give them (for a TimeSeries, at the same absolute times).
-    fs : float, optional
-        New sampling frequency: samples from the first sample to the last.
-    method : {"linear", "spline", "pchip", "nearest", "previous", "next"}
+        The new x values (seconds from ``t0`` for a time series), finite and
+        strictly increasing, or a series whose samples give them (for a TimeSeries,
+        at the same absolute times).  Give ``x`` or ``fs``.
+    fs : float or Quantity, optional
+        New sampling frequency in Hz (> 0; time series only): samples from the first
+        sample to the last.
+    %(method)s
     extrapolate : bool
-        Allow points beyond the data; otherwise they raise ParameterError.
+        Allow points beyond the data (default False: they raise ParameterError).
 
     Uncertainties ``dy`` are not interpolated (the result has none).
 
@@ -138,6 +156,7 @@ def interp(obj: Any, *, x: Any = None, fs: float | None = None, method: str = "l
 
 
 @operation("interpmissing", category="preprocessing", methods=(TimeSeries, FrequencySeries, XYData))
+@fill_doc(method=_INTERP_METHOD_DOC)
 def interpmissing(obj: Any, *, method: str = "linear", d: float | None = 1.5,
                   extrapolate: bool = False) -> Any:
     """Fill missing samples: NaN values, and (unevenly sampled data) gaps in time.
@@ -147,6 +166,18 @@ def interpmissing(obj: Any, *, method: str = "linear", d: float | None = 1.5,
     the median sampling interval gets the missing samples on that grid
     (LTPDA ``interpmissing``), so data from which samples were dropped becomes
     evenly sampled again.  ``d=None`` only fills NaNs.
+
+    Parameters
+    ----------
+    obj : TimeSeries, FrequencySeries or XYData
+        The data, with at least 2 finite samples.
+    %(method)s
+    d : float, optional
+        Gap threshold as a multiple of the median sampling interval, > 0 (default 1.5);
+        None: only NaNs are filled.
+    extrapolate : bool
+        Allow missing samples at the ends to be extrapolated (default False: they raise
+        ParameterError).
 
     Examples
     --------
@@ -212,6 +243,7 @@ def _factor(fs_in: float, fs_out: Any, opname: str) -> tuple[int, int]:
 
 
 @operation("resample", category="preprocessing", methods=(TimeSeries,))
+@fill_doc(antialias=_ANTIALIAS_DOC)
 def resample(ts: TimeSeries, fs: float, *, atten: float = DEFAULT_ATTEN,
              passband: float = DEFAULT_PASSBAND, padtype: str = "line") -> TimeSeries:
     """Resample to ``fs`` by a rational factor up/down, with an anti-alias filter.
@@ -222,6 +254,20 @@ def resample(ts: TimeSeries, fs: float, *, atten: float = DEFAULT_ATTEN,
     filter has no delay: the first sample keeps its time.  ``padtype`` is how the
     data is extended beyond its ends for the filter ("line", "constant" (zeros,
     as MATLAB), "mean", "edge", ...).
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled, finite data.
+    fs : float or Quantity
+        The new sampling frequency in Hz, > 0; ``fs / ts.fs`` must be a rational number
+        with a moderate numerator and denominator (use :func:`fixfs` otherwise).
+    %(antialias)s
+    padtype : str
+        Extension of the data beyond its ends for the filter (:func:`scipy.signal.resample_poly`):
+        ``"line"`` (default), ``"constant"``, ``"mean"``, ``"median"``, ``"maximum"``,
+        ``"minimum"``, ``"wrap"``, ``"edge"``, ``"smooth"``, ``"symmetric"`` or
+        ``"reflect"``; case-insensitive.
 
     Examples
     --------
@@ -249,12 +295,26 @@ def _check_int(value: Any, name: str, opname: str, minimum: int) -> int:
 
 
 @operation("downsample", category="preprocessing", methods=(TimeSeries,))
+@fill_doc(antialias=_ANTIALIAS_DOC)
 def downsample(ts: TimeSeries, factor: int, *, offset: int = 0, antialias: bool = False,
                atten: float = DEFAULT_ATTEN, passband: float = DEFAULT_PASSBAND) -> TimeSeries:
     """Keep every ``factor``-th sample, starting at sample ``offset`` (LTPDA ``downsample``).
 
     Without ``antialias`` the samples are simply picked (as LTPDA); with it,
     the data is first low-passed as in :func:`resample`.
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled data (finite with ``antialias``).
+    factor : int
+        Keep one sample in ``factor``, an integer in [1, len(ts)].
+    offset : int
+        Index of the first sample kept, an integer in [0, len(ts)) (default 0).
+    antialias : bool
+        Low-pass before picking (default False, as LTPDA); ``atten`` and ``passband``
+        set the filter.
+    %(antialias)s
 
     Examples
     --------
@@ -266,6 +326,8 @@ def downsample(ts: TimeSeries, factor: int, *, offset: int = 0, antialias: bool 
     """
     check_even(ts, "downsample")
     k = _check_int(factor, "factor", "downsample", 1)
+    if k > len(ts):
+        raise ParameterError(f"downsample: factor={factor!r} must be <= len={len(ts)}")
     off = _check_int(offset, "offset", "downsample", 0)
     if off >= len(ts):
         raise ParameterError(f"downsample: offset={offset!r} must be < len={len(ts)}")
@@ -286,6 +348,13 @@ def dsmean(ts: TimeSeries, factor: int) -> TimeSeries:
     Each output sample is the mean of one block, placed at the block's centre;
     ``dy`` is the standard error of that mean.  Left-over samples at the end
     are dropped.
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled, finite data.
+    factor : int
+        Samples per block, an integer in [1, len(ts)].
 
     Examples
     --------
@@ -314,6 +383,20 @@ def upsample(ts: TimeSeries, factor: int, *, method: str = "zeros", phase: int =
     MATLAB ``upsample``; ``phase`` shifts the samples within each group),
     ``"hold"`` repeats each sample, ``"filter"`` interpolates with the
     anti-alias filter of :func:`resample`.
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled data (finite for ``"filter"``).
+    factor : int
+        The rate multiplier, an integer ≥ 1; the result (``factor × len(ts)`` samples)
+        must fit the size limit.
+    method : {"zeros", "hold", "filter"}
+        Zero insertion (default), sample-and-hold, or anti-alias interpolation;
+        case-insensitive.
+    phase : int
+        With ``"zeros"``: position of each original sample within its group of
+        ``factor``, an integer in [0, factor) (default 0).
 
     Examples
     --------
@@ -358,6 +441,7 @@ def _lowpass_even(y: np.ndarray, fs: float, fcut: float, atten: float, passband:
 
 
 @operation("fixfs", category="preprocessing", methods=(TimeSeries,))
+@fill_doc(method=_INTERP_METHOD_DOC, antialias=_ANTIALIAS_DOC)
 def fixfs(ts: TimeSeries, fs: float | None = None, *, method: str = "linear", antialias: bool = False,
           atten: float = DEFAULT_ATTEN, passband: float = DEFAULT_PASSBAND) -> TimeSeries:
     """Make a series evenly sampled at ``fs`` by interpolation (LTPDA ``fixfs``).
@@ -365,6 +449,18 @@ def fixfs(ts: TimeSeries, fs: float | None = None, *, method: str = "linear", an
     The new grid starts at the first sample and ends at or before the last.
     ``fs=None`` takes the median sampling rate.  With ``antialias`` and a rate
     lower than the data's, the data is low-passed first (zero-phase FIR).
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Finite data, evenly sampled or not, at least 2 samples.
+    fs : float or Quantity, optional
+        The new sampling frequency in Hz, > 0 (default None: the median rate).
+    %(method)s
+    antialias : bool
+        Low-pass (zero-phase FIR) before interpolating to a lower rate (default False);
+        ``atten`` and ``passband`` set the filter.
+    %(antialias)s
 
     Examples
     --------
@@ -396,6 +492,7 @@ def fixfs(ts: TimeSeries, fs: float | None = None, *, method: str = "linear", an
 
 
 @operation("consolidate", category="preprocessing")
+@fill_doc(method=_INTERP_METHOD_DOC, antialias=_ANTIALIAS_DOC)
 def consolidate(objects: Sequence[Any], *, fs: float | None = None, method: str = "linear",
                 atten: float = DEFAULT_ATTEN, passband: float = DEFAULT_PASSBAND) -> list[TimeSeries]:
     """Bring several time series to one sampling frequency and one time grid.
@@ -405,6 +502,21 @@ def consolidate(objects: Sequence[Any], *, fs: float | None = None, method: str 
     by interpolation (:func:`fixfs`) — then all are cut to their common time
     span on one grid.  The results share ``t0`` (the first series'), ``fs``,
     ``toffset`` and length (LTPDA ``consolidate``).
+
+    Parameters
+    ----------
+    objects : list of TimeSeries
+        The series, finite, at least one; they must overlap in time.
+    fs : float or Quantity, optional
+        The common sampling frequency in Hz, > 0 (default: the highest rate among them).
+    %(method)s
+        Used where a series is interpolated, and to put every series on the common grid.
+    %(antialias)s
+
+    Returns
+    -------
+    list of TimeSeries
+        In the order of ``objects``.
 
     Examples
     --------
@@ -488,6 +600,22 @@ def heterodyne(ts: TimeSeries, f0: float, *, bandwidth: float | None = None, ord
     ``output="iq"`` returns ``[I, Q]`` (real and imaginary parts) instead.
     ``downsample`` keeps every k-th sample of the band-limited result.
 
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled, finite, non-empty data.
+    f0 : float or Quantity
+        The mixing frequency in Hz, in (0, fs/2).
+    bandwidth : float or Quantity, optional
+        Corner frequency of the low-pass in Hz, in (0, fs/(2·downsample)) (default
+        ``f0 / 2``).
+    order : int
+        Order of the Butterworth low-pass, an integer in [1, 50] (default 8).
+    output : {"complex", "iq"}
+        One complex series (default) or the list ``[I, Q]``; case-insensitive.
+    downsample : int
+        Keep every ``downsample``-th sample of the result, an integer ≥ 1 (default 1).
+
     Examples
     --------
     >>> import pyltpda as lt, numpy as np
@@ -535,6 +663,19 @@ def delay(ts: TimeSeries, delay: float, *, method: str = "fft", order: int = 31)
     samples only, zeros shifted in; LTPDA's time-domain delay).  A negative
     delay advances the data.  To relabel times instead, use :func:`timeshift`.
 
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled, finite data.  Uncertainties are dropped.
+    delay : float or Quantity
+        The delay in seconds, finite; negative advances.  ``"zero"`` needs a whole number
+        of samples (to 1e-9).
+    method : {"fft", "lagrange", "zero"}
+        How the delay is applied (see above; default ``"fft"``), case-insensitive.
+    order : int
+        Order of the Lagrange interpolation FIR, an integer in [1, 1000] (default 31;
+        used by ``"lagrange"`` only, checked always).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -546,6 +687,7 @@ def delay(ts: TimeSeries, delay: float, *, method: str = "fft", order: int = 31)
     if len(ts) == 0:
         return like(ts, ts.y, dy=None)
     method = one_of(method, "method", ("fft", "lagrange", "zero"), opname="delay")
+    o = as_int(order, "order", minimum=1, maximum=MAX_LAGRANGE_ORDER, opname="delay")
     shift = as_float(delay, "delay", unit="s", opname="delay") * ts.fs
     if method == "zero":
         k = round(shift)
@@ -560,7 +702,6 @@ def delay(ts: TimeSeries, delay: float, *, method: str = "fft", order: int = 31)
     elif method == "fft":
         y = K.fractional_delay_fft(ts.y, shift)
     elif method == "lagrange":
-        o = as_int(order, "order", minimum=1, maximum=MAX_LAGRANGE_ORDER, opname="delay")
         y = K.fractional_delay_lagrange(ts.y, shift, o)
     else:
         raise ParameterError(f"delay: method={method!r} must be 'fft', 'lagrange' or 'zero'")

@@ -93,38 +93,54 @@ def split(obj: Any, *, times: Any = None, samples: Any = None, frequencies: Any 
           duration: float | None = None, remainder: str = "last", strict: bool = False) -> list[Any]:
     """Cut a series into segments; returns a list with one object per segment.
 
-    Exactly one way of cutting is given:
-
-    ``times``
-        Time intervals ``[start, end)``: ``[t1, t2]``, ``[t1, t2, t3, t4]`` or
-        ``[(t1, t2), (t3, t4)]``.  Numbers are seconds from ``t0`` (the x axis,
-        whatever ``t0`` is); astropy ``Time`` objects or ISO strings are absolute UTC.
-        An end of ``None`` means to the end of the data (the last sample
-        included), as do LTPDA's spellings: an end of ``0`` (``[10, 0]``: from
-        10 s to the end) and a negative end before its start, which counts back
-        from the end of the data (``[10, -5]``: from 10 s to 5 s before the end;
-        LTPDA's ``nsecs − 5``).  A start of ``None`` is the first sample.
-    ``samples``
-        Index intervals ``[i0, i1)`` (0-based, end excluded, as Python slices).
-    ``frequencies`` / ``x``
-        Closed intervals ``[f1, f2]`` of the x axis (spectra, XYData).
-    ``timespans``
-        A :class:`Timespan` or a list of them.
-    ``chunks``
-        N contiguous pieces of ``len // N`` samples.
-    ``duration``
-        Contiguous pieces of ``duration`` seconds (a whole number of samples) of
-        an evenly sampled series.
-
-    With ``chunks`` and ``duration``, ``remainder`` says what happens to the
-    samples left over: ``"last"`` gives them to the last piece (LTPDA's
-    ``match``), ``"keep"`` makes them a shorter piece of their own, ``"drop"``
-    drops them.
+    Exactly one way of cutting is given: ``times``, ``samples``, ``frequencies``,
+    ``x``, ``timespans``, ``chunks`` or ``duration``.
 
     A split keeps ``t0`` and sets ``toffset``: segment samples keep their times.
     Segments of evenly sampled data are views, not copies.  An interval that
     selects no sample raises :class:`~pyltpda.errors.ParameterError` stating the
     data's span; ``strict=True`` also refuses intervals reaching outside the data.
+
+    Parameters
+    ----------
+    obj : TimeSeries, FrequencySeries or XYData
+        The series to cut.
+    times : list, optional
+        Time intervals ``[start, end)`` of a TimeSeries: ``[t1, t2]``,
+        ``[t1, t2, t3, t4]`` or ``[(t1, t2), (t3, t4)]``.  Numbers (or Quantities) are
+        seconds from ``t0`` (the x axis, whatever ``t0`` is); astropy ``Time`` objects or
+        ISO strings are absolute UTC.  An end of ``None`` means to the end of the data
+        (the last sample included), as do LTPDA's spellings: an end of ``0``
+        (``[10, 0]``: from 10 s to the end) and a negative end before its start, which
+        counts back from the end of the data (``[10, -5]``: from 10 s to 5 s before the
+        end; LTPDA's ``nsecs − 5``).  A start of ``None`` is the first sample.
+    samples : list, optional
+        Index intervals ``[i0, i1)`` (integers, 0-based, end excluded, as Python slices,
+        ``0 <= i0 < i1 <= len(obj)``), paired as ``times``.
+    frequencies : list, optional
+        Closed intervals ``[f1, f2]`` of the x axis in Hz (spectra), paired as ``times``.
+    x : list, optional
+        Closed intervals ``[x1, x2]`` of the x axis in its units (spectra, XYData).
+    timespans : Timespan or list of Timespan, optional
+        Absolute time intervals of a TimeSeries (see :func:`Timespan`).
+    chunks : int, optional
+        Number of contiguous pieces of ``len // chunks`` samples, an integer in
+        [1, len(obj)].
+    duration : float or Quantity, optional
+        Contiguous pieces of ``duration`` seconds (> 0, a whole number of samples, at
+        most the whole series) of an evenly sampled series.
+    remainder : {"last", "keep", "drop"}
+        With ``chunks`` and ``duration``, what happens to the samples left over:
+        ``"last"`` (default) gives them to the last piece (LTPDA's ``match``),
+        ``"keep"`` makes them a shorter piece of their own, ``"drop"`` drops them.
+    strict : bool
+        Refuse intervals that reach outside the data (default False: they are clipped
+        to it, but must select at least one sample).
+
+    Returns
+    -------
+    list
+        One object of ``obj``'s class per segment, in the order given.
 
     Examples
     --------
@@ -225,6 +241,13 @@ def select(obj: Any, indices: Any) -> Any:
     A regular pick (every k-th sample) of an even series stays even; an
     irregular one becomes an unevenly sampled series.
 
+    Parameters
+    ----------
+    obj : TimeSeries, FrequencySeries or XYData
+        The series.
+    indices : sequence of int
+        Non-empty, strictly increasing, each in [0, len(obj)).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -263,6 +286,21 @@ def join(objects: Sequence[Any], *, fill: str | None = None, overlap: str = "dro
     first series' ``t0``.  Spectra and XYData are merged by x (duplicates refused); spectra keep
     ``enbw`` and ``navs`` as one value where the parts agree, else per bin.
 
+    Parameters
+    ----------
+    objects : list of TimeSeries, FrequencySeries or XYData
+        The parts, at least one, of one class and one set of units (all with ``dy`` or
+        none); in any order.
+    fill : {None, "nan", "zeros", "linear"}
+        How gaps between even TimeSeries are filled: refused (default None), NaN samples,
+        zeros, or a straight line between the samples on each side.
+    overlap : {"drop", "error"}
+        Samples of a later part that overlap an earlier one are dropped (default, as
+        LTPDA) or refused.
+    tolerance : float
+        How far, as a fraction of the sample period (≥ 0, default 0.01), the sample grids
+        of even TimeSeries may disagree.
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -271,6 +309,9 @@ def join(objects: Sequence[Any], *, fill: str | None = None, overlap: str = "dro
     >>> lt.join([a, b], fill="nan").y[3:7]
     array([ 3., nan, nan,  6.])
     """
+    if not isinstance(objects, Sequence) or isinstance(objects, str):
+        raise ParameterTypeError(f"join: objects={objects!r} must be a list of series")
+    tolerance = as_float(tolerance, "tolerance", minimum=0, opname="join")
     items = list(objects)
     if not items:
         raise ParameterError("join: objects=[] is empty")
@@ -395,6 +436,20 @@ def pad(ts: TimeSeries, *, before: int = 0, after: int = 0, mode: str = "constan
     ``mode="constant"`` pads with ``value`` (in the series' units); the first
     sample time moves back by ``before / fs``.
 
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled data.
+    before, after : int
+        Samples added before the first and after the last sample, integers ≥ 0
+        (default 0); the result must fit the size limit.
+    mode : {"constant", "edge", "reflect", "symmetric", "mean", "linear_ramp", "wrap"}
+        The ``numpy.pad`` mode (default ``"constant"``), case-insensitive.  Uncertainties
+        are padded with zeros (``"constant"``) or the edge values.
+    value : float or Quantity
+        The padding value of ``mode="constant"``, in the series' units (default 0; NaN
+        allowed, to mark the padding as missing).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -425,6 +480,18 @@ def zeropad(ts: TimeSeries, *, factor: float | None = 2.0, n: int | None = None,
     """Pad with zeros to ``factor`` × the length, or by ``n`` samples (LTPDA ``zeropad``).
 
     ``position`` is ``"post"`` (after the data), ``"pre"`` or ``"both"`` (split evenly).
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled data.
+    factor : float, optional
+        The padded length as a multiple of the length, ≥ 1 (default 2; rounded to whole
+        samples).  Ignored when ``n`` is given.
+    n : int, optional
+        The number of zeros added, an integer ≥ 0 (default None: use ``factor``).
+    position : {"post", "pre", "both"}
+        Where the zeros go (default ``"post"``); ``"both"`` puts the extra one after.
 
     Examples
     --------
@@ -472,6 +539,17 @@ def removeval(obj: Any, *, values: Any = (), nan: bool = True, inf: bool = True)
 
     Dropping samples from an even TimeSeries leaves it unevenly sampled.
 
+    Parameters
+    ----------
+    obj : TimeSeries, FrequencySeries, XYData or CData
+        The data (a CData is flattened).
+    values : float, array_like or Quantity
+        Values to drop (in the data's units; default ``()``: none), compared exactly.
+    nan : bool
+        Drop NaN samples (default True).
+    inf : bool
+        Drop ±inf samples (default True).
+
     Examples
     --------
     >>> import pyltpda as lt, numpy as np
@@ -504,6 +582,13 @@ def find(obj: Any, condition: str) -> Any:
     (``t`` for time series, ``f`` for spectra), ``dy`` and ``n`` (sample index),
     e.g. ``"(abs(y) < 3e-9) & (t > 100)"`` (``&``, ``|`` bind tighter than comparisons,
     as in numpy: put comparisons in parentheses).
+
+    Parameters
+    ----------
+    obj : TimeSeries, FrequencySeries, XYData or CData
+        The data (a CData is flattened).
+    condition : str
+        The expression, giving true/false per sample; at least one sample must be kept.
 
     Examples
     --------
@@ -540,6 +625,15 @@ def sort(obj: Any, *, by: str = "x", descending: bool = False) -> Any:
     A TimeSeries or FrequencySeries is always sorted by x; asking for ``by="y"``
     there raises (its x axis must increase), so convert to XYData first.
 
+    Parameters
+    ----------
+    obj : XYData, CData, TimeSeries or FrequencySeries
+        The data (a CData is flattened and sorted by value).
+    by : {"x", "y"}
+        Sort key of XYData (default ``"x"``), case-insensitive.
+    descending : bool
+        Largest first (default False; XYData and CData only).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -560,7 +654,8 @@ def sort(obj: Any, *, by: str = "x", descending: bool = False) -> Any:
     elif isinstance(obj, XYData):
         order = np.argsort(obj.x if by == "x" else obj.y, kind="stable")
     else:
-        raise ParameterTypeError(f"sort: cannot sort a {type(obj).__name__}")
+        raise ParameterTypeError(f"sort: obj= must be an XYData, CData, TimeSeries or "
+                                 f"FrequencySeries, got {type(obj).__name__}")
     if descending:
         order = order[::-1]
     if isinstance(obj, CData):
@@ -575,6 +670,14 @@ def timeshift(ts: TimeSeries, offset: float | None = None) -> TimeSeries:
 
     With ``offset=None`` the first sample becomes x = 0 and ``t0`` moves to its
     absolute time (nothing moves in absolute time).
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        The series; its samples and ``t0`` are kept (with ``offset``).
+    offset : float, Quantity, str or astropy.time.Time, optional
+        The shift in seconds, finite (positive: later x).  An absolute time (ISO string
+        or Time) shifts by its distance from ``t0``.  Default None: start at x = 0.
 
     Examples
     --------

@@ -13,7 +13,7 @@ from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeErro
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import LTPDAObject, as_subclass
 from pyltpda.objects.timeseries import TimeSeries, as_time
-from pyltpda.validation import in_units
+from pyltpda.validation import as_float
 
 __all__ = ["Timespan", "common_interval", "series_span", "timespan_of"]
 
@@ -61,9 +61,7 @@ class Timespan(LTPDAObject):
             if d < 0:
                 raise ParameterError(f"Timespan: end={t_end.isot} is before start={t_start.isot}")
         else:
-            d = float(in_units(duration, "duration", u.s))
-            if not np.isfinite(d) or d < 0:
-                raise ParameterError(f"Timespan: duration={duration!r} must be a finite number >= 0")
+            d = as_float(duration, "duration", minimum=0, unit=u.s, opname="Timespan")
         return cls._make(start=t_start, duration=d, name=name, description=description)
 
     @property
@@ -119,7 +117,19 @@ class Timespan(LTPDAObject):
 @operation("Timespan", category="preprocessing", script="function:lt.Timespan")
 def _timespan_op(start: Any, end: Any = None, *, duration: float | None = None, name: str = "",
                  description: str = "") -> Timespan:
-    """Make a Timespan from a start and an end or a duration (see :class:`pyltpda.Timespan`)."""
+    """Make a Timespan from a start and an end or a duration (see :class:`pyltpda.Timespan`).
+
+    Parameters
+    ----------
+    start : astropy.time.Time, str or float
+        The start (UTC): an astropy Time, an ISO UTC string or GPS seconds.
+    end : astropy.time.Time, str or float, optional
+        The end (UTC, excluded), not before ``start``.  Give ``end`` or ``duration``.
+    duration : float or Quantity, optional
+        The length in seconds, finite and ≥ 0 (0: an instant).
+    name, description : str
+        Free text kept with the Timespan (default ``""``).
+    """
     return Timespan._build(start, end, duration=duration, name=name, description=description)
 
 
@@ -142,6 +152,13 @@ def series_span(ts: TimeSeries) -> tuple[float, float]:
 def timespan_of(ts: TimeSeries) -> Timespan:
     """The Timespan a series covers: from its first sample to one period after its last.
 
+    For unevenly sampled data the period is the last sampling interval.
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        A non-empty series.
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -150,7 +167,7 @@ def timespan_of(ts: TimeSeries) -> Timespan:
     5.0
     """
     if not isinstance(ts, TimeSeries):
-        raise ParameterTypeError(f"timespan: needs a TimeSeries, got {type(ts).__name__}")
+        raise ParameterTypeError(f"timespan: ts= needs a TimeSeries, got {type(ts).__name__}")
     a, b = series_span(ts)
     return Timespan._build(ts.t0 + a * u.s, duration=b - a, name=ts.name)
 
@@ -161,6 +178,12 @@ def common_interval(series: Sequence[Any]) -> Timespan:
 
     Raises :class:`~pyltpda.errors.XAxisError` when they do not overlap.
 
+    Parameters
+    ----------
+    series : list of TimeSeries or Timespan
+        At least one; a series covers :func:`timespan` (first sample to one period after
+        its last).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -169,6 +192,9 @@ def common_interval(series: Sequence[Any]) -> Timespan:
     >>> round(lt.common_interval([a, b]).duration, 9)
     50.0
     """
+    if not isinstance(series, Sequence) or isinstance(series, str):
+        raise ParameterTypeError(f"common_interval: series={series!r} must be a list of TimeSeries "
+                                 "or Timespans")
     items = list(series)
     if not items:
         raise ParameterError("common_interval: series=[] is empty")

@@ -162,6 +162,13 @@ def getdof(spectrum: FrequencySeries) -> FrequencySeries:
     segments longer than 8192 samples ρ comes from an 8192-sample copy of
     the window at the same fractional lag.
 
+    Parameters
+    ----------
+    spectrum : FrequencySeries
+        An estimate made by :func:`psd` or :func:`lpsd` (``asd``, ``cpsd``, ``lcpsd`` ...):
+        its ``procinfo`` holds the window, segment lengths and overlaps the degrees of
+        freedom are computed from.
+
     Examples
     --------
     >>> import pyltpda as lt

@@ -22,6 +22,7 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
+from pyltpda._docs import fill_doc, parameter_entries
 from pyltpda._progress import progress as progress_bar
 from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
@@ -41,7 +42,7 @@ from pyltpda.spectral._detrend import check_order
 from pyltpda.spectral._lpsd import Plan, lpsd_sums, plan_ltpda, plan_paper
 from pyltpda.spectral.welch import check_convention
 from pyltpda.spectral.windows import DEFAULT_WINDOW, resolve_window
-from pyltpda.validation import as_int, one_of
+from pyltpda.validation import as_bool, as_int, one_of
 
 __all__ = ["lcohere", "lcpsd", "lpsd", "ltfe", "make_plan"]
 
@@ -102,7 +103,7 @@ def _run(x: np.ndarray, y: np.ndarray | None, fs: float, *, kdes: Any, jdes: Any
         raise ParameterError(f"order={order} needs segments longer than {order} samples; the shortest "
                              f"segment is L={int(p.L.min())} (raise lmin or lower fmax)")
     work = float(np.sum(p.K * p.L))
-    enabled = None if progress is None else bool(progress)
+    enabled = None if progress is None else as_bool(progress, "progress")
     if enabled is None and work < _PROGRESS_WORK:
         enabled = False
     with progress_bar(total=len(p), desc=desc, enabled=enabled) as bar:
@@ -157,32 +158,43 @@ def lpsd(ts: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2, lm
     ----------
     ts : TimeSeries
         Real, evenly sampled, finite data.
-    scale : {"PSD", "ASD", "PS", "AS"}
-        Output scaling, as :func:`pyltpda.spectral.welch.psd`.
     kdes : int
-        Desired number of averages (100).
+        Desired number of averages per bin, integer ≥ 1 (default 100): the
+        planner shortens segments at low frequency until ``kdes`` fit, bounded by
+        ``jdes`` and ``lmin``.
     jdes : int
-        Desired number of frequency bins (1000).
+        Desired number of frequency bins, integer in [1, len(ts)] (default 1000).
     kmin : int
-        Minimum number of averages (2).
+        Minimum number of averages, integer ≥ 1 (default 2); it sets the lowest
+        default frequency (bin 1 of the longest segment allowing ``kmin`` averages).
     lmin : int
-        Minimum segment length (0).
+        Minimum segment length in samples, integer in [0, len(ts)] (default 0): caps
+        the resolution at high frequency.
     win : str, dict or Window
-        Window, default ``"BH92"`` (as :func:`pyltpda.spectral.welch.psd`).
+        Window, default ``"BH92"`` (as :func:`pyltpda.spectral.welch.psd`); it is
+        sampled at each bin's segment length.
     olap : float, optional
-        Overlap in percent, [0, 100); default the window's ROV.
+        Segment overlap in percent, [0, 100); default the window's recommended
+        overlap (ROV).
     order : int
-        Segment detrending order, −1 (none) to 10; default 0 (mean).
+        Detrend each segment with a polynomial of this degree: −1 (none), 0 (mean,
+        default), 1 (line) ... 10; segments must be longer than ``order`` samples.
+    scale : {"PSD", "ASD", "PS", "AS"}
+        Spectral density (units²/Hz, default), its square root (units/√Hz), power
+        spectrum (units²) or amplitude spectrum (units), as
+        :func:`pyltpda.spectral.welch.psd`; case-insensitive.
     plan : {"paper", "ltpda"}
         Frequency planner: Tröbs & Heinzel's log-spaced bins (default) or
         LTPDA's (``f_{i+1} = f_i + r_i``, planned as if the overlap were
         ~0, LTPDA's quirk; segments then spread over the data with the true
         overlap), for bin-by-bin comparison with LTPDA.
     fmin, fmax : float, optional
-        Band of the paper planner (default: bin 1 of the longest segment
-        allowing ``kmin`` averages, up to fs/2).
+        Band of the paper planner in Hz, in (0, fs/2] with ``fmin < fmax`` (default:
+        bin 1 of the longest segment allowing ``kmin`` averages, up to fs/2).  Not
+        allowed with ``plan="ltpda"``, which fixes the band to fs/N … fs/2.
     progress : bool, optional
-        Progress bar (default: only for long estimates on a terminal).
+        Show a progress bar (default None: only for long estimates on a terminal).
+        Not recorded in the history.
 
     Examples
     --------
@@ -209,7 +221,18 @@ def lpsd(ts: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2, lm
 
 
 
+#: The planning and segment parameters of every LPSD estimator (lpsd's text).
+_LPSD_DOC = parameter_entries(lpsd, ["kdes", "jdes", "kmin", "lmin", "win", "olap", "order"])
+_PLAN_DOC = parameter_entries(lpsd, ["plan", "fmin", "progress"])
+_PAIR_DOC = """ts : TimeSeries
+    The first series (X): real, evenly sampled, finite.
+other : TimeSeries
+    The second series (Y): real, finite, aligned with ``ts`` (same sampling rate, start
+    time and length)."""
+
+
 @operation("lcpsd", category="spectral", methods=(TimeSeries,))
+@fill_doc(pair=_PAIR_DOC, lpsd=_LPSD_DOC, plan=_PLAN_DOC)
 def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2,
           lmin: int = 0, win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0,
           scale: str = "PSD", plan: str = DEFAULT_PLAN, fmin: float | None = None,
@@ -217,10 +240,15 @@ def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 100
           progress: bool | None = None) -> FrequencySeries:
     """Log-frequency cross-spectral density ``2 ⟨conj(X)·Y⟩ / (fs Σw²)`` (``scale`` PSD or PS).
 
-    Parameters as :func:`lpsd`; units ``ts.yunits · other.yunits / Hz``.
+    Units ``ts.yunits · other.yunits / Hz``.
 
     Parameters
     ----------
+    %(pair)s
+    %(lpsd)s
+    scale : {"PSD", "PS"}
+        Cross-spectral density (default) or cross power spectrum, case-insensitive.
+    %(plan)s
     convention : {"pyltpda", "ltpda"}
         ``"pyltpda"``: ``⟨conj(X)·Y⟩`` (as :func:`~pyltpda.spectral.welch.cpsd`);
         ``"ltpda"``: LTPDA's ``lcpsd``, ``⟨X·conj(Y)⟩`` (the conjugate).
@@ -257,6 +285,8 @@ def _coh2(sums: np.ndarray) -> np.ndarray:
 
 
 @operation("ltfe", category="spectral", methods=(TimeSeries,))
+@fill_doc(pair=_PAIR_DOC.replace("(X)", "(X, the input)").replace("(Y)", "(Y, the output)"),
+          lpsd=_LPSD_DOC, plan=_PLAN_DOC)
 def ltfe(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2,
          lmin: int = 0, win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0,
          plan: str = DEFAULT_PLAN, fmin: float | None = None, fmax: float | None = None,
@@ -264,7 +294,13 @@ def ltfe(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000
     """Log-frequency transfer-function estimate from ``ts`` to ``other``: ``Sxy / Sxx``.
 
     Complex, ``other.yunits / ts.yunits``; ``dy = |T| sqrt((1 − γ²)/(2 K γ²))``
-    per bin.  Parameters as :func:`lpsd`.
+    per bin.
+
+    Parameters
+    ----------
+    %(pair)s
+    %(lpsd)s
+    %(plan)s
 
     Examples
     --------
@@ -291,6 +327,7 @@ def ltfe(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000
 
 
 @operation("lcohere", category="spectral", methods=(TimeSeries,))
+@fill_doc(pair=_PAIR_DOC, lpsd=_LPSD_DOC, plan=_PLAN_DOC)
 def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2,
             lmin: int = 0, win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0,
             type: str = "MS", plan: str = DEFAULT_PLAN, fmin: float | None = None,
@@ -298,10 +335,16 @@ def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1
             progress: bool | None = None) -> FrequencySeries:
     """Log-frequency coherence: magnitude-squared (``type="MS"``) or complex (``"C"``).
 
-    Parameters as :func:`lpsd`; ``dy`` (MS only) ``= √2 γ (1 − γ²)/√K``.
+    ``dy`` (MS only) ``= √2 γ (1 − γ²)/√K``.
 
     Parameters
     ----------
+    %(pair)s
+    %(lpsd)s
+    type : {"MS", "C"}
+        Magnitude-squared coherence in [0, 1] (default) or complex coherence,
+        case-insensitive.
+    %(plan)s
     convention : {"pyltpda", "ltpda"}
         For ``type="C"``: ``"pyltpda"`` gives ``Sxy/√(Sxx Syy)`` with
         ``Sxy = ⟨conj(X)·Y⟩``, equal to the Welch :func:`cohere`; ``"ltpda"``

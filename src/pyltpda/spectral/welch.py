@@ -30,6 +30,7 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
+from pyltpda._docs import fill_doc, parameter_entries
 from pyltpda._progress import progress as progress_bar
 from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
@@ -118,7 +119,7 @@ def _estimate(x: np.ndarray, y: np.ndarray | None, fs: float, want: tuple[str, .
     if order > 0 and nfft <= order:
         raise ParameterError(f"order={order} needs nfft > {order} (nfft={nfft})")
     step = nfft - noverlap
-    enabled = None if progress is None else bool(progress)
+    enabled = None if progress is None else as_bool(progress, "progress")
     if enabled is None and nseg * nfft < _PROGRESS_SAMPLES:
         enabled = False
     with progress_bar(total=nseg, desc=desc, enabled=enabled) as bar:
@@ -226,13 +227,28 @@ def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
 
 
 
+#: The Welch parameters of every estimator (psd's text), and the pair of series of the cross ones.
+_WELCH_DOC = parameter_entries(psd, ["nfft", "navs", "win", "olap", "order"])
+_DROP_PROGRESS_DOC = parameter_entries(psd, ["drop_window_bins", "progress"])
+_PAIR_DOC = """ts : TimeSeries
+    The first series (X): real, evenly sampled, finite.
+other : TimeSeries
+    The second series (Y): real, finite, aligned with ``ts`` (same sampling rate, start
+    time and length)."""
+
+
 @operation("asd", category="spectral", methods=(TimeSeries,))
+@fill_doc(ts=parameter_entries(psd, ["ts"]), welch=_WELCH_DOC, rest=_DROP_PROGRESS_DOC)
 def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win: Any = DEFAULT_WINDOW,
         olap: float | None = None, order: int = 0, drop_window_bins: bool = False,
         progress: bool | None = None) -> FrequencySeries:
     """Amplitude spectral density: ``psd(..., scale="ASD")`` (units/√Hz).
 
-    Parameters are those of :func:`psd`, including ``drop_window_bins``.
+    Parameters
+    ----------
+    %(ts)s
+    %(welch)s
+    %(rest)s
 
     Examples
     --------
@@ -249,22 +265,28 @@ def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
 
 
 @operation("cpsd", category="spectral", methods=(TimeSeries,))
+@fill_doc(pair=_PAIR_DOC, welch=_WELCH_DOC, rest=_DROP_PROGRESS_DOC)
 def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
          win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0, scale: str = "PSD",
          convention: str = "pyltpda", drop_window_bins: bool = False,
          progress: bool | None = None) -> FrequencySeries:
     """Cross-spectral density ``2 ⟨conj(X)·Y⟩ / (fs Σw²)`` of ``ts`` (X) and ``other`` (Y).
 
-    Parameters are those of :func:`psd`; ``scale`` is ``"PSD"`` or ``"PS"``.
     Units: ``ts.yunits · other.yunits / Hz``.  ``cpsd(a, a)`` equals ``psd(a)``.
 
     Parameters
     ----------
+    %(pair)s
+    %(welch)s
+    scale : {"PSD", "PS"}
+        Cross-spectral density (``ts.yunits · other.yunits / Hz``, default) or cross
+        power spectrum (``ts.yunits · other.yunits``), case-insensitive.
     convention : {"pyltpda", "ltpda"}
         ``"pyltpda"`` (default): ``⟨conj(X)·Y⟩``, as ``scipy.signal.csd``,
         so that ``cpsd(a, b) / psd(a)`` is the transfer function from a to
         b (what :func:`tfe` returns).  ``"ltpda"``: LTPDA's ``⟨X·conj(Y)⟩``,
         the complex conjugate (the phase flips sign).
+    %(rest)s
 
     Examples
     --------
@@ -305,6 +327,8 @@ def _coherence_sq(sums: Any) -> np.ndarray:
 
 
 @operation("tfe", category="spectral", methods=(TimeSeries,))
+@fill_doc(pair=_PAIR_DOC.replace("(X)", "(X, the input)").replace("(Y)", "(Y, the output)"),
+          welch=_WELCH_DOC, rest=_DROP_PROGRESS_DOC)
 def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
         win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0,
         drop_window_bins: bool = False, progress: bool | None = None) -> FrequencySeries:
@@ -314,8 +338,13 @@ def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int
     ``ts``, Y of ``other``), the same in LTPDA.  ``dy`` is the standard
     deviation of the magnitude from the coherence γ² (Bendat & Piersol):
     ``|T| sqrt((1 − γ²) / (2 navs γ²))``; LTPDA's differs (see the LTPDA page
-    of the documentation).  Parameters as :func:`psd`, including
-    ``drop_window_bins``.
+    of the documentation).
+
+    Parameters
+    ----------
+    %(pair)s
+    %(welch)s
+    %(rest)s
 
     Examples
     --------
@@ -342,6 +371,7 @@ def tfe(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int
 
 
 @operation("cohere", category="spectral", methods=(TimeSeries,))
+@fill_doc(pair=_PAIR_DOC, welch=_WELCH_DOC, rest=_DROP_PROGRESS_DOC)
 def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: int | None = None,
            win: Any = DEFAULT_WINDOW, olap: float | None = None, order: int = 0, type: str = "MS",
            drop_window_bins: bool = False, progress: bool | None = None) -> FrequencySeries:
@@ -350,7 +380,15 @@ def cohere(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: 
     ``MS``: ``|Sxy|² / (Sxx Syy)`` in [0, 1], with ``dy = √2 γ (1 − γ²) / √navs``
     (Bendat & Piersol); ``C``: ``Sxy / sqrt(Sxx Syy)`` with ``Sxy = ⟨conj(X)·Y⟩``
     (no ``dy``), as LTPDA's Welch ``cohere``, whose default type is ``"C"``.
-    Parameters as :func:`psd`, including ``drop_window_bins``.
+
+    Parameters
+    ----------
+    %(pair)s
+    %(welch)s
+    type : {"MS", "C"}
+        Magnitude-squared coherence in [0, 1] (default) or complex coherence,
+        case-insensitive.
+    %(rest)s
 
     Examples
     --------
