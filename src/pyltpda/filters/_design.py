@@ -10,7 +10,7 @@ from scipy import fft as _fft
 from scipy import signal
 
 from pyltpda.errors import ParameterError
-from pyltpda.validation import in_units
+from pyltpda.validation import as_float, in_units
 
 __all__ = ["apply_fir", "apply_sos", "bilinear_sos", "iir_design", "sos_response"]
 
@@ -64,10 +64,9 @@ def iir_design(order: int, fc: Any, fs: float, btype: str, ftype: str, ripple: f
 
         raise ParameterError(f"type={ftype!r} must be one of {sorted(set(IIR_TYPES.values()))}"
                              f"{did_you_mean(str(ftype), IIR_TYPES)}")
-    if ft in ("cheby1", "ellip") and not (np.isfinite(ripple) and ripple > 0):
-        raise ParameterError(f"ripple={ripple!r} (dB) must be > 0")
-    if ft in ("cheby2", "ellip") and not (np.isfinite(attenuation) and attenuation > 0):
-        raise ParameterError(f"attenuation={attenuation!r} (dB) must be > 0")
+    # checked whatever the type, so that a mistyped value is never silently unused
+    ripple = as_float(ripple, "ripple", minimum=0, low="exclusive")
+    attenuation = as_float(attenuation, "attenuation", minimum=0, low="exclusive")
     kw: dict[str, Any] = {}
     if ft in ("cheby1", "ellip"):
         kw["rp"] = float(ripple)

@@ -34,6 +34,11 @@ def _check_series(ts: Any, opname: str) -> TimeSeries:
 
 def _digital(flt: Any, ts: TimeSeries, opname: str, prewarp: float | None = None,
              method: str = "bilinear") -> DigitalFilter:
+    # checked even when f is already digital (and they are unused), so that a mistake is not silent
+    method = validation.one_of(method, "method", ("bilinear", "fit"), opname=opname)
+    if prewarp is not None:
+        prewarp = validation.as_float(prewarp, "prewarp", minimum=0, low="exclusive", unit=u.Hz,
+                                      opname=opname)
     if isinstance(flt, TransferModel):
         return discretise(flt, ts.fs, prewarp, method=method)
     if not isinstance(flt, DigitalFilter):
@@ -79,17 +84,22 @@ def filter(ts: Any, f: Any, *, state: Any = None, initial: str = "zero",
     Parameters
     ----------
     ts : TimeSeries
-        Evenly sampled at the filter's fs.
+        Evenly sampled at the filter's fs, finite (one NaN would spread through the
+        filter's memory).
     f : MIIR, MFIR, FilterBank, PZModel, Rational or ParFrac
+        The filter, designed for ``ts.fs``, or a continuous model discretised at it.
     state : array, optional
-        Initial state (the ``procinfo["state"]`` of a previous call).
+        Initial state (the ``procinfo["state"]`` of a previous call), numeric, with the
+        filter's number of state values.
     initial : {"zero", "steady"}
-        Without ``state``: start from rest, or from the steady state for a
+        Without ``state``: start from rest (default), or from the steady state for a
         constant input equal to the first sample (no start-up transient).
     prewarp : float, optional
-        Pre-warp frequency for discretising a model (bilinear method).
+        Pre-warp frequency in Hz (> 0, below fs/2) for discretising a model (bilinear
+        method); default None: the plain transform.
     method : {"bilinear", "fit"}
-        How a model is discretised (see :meth:`pyltpda.MIIR.from_model`).
+        How a model is discretised (see :meth:`pyltpda.MIIR.from_model`; default
+        ``"bilinear"``).
 
     Examples
     --------
@@ -151,6 +161,20 @@ def filtfilt(ts: Any, f: Any, *, padlen: int | None = None, prewarp: float | Non
     length, as ``scipy.signal.filtfilt``) and steady-state initial conditions
     reduce edge transients.  A model is discretised as in :func:`filter`.  Units: ``yunits × (ounits/iunits)²``.
 
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled at the filter's fs, finite.
+    f : MIIR, MFIR, FilterBank, PZModel, Rational or ParFrac
+        The filter, designed for ``ts.fs``, or a continuous model discretised at it.
+    padlen : int, optional
+        Samples of odd extension at each end, an integer ≥ 0 (at most len(ts) − 1 are
+        used); default None: 3 × the filter length.
+    prewarp : float, optional
+        Pre-warp frequency in Hz for discretising a model (as :func:`filter`).
+    method : {"bilinear", "fit"}
+        How a model is discretised (as :func:`filter`; default ``"bilinear"``).
+
     Examples
     --------
     >>> import numpy as np, pyltpda as lt
@@ -163,9 +187,8 @@ def filtfilt(ts: Any, f: Any, *, padlen: int | None = None, prewarp: float | Non
     flt = _digital(f, ts, "filtfilt", prewarp, method)
     x = np.asarray(ts.y)
     n = x.size
-    pl = _padlen(flt) if padlen is None else int(padlen)
-    if pl < 0:
-        raise ParameterError(f"padlen={padlen!r} must be >= 0")
+    pl = _padlen(flt) if padlen is None else validation.as_int(padlen, "padlen", minimum=0,
+                                                               opname="filtfilt")
     pl = min(pl, n - 1) if n > 1 else 0
     if n == 0:
         # scipy's sosfiltfilt rejects an empty input; filter and fftfilt return an empty series
@@ -195,6 +218,13 @@ def fftfilt(ts: Any, f: Any) -> TimeSeries:
     response on that grid: convolution with the (band-limited) impulse
     response, exact when the impulse response decays within the series' length.
     A model's delay is applied exactly (circularly within the padding).
+
+    Parameters
+    ----------
+    ts : TimeSeries
+        Evenly sampled, finite data.
+    f : MFIR, MIIR, FilterBank, PZModel, Rational or ParFrac
+        The filter (a digital one designed for ``ts.fs``) or a continuous model.
 
     Examples
     --------

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from pyltpda._methods import FilterBankMethods
-from pyltpda.errors import InvalidObjectError, ParameterError, UnitsError
+from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeError, UnitsError
 from pyltpda.filters.miir import DigitalFilter
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import as_subclass, object_types
@@ -49,6 +49,9 @@ class FilterBank(DigitalFilter, FilterBankMethods):
     def _build(cls, *, filters: Any, mode: str, name: str = "", description: str = "") -> FilterBank:
         if mode not in MODES:
             raise ParameterError(f"mode={mode!r} must be 'parallel' or 'series'")
+        if not isinstance(filters, list | tuple):
+            raise ParameterTypeError(f"FilterBank: filters={filters!r} must be a list of MIIR, MFIR or "
+                                     "FilterBank objects")
         flist = list(filters)
         if not flist:
             raise ParameterError("FilterBank needs at least one filter")
@@ -181,5 +184,16 @@ class FilterBank(DigitalFilter, FilterBankMethods):
 @operation("FilterBank", category="filters", script="function:lt.FilterBank")
 def _filterbank_op(filters: Any, *, mode: str = "parallel", name: str = "",
                    description: str = "") -> FilterBank:
-    """Make a filter bank (see :class:`pyltpda.FilterBank`)."""
+    """Make a filter bank (see :class:`pyltpda.FilterBank`).
+
+    Parameters
+    ----------
+    filters : list of MIIR, MFIR or FilterBank
+        At least one filter, all at the same ``fs``.  In series the ``ounits`` of each
+        must be the ``iunits`` of the next; in parallel all must have the same units.
+    mode : {"parallel", "series"}
+        Sum the filters' outputs (default) or apply them one after another.
+    name, description : str
+        Free text kept with the bank (default ``""``).
+    """
     return FilterBank._build(filters=filters, mode=mode, name=name, description=description)

@@ -15,7 +15,9 @@ from pyltpda.filters.miir import DigitalFilter, _arr
 from pyltpda.history.registry import operation
 from pyltpda.models.rational import ParFrac
 from pyltpda.objects.base import as_subclass, readonly
-from pyltpda.validation import as_unit
+from pyltpda._docs import fill_doc
+from pyltpda.filters.miir import FILTER_META_DOC
+from pyltpda.validation import as_bool, as_float, as_str, as_unit
 
 __all__ = ["MFIR"]
 
@@ -113,9 +115,20 @@ class MFIR(DigitalFilter, MFIRMethods):
 
 
 @operation("MFIR", category="filters", script="function:lt.MFIR")
+@fill_doc(meta=FILTER_META_DOC)
 def _mfir_op(h: Any, *, fs: float, iunits: Any = "", ounits: Any = "", name: str = "",
              description: str = "") -> MFIR:
-    """Make an FIR filter from its taps (see :class:`pyltpda.MFIR`)."""
+    """Make an FIR filter from its taps (see :class:`pyltpda.MFIR`).
+
+    Parameters
+    ----------
+    h : array_like
+        The taps (impulse response) ``h[0], h[1], ...``, 1-D, finite, at least one:
+        ``y[n] = Σ_k h[k] x[n − k]``.
+    fs : float or Quantity
+        Sampling frequency in Hz, > 0 and finite.
+    %(meta)s
+    """
     return MFIR._build(h=h, fs=fs, iunits=iunits, ounits=ounits, name=name, description=description)
 
 
@@ -149,7 +162,8 @@ def _fir_design(kind: str, pass_zero: Any, ncorners: int):
             pz: Any = "bandpass"
         else:
             pz = pass_zero
-        h = signal.firwin(n, corners, window=win, pass_zero=pz, fs=fs_v) * float(gain)
+        g = as_float(gain, "gain", opname=f"MFIR.{kind}")
+        h = signal.firwin(n, corners, window=win, pass_zero=pz, fs=fs_v) * g
         return MFIR._build(h=h, fs=fs_v, iunits=iunits, ounits=ounits, name=name or f"{kind} FIR")
 
     design.__name__ = kind
@@ -158,15 +172,21 @@ def _fir_design(kind: str, pass_zero: Any, ncorners: int):
     Parameters
     ----------
     ntaps : int
-        Filter length (odd for highpass and bandreject).
+        Filter length, an integer in [1, 2**22] (odd for highpass and bandreject); the
+        delay is (ntaps − 1)/2 samples.
     fc : {'float' if ncorners == 1 else '(float, float)'}
-        Corner frequenc{'y' if ncorners == 1 else 'ies'} (Hz), below fs/2 (the −6 dB points).
+        Corner frequenc{'y' if ncorners == 1 else 'ies (f1 < f2)'} in Hz, in (0, fs/2) (the −6 dB points).
     fs : float
+        Sampling frequency in Hz, > 0 and finite.
     window : str or tuple
-        Any ``scipy.signal.get_window`` name, e.g. ``"hamming"``, ``("kaiser", 8.0)``.
+        Any ``scipy.signal.get_window`` name, e.g. ``"hamming"`` (default),
+        ``("kaiser", 8.0)``.
     gain : float
-        Pass-band gain.
-    iunits, ounits, name
+        Pass-band gain, finite (default 1), in ``ounits / iunits``.
+    iunits, ounits : str or astropy unit
+        Units of the filter's input and output (default ``""``).
+    name : str
+        Name of the filter (default ``"<kind> FIR"``).
 
     Examples
     --------
@@ -200,6 +220,25 @@ def from_response(response: Any, *, ntaps: int, fs: float | None = None, window:
     response is truncated to ``ntaps`` with the decaying half of ``window``
     (``window=None``: plain truncation).
 
+    Parameters
+    ----------
+    response : FrequencySeries
+        The desired response (dimensionless gain), at least two frequencies below fs/2;
+        frequencies above fs/2 are dropped.
+    ntaps : int
+        Filter length, an integer in [1, 2**22]; odd for a linear-phase filter whose gain
+        at Nyquist is not zero.
+    fs : float or Quantity, optional
+        Sampling frequency of the filter in Hz, > 0 (default: ``response.fs``).
+    window : str, tuple or None
+        A ``scipy.signal.get_window`` window (default ``"hamming"``) for the design;
+        None: rectangular (linear phase) or plain truncation (complex response).
+    linear_phase : bool, optional
+        Design from the magnitude with linear phase (True) or from the complex response
+        (False); default None: linear phase when the response is real.
+    name : str
+        Name of the filter (default ``"from_response(<response name>)"``).
+
     Examples
     --------
     >>> import numpy as np, pyltpda as lt
@@ -221,7 +260,8 @@ def from_response(response: Any, *, ntaps: int, fs: float | None = None, window:
         f, y = f[keep], y[keep]
     if f.size < 2:
         raise ParameterError("response needs at least two frequencies below fs/2")
-    lin = (y.dtype.kind != "c") if linear_phase is None else bool(linear_phase)
+    lin = (y.dtype.kind != "c") if linear_phase is None else \
+        as_bool(linear_phase, "linear_phase", opname="MFIR.from_response")
     if lin:
         gain = np.abs(y)
         ff = f
@@ -253,6 +293,20 @@ def from_model(model: Any, *, fs: float, ntaps: int, window: Any = None, name: s
     ``window`` (default none) tapers the truncation with the decaying half of a
     window.  The response matches the model's up to aliasing, ~ (f/fs)² for a
     response that falls as 1/f, and truncation (choose ntaps beyond the decay).
+
+    Parameters
+    ----------
+    model : PZModel, Rational or ParFrac
+        A continuous model with a delay ≥ 0 (units are kept as the filter's).
+    fs : float or Quantity
+        Sampling frequency in Hz, > 0 and finite.
+    ntaps : int
+        Filter length, an integer in [1, 2**22].
+    window : str, tuple or None
+        A ``scipy.signal.get_window`` window whose decaying half tapers the truncation
+        (default None: plain truncation).
+    name : str
+        Name of the filter (default: the model's name).
 
     Examples
     --------

@@ -8,13 +8,21 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
+from pyltpda._docs import fill_doc
 from pyltpda._methods import MIIRMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.filters import _design
 from pyltpda.history.registry import operation
 from pyltpda.models.base import TransferObject
 from pyltpda.objects.base import as_subclass, readonly
-from pyltpda.validation import as_unit
+from pyltpda.validation import as_bool, as_float, as_float_array, as_str, as_unit
+
+#: The metadata parameters of every filter constructor.
+FILTER_META_DOC = """iunits, ounits : str or astropy unit
+    Units of the filter's input and output (default ``""``); filtering a series in
+    ``iunits`` gives ``ounits``.
+name, description : str
+    Free text kept with the filter (default ``""``)."""
 
 __all__ = ["MIIR"]
 
@@ -213,16 +221,29 @@ def _arr(value: Any) -> Any:
 
 
 @operation("MIIR", category="filters", script="function:lt.MIIR")
+@fill_doc(meta=FILTER_META_DOC)
 def _miir_op(sos: Any = None, *, b: Any = None, a: Any = None, fs: float, iunits: Any = "",
              ounits: Any = "", name: str = "", description: str = "") -> MIIR:
-    """Make an IIR filter from second-order sections or b/a (see :class:`pyltpda.MIIR`)."""
+    """Make an IIR filter from second-order sections or b/a (see :class:`pyltpda.MIIR`).
+
+    Parameters
+    ----------
+    sos : array_like, shape (n, 6), optional
+        Second-order sections ``[b0, b1, b2, a0, a1, a2]`` (scipy's layout), finite, each
+        with ``a0 != 0`` (sections are normalised to ``a0 = 1``).
+    b, a : array_like, optional
+        Numerator and denominator coefficients in powers of z⁻¹ (scipy and MATLAB naming;
+        LTPDA's ``miir`` swaps the names), finite, ``a[0] != 0``; ``a`` defaults to
+        ``[1]`` (an FIR).  Give ``sos`` or ``b``/``a``, not both.
+    fs : float or Quantity
+        Sampling frequency in Hz, > 0 and finite.
+    %(meta)s
+    """
     if sos is None:
         if b is None:
             raise ParameterError("MIIR: give sos, or b (numerator) and a (denominator)")
-        bb = np.atleast_1d(np.asarray(b, dtype=float))
-        aa = np.atleast_1d(np.asarray(a if a is not None else [1.0], dtype=float))
-        if not (np.all(np.isfinite(bb)) and np.all(np.isfinite(aa))):
-            raise ParameterError("MIIR: b and a must be finite")
+        bb = as_float_array(b, "b", ndim=None, opname="MIIR").reshape(-1)
+        aa = as_float_array(a if a is not None else [1.0], "a", ndim=None, opname="MIIR").reshape(-1)
         if aa[0] == 0:
             raise ParameterError(f"MIIR: a[0]={float(aa[0])!r} must be non-zero")
         n = max(bb.size, aa.size)
@@ -244,9 +265,7 @@ def _designed(kind: str, btype: str, ncorners: int):
         fs_v = _design.check_fs(fs)
         n = _design.check_order(order)
         corners = _design.check_corners(fc, fs_v, ncorners)
-        g = float(gain)
-        if not np.isfinite(g):
-            raise ParameterError(f"gain={gain!r} must be finite")
+        g = as_float(gain, "gain", opname=f"MIIR.{kind}")
         sos = _design.iir_design(n, corners, fs_v, btype, type, ripple, attenuation)
         sos[0, :3] *= g
         return MIIR._build(sos=sos, fs=fs_v, iunits=iunits, ounits=ounits,
@@ -262,13 +281,22 @@ def _designed(kind: str, btype: str, ncorners: int):
     fc : {'float' if ncorners == 1 else '(float, float)'}
         Corner frequenc{'y' if ncorners == 1 else 'ies (f1, f2)'} in Hz, below fs/2.
     fs : float
-        Sampling frequency (Hz).
+        Sampling frequency (Hz), > 0 and finite.
     gain : float
-        Pass-band gain.
+        Pass-band gain, finite (default 1), in ``ounits / iunits``.
     type : str
-        ``"butter"``, ``"cheby1"`` (pass-band ``ripple`` dB), ``"cheby2"``
+        ``"butter"`` (default), ``"cheby1"`` (pass-band ``ripple`` dB), ``"cheby2"``
         (stop-band ``attenuation`` dB), ``"ellip"`` (both) or ``"bessel"``.
-    iunits, ounits, name
+    ripple : float
+        Peak-to-peak pass-band ripple in dB of ``"cheby1"`` and ``"ellip"``, > 0 and
+        finite (default 0.5; checked for every type).
+    attenuation : float
+        Minimum stop-band attenuation in dB of ``"cheby2"`` and ``"ellip"``, > 0 and
+        finite (default 60; checked for every type).
+    iunits, ounits : str or astropy unit
+        Units of the filter's input and output (default ``""``).
+    name : str
+        Name of the filter (default: made from the kind, type and order).
 
     Examples
     --------
@@ -383,6 +411,26 @@ def from_model(model: Any, *, fs: float, prewarp: float | None = None, method: s
     worse, since a real digital filter's response is real at Nyquist.
     ``procinfo["max_relative_error"]`` reports the fit on its grid.
 
+    Parameters
+    ----------
+    model : PZModel, Rational or ParFrac
+        A proper continuous model (no more zeros than poles), with a delay ≥ 0.
+    fs : float or Quantity
+        Sampling frequency of the filter in Hz, > 0 and finite.
+    prewarp : float, optional
+        Pre-warping frequency f_w of the bilinear transform in Hz, in (0, fs/2); default
+        None: the plain transform.
+    method : {"bilinear", "fit"}
+        The discretisation (see above; default ``"bilinear"``).
+    fmax : float, optional
+        Upper end of the fitted band of ``method="fit"`` in Hz, in (0, fs/2) (default
+        fs/10).
+    ignore_delay : bool
+        Drop the model's delay (default False: a whole number of samples becomes z⁻ⁿ
+        sections with ``"bilinear"``, any delay is fitted with ``"fit"``).
+    name : str
+        Name of the filter (default: the model's name).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -394,5 +442,11 @@ def from_model(model: Any, *, fs: float, prewarp: float | None = None, method: s
     >>> bool(g.procinfo["max_relative_error"] < 1e-4)
     True
     """
+    if prewarp is not None:
+        prewarp = as_float(prewarp, "prewarp", minimum=0, low="exclusive", opname="MIIR.from_model")
+    if fmax is not None:
+        fmax = as_float(fmax, "fmax", minimum=0, low="exclusive", opname="MIIR.from_model")
+    ignore_delay = as_bool(ignore_delay, "ignore_delay", opname="MIIR.from_model")
+    name = as_str(name, "name", opname="MIIR.from_model")
     out = discretise(model, fs, prewarp, ignore_delay=ignore_delay, method=method, fmax=fmax)
     return out._replace(name=name or out.name or "from_model")

@@ -16,12 +16,12 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
+from pyltpda._docs import fill_doc
 from pyltpda.errors import ParameterError, UnitsError, XAxisError
 from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.data import DataObject, Series
 from pyltpda.objects.naming import derived
-from pyltpda._docs import fill_doc
 from pyltpda.units import DIMENSIONLESS, display_unit
 from pyltpda.validation import as_float, as_int, as_unit, series
 
