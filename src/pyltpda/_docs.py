@@ -18,7 +18,7 @@ import textwrap
 from collections.abc import Callable, Iterable
 from typing import Any, TypeVar
 
-__all__ = ["fill_doc", "parameter_entries"]
+__all__ = ["MODEL_META_DOC", "fill_doc", "parameter_entries"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -86,3 +86,11 @@ def fill_doc(**blocks: str) -> Callable[[F], F]:
         return func
 
     return decorate
+
+
+#: The metadata parameters of the model constructors (PZModel, Rational, ParFrac, ...).
+MODEL_META_DOC = """iunits, ounits : str or astropy unit
+    Units of the model's input and output (default ``""``); the response is in
+    ``ounits / iunits``.
+name, description : str
+    Free text kept with the model (default ``""``)."""

@@ -3,15 +3,13 @@
 Modelled on python-control's ``tests/docstrings_test.py``: the registry gives each operation's
 signature; the docstring's ``Parameters`` section must name every parameter (``*args`` as ``*name``
 or ``name``) and nothing that is not a parameter.  New operations are checked the moment they are
-registered.
+registered: there is no list of exceptions.
 """
 
 from __future__ import annotations
 
 import inspect
-import json
 import re
-from pathlib import Path
 
 import pytest
 
@@ -45,12 +43,6 @@ def documented_parameters(doc: str) -> list[str]:
     return names
 
 
-#: Parameters of existing operations not documented yet (the remaining work): this list only shrinks.
-#: A new operation must document every parameter.
-KNOWN_GAPS: dict[str, list[str]] = json.loads(
-    Path(__file__).with_name("docstring_known_gaps.json").read_text())
-
-
 def _ops():
     return sorted(registry().items())
 
@@ -78,16 +70,40 @@ def test_the_parser_reads_numpydoc():
 def test_every_parameter_is_documented(name, op):
     declared = list(op.signature.parameters)
     documented = documented_parameters(op.doc)
-    missing = [p for p in declared if p not in documented and p not in KNOWN_GAPS.get(name, ())]
+    missing = [p for p in declared if p not in documented]
     extra = [p for p in documented if p not in declared]
     assert not missing, f"{name}: parameters not documented under 'Parameters': {missing}"
     assert not extra, f"{name}: documented parameters that are not in the signature: {extra}"
 
 
-def test_the_known_gaps_are_still_gaps():
-    """A parameter documented since is removed from the list, so the list stays true."""
-    ops = registry()
-    stale = {name: [p for p in params if name in ops and p in documented_parameters(ops[name].doc)]
-             for name, params in KNOWN_GAPS.items()}
-    stale = {k: v for k, v in stale.items() if v}
-    assert not stale, f"now documented: remove from docstring_known_gaps.json: {stale}"
+
+def test_shared_parameter_docs_are_filled_and_selected():
+    from pyltpda._docs import fill_doc, parameter_entries
+
+    def source(a, b):
+        """S.
+
+        Parameters
+        ----------
+        a : int
+            The a.
+        b, c : float
+            B and c.
+        """
+
+    block = parameter_entries(source, ["b"])
+    assert block == "b, c : float\n    B and c."
+
+    @fill_doc(shared=block)
+    def target(b):
+        """T.
+
+        Parameters
+        ----------
+        %(shared)s
+        """
+
+    assert documented_parameters(target.__doc__) == ["b", "c"]
+    assert "        B and c." in target.__doc__  # indented as the marker line
+    with pytest.raises(KeyError):
+        parameter_entries(source, ["nosuch"])

@@ -416,9 +416,32 @@ def bad_values(opname: str, pname: str, param: inspect.Parameter) -> list[Any]:
 
 
 #: Cases (``op-param-i`` ids) that do not raise a pyltpda error naming the parameter yet: the sweep's
-#: remaining work, each marked xfail.  Remove lines as they are fixed; never add a new operation here.
+#: remaining work, each marked xfail (strict: a case fixed since fails until its line is removed).
+#: Never add a new operation here.
 _GAPS_FILE = Path(__file__).with_name("matrix_known_gaps.txt")
-KNOWN_GAPS = {line.strip() for line in _GAPS_FILE.read_text().splitlines() if line.strip()}
+KNOWN_GAPS = {line.strip() for line in _GAPS_FILE.read_text().splitlines() if line.strip()} \
+    if _GAPS_FILE.exists() else set()
+
+#: Cases whose "bad" value is in fact valid, with the reason; each is run and must succeed
+#: (``test_the_accepted_values_are_accepted``).
+ACCEPTED: dict[str, str] = {
+    "add-a-0": "a number operand is valid: 3 + ts",
+    "add-b-0": "a number operand is valid: ts + 3",
+    "sub-a-0": "a number operand is valid: 3 - ts",
+    "sub-b-0": "a number operand is valid: ts - 3",
+    "mul-a-0": "a number operand is valid: 3 * ts",
+    "mul-b-0": "a number operand is valid: ts * 3",
+    "div-b-0": "a number operand is valid: ts / 3",
+    "pow-b-0": "a number exponent is valid: ts ** 3",
+    "model_series-b-0": "a number is a gain: model * 3",
+    "integrate-initial-1": "initial=3 is a valid number (the running integral's start value)",
+    "lpsd-jdes-4": "jdes=1 is valid: a single frequency bin",
+    "lcpsd-jdes-4": "jdes=1 is valid: a single frequency bin",
+    "ltfe-jdes-4": "jdes=1 is valid: a single frequency bin",
+    "lcohere-jdes-4": "jdes=1 is valid: a single frequency bin",
+    "from_expression-fs-3": "fs=1e6 Hz over nsecs=10 s is 1e7 samples, within the size limit",
+    "Timespan-duration-2": "duration=0 is valid: a Timespan of one instant",
+}
 
 
 #: Categories whose area has its own complete matrix (it asserts that every operation of the
@@ -430,7 +453,7 @@ def _matrix_ops() -> dict[str, Any]:
     return {n: op for n, op in registry().items() if op.category not in OWN_MATRIX}
 
 
-def _cases() -> list[Any]:
+def _cases(accepted: bool = False) -> list[Any]:
     cases = []
     for opname, op in sorted(_matrix_ops().items()):
         for pname, param in op.signature.parameters.items():
@@ -441,7 +464,9 @@ def _cases() -> list[Any]:
                 else bad_values(opname, pname, param)
             for i, value in enumerate(values):
                 cid = f"{opname}-{pname}-{i}"
-                marks = [pytest.mark.xfail(reason="known gap of the validation sweep", strict=False)] \
+                if (cid in ACCEPTED) is not accepted:
+                    continue
+                marks = [pytest.mark.xfail(reason="known gap of the validation sweep", strict=True)] \
                     if cid in KNOWN_GAPS else []
                 cases.append(pytest.param(opname, pname, value, id=cid, marks=marks))
     return cases
@@ -482,3 +507,17 @@ def test_a_bad_value_raises_a_pyltpda_error_naming_the_parameter(opname, pname, 
             _call(opname, pname, value)
     assert re.search(rf"\b{re.escape(pname)}\b", str(exc.value)), \
         f"{opname}({pname}={value!r}): message does not name {pname!r}: {exc.value}"
+
+
+@pytest.mark.parametrize(("opname", "pname", "value"), _cases(accepted=True))
+def test_the_accepted_values_are_accepted(opname, pname, value):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _call(opname, pname, value)
+
+
+def test_the_lists_name_real_cases():
+    ids = {p.id for p in _cases()} | {p.id for p in _cases(accepted=True)}
+    assert not set(ACCEPTED) - ids, f"ACCEPTED names no case: {sorted(set(ACCEPTED) - ids)}"
+    assert not KNOWN_GAPS - ids, f"matrix_known_gaps.txt names no case: {sorted(KNOWN_GAPS - ids)}"
+    assert not KNOWN_GAPS & set(ACCEPTED), "a case is both a gap and accepted"

@@ -8,16 +8,15 @@ from typing import Any
 import numpy as np
 from scipy import signal
 
+from pyltpda._docs import fill_doc
 from pyltpda._methods import MFIRMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.filters import _design
-from pyltpda.filters.miir import DigitalFilter, _arr
+from pyltpda.filters.miir import FILTER_META_DOC, DigitalFilter, _arr
 from pyltpda.history.registry import operation
 from pyltpda.models.rational import ParFrac
 from pyltpda.objects.base import as_subclass, readonly
-from pyltpda._docs import fill_doc
-from pyltpda.filters.miir import FILTER_META_DOC
-from pyltpda.validation import as_bool, as_float, as_str, as_unit
+from pyltpda.validation import as_bool, as_float, as_unit
 
 __all__ = ["MFIR"]
 

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._docs import fill_doc, parameter_entries
 from pyltpda.errors import ParameterError
 from pyltpda.filters.bank import FilterBank
 from pyltpda.filters.miir import MIIR
@@ -13,7 +14,7 @@ from pyltpda.fitting import _vf
 from pyltpda.history.registry import operation
 from pyltpda.models.rational import ParFrac
 from pyltpda.objects.frequencyseries import FrequencySeries
-from pyltpda.validation import as_float, as_int
+from pyltpda.validation import as_bool, as_float, as_int
 
 __all__ = ["sdomain_fit", "zdomain_fit"]
 
@@ -114,21 +115,26 @@ def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weight
         Complex response samples; ``dy`` (if present) is the standard uncertainty
         of each complex value (E|noise|² = dy²).
     min_order, max_order : int
-        Range of the number of poles.
+        Range of the number of poles, integers with 1 <= min_order <= max_order
+        (defaults 2 and 12).
     weights : {"auto", "ones", "1/abs", "1/sqrt(abs)"} or array
         "auto": 1/dy when the series has dy, else ones.
     fittol, msevartol : float
-        Stopping criteria (see above).
+        Stopping criteria (see above), ≥ 0 (defaults 1e-3).
     chi2tol : float, optional
         χ²/dof accepted as a fit to noisy data (with dy; see above).
     n_iter : int
-        Maximum pole-relocation iterations per order.
+        Maximum pole-relocation iterations per order, an integer ≥ 1 (default 50).
     direct : bool
-        Fit a constant direct term d.
+        Fit a constant direct term d (default True).
     stable : bool
         Reflect unstable poles into the stable region after every relocation
         (default; False lets the fit keep unstable poles, e.g. for an unstable plant).
-    iunits, ounits : units of the model (default ounits: the series' yunits).
+    iunits, ounits : str or astropy unit
+        Units of the model's input and output (default ``iunits=""``, ``ounits``: the
+        series' yunits, so that the model's response has the series' units).
+    name : str
+        Name of the model (default ``"sdomain_fit(<series name>)"``).
 
     Returns
     -------
@@ -146,6 +152,8 @@ def sdomain_fit(fseries: Any, *, min_order: int = 2, max_order: int = 12, weight
     >>> bool(np.max(np.abs(fit.resp(meas).y / meas.y - 1)) < 1e-8)
     True
     """
+    direct = as_bool(direct, "direct", opname="sdomain_fit")
+    stable = as_bool(stable, "stable", opname="sdomain_fit")
     f, h, w, dy = _prepare(fseries, weights, min_order, max_order, n_iter, fittol, msevartol, "sdomain_fit")
     x = 2j * np.pi * f
     out = _vf.fit_order(x, h, w, f, domain="s", fs=None, min_order=int(min_order), max_order=int(max_order),
@@ -181,6 +189,9 @@ def sections(residues: np.ndarray, poles: np.ndarray, d: float, fs: float, iunit
 
 
 @operation("zdomain_fit", category="fitting", script="function:lt.zdomain_fit")
+@fill_doc(common=parameter_entries(sdomain_fit, ["min_order", "weights", "fittol", "chi2tol", "n_iter",
+                                                 "direct", "stable"]).replace(
+    "Reflect unstable poles into the stable region", "Reflect poles outside the unit circle to 1/conj(p)"))
 def zdomain_fit(fseries: Any, *, fs: float, min_order: int = 2, max_order: int = 12, weights: Any = "auto",
                 fittol: float = 1e-3, msevartol: float = 1e-3, chi2tol: float | None = None,
                 n_iter: int = 50, direct: bool = True, stable: bool = True, iunits: Any = "",
@@ -194,6 +205,20 @@ def zdomain_fit(fseries: Any, *, fs: float, min_order: int = 2, max_order: int =
     first-order MIIR per real pole, one second-order MIIR per complex pair and
     a constant section for the direct term; fit quality is in its ``procinfo``.
 
+    Parameters
+    ----------
+    fseries : FrequencySeries
+        Complex response samples at frequencies in [0, fs/2]; ``dy`` (if present) is
+        the standard uncertainty of each complex value.
+    fs : float or Quantity
+        Sampling frequency of the filter in Hz, > 0 and finite.
+    %(common)s
+    iunits, ounits : str or astropy unit
+        Units of the filters' input and output (default ``iunits=""``, ``ounits``: the
+        series' yunits).
+    name : str
+        Name of the bank (default ``"zdomain_fit(<series name>)"``).
+
     Examples
     --------
     >>> import numpy as np, pyltpda as lt
@@ -206,6 +231,8 @@ def zdomain_fit(fseries: Any, *, fs: float, min_order: int = 2, max_order: int =
     from pyltpda.filters._design import check_fs
 
     fs_v = check_fs(fs)
+    direct = as_bool(direct, "direct", opname="zdomain_fit")
+    stable = as_bool(stable, "stable", opname="zdomain_fit")
     f, h, w, dy = _prepare(fseries, weights, min_order, max_order, n_iter, fittol, msevartol, "zdomain_fit")
     if f[-1] > fs_v / 2 * (1 + 1e-12):
         raise ParameterError(f"zdomain_fit: frequencies up to {f[-1]:g} Hz exceed fs/2={fs_v / 2:g} Hz")

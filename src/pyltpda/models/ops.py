@@ -13,6 +13,7 @@ from pyltpda.models.base import TransferModel
 from pyltpda.models.pzmodel import PZModel
 from pyltpda.models.rational import ParFrac, Rational
 from pyltpda.units import display_unit
+from pyltpda.validation import as_float
 
 __all__ = ["inverse", "parallel", "series", "simplify", "to_parfrac", "to_pzmodel", "to_rational"]
 
@@ -52,6 +53,11 @@ def _as_type(cls: type, z: np.ndarray, p: np.ndarray, k: float, **meta: Any) -> 
 def to_pzmodel(model: Any) -> PZModel:
     """Convert a model to pole-zero form (roots of the polynomials; delay and units kept).
 
+    Parameters
+    ----------
+    model : PZModel, Rational or ParFrac
+        The continuous model.
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -68,6 +74,11 @@ def to_pzmodel(model: Any) -> PZModel:
 @operation("to_rational", category="models", methods=_MODELS)
 def to_rational(model: Any) -> Rational:
     """Convert a model to a ratio of polynomials in s (delay and units kept).
+
+    Parameters
+    ----------
+    model : PZModel, Rational or ParFrac
+        The continuous model.
 
     Examples
     --------
@@ -93,6 +104,11 @@ def _as_parfrac(model: Any) -> ParFrac:
 @operation("to_parfrac", category="models", methods=_MODELS)
 def to_parfrac(model: Any) -> ParFrac:
     """Convert a model to partial fractions (residues at the poles plus a direct polynomial).
+
+    Parameters
+    ----------
+    model : PZModel, Rational or ParFrac
+        The continuous model.
 
     Examples
     --------
@@ -123,6 +139,13 @@ def series(a: Any, b: Any) -> Any:
     ``b`` may be a number (a gain).  The ounits of ``a`` must equal the
     iunits of ``b``; the result goes from a's iunits to b's ounits and has the
     type of ``a``.
+
+    Parameters
+    ----------
+    a : PZModel, Rational or ParFrac
+        The first model (its type is the result's).
+    b : PZModel, Rational, ParFrac or float
+        The second model, with ``b.iunits == a.ounits``, or a finite real gain.
 
     Examples
     --------
@@ -163,6 +186,11 @@ def parallel(a: Any, b: Any) -> Any:
     """``a`` and ``b`` in parallel (also ``a + b``): H = H_a + H_b.
 
     Both must have the same iunits, ounits and delay.  The result has the type of ``a``.
+
+    Parameters
+    ----------
+    a, b : PZModel, Rational or ParFrac
+        The two models.
 
     Examples
     --------
@@ -205,6 +233,11 @@ def parallel(a: Any, b: Any) -> Any:
 def inverse(model: Any) -> Any:
     """1/H: poles and zeros swap, units swap, the delay changes sign (a non-causal advance).
 
+    Parameters
+    ----------
+    model : PZModel, Rational or ParFrac
+        A model that is not identically zero.
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -232,6 +265,14 @@ def inverse(model: Any) -> Any:
 def simplify(model: Any, *, tol: float = 1e-8) -> Any:
     """Cancel coincident poles and zeros (relative distance <= ``tol``).
 
+    Parameters
+    ----------
+    model : PZModel, Rational or ParFrac
+        The model (its type is kept).
+    tol : float
+        A pole and a zero closer than ``tol`` relative to their magnitude cancel; finite,
+        ≥ 0 (default 1e-8; 0: only exact coincidences).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -240,8 +281,7 @@ def simplify(model: Any, *, tol: float = 1e-8) -> Any:
     ([1.0], [])
     """
     m = _check_model(model, "model")
-    if not (np.isfinite(tol) and tol >= 0):
-        raise ParameterError(f"tol={tol!r} must be a non-negative number")
+    tol = as_float(tol, "tol", minimum=0, opname="simplify")
     z, p, k = m.zpk()
     p2, z2 = _tf.cancel(p, z, float(tol))
     if isinstance(m, PZModel):

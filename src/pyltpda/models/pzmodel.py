@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._docs import MODEL_META_DOC, fill_doc
 from pyltpda._methods import PZModelMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
@@ -19,6 +20,8 @@ __all__ = ["PZModel"]
 
 
 def _finite(value: Any, what: str) -> float:
+    if isinstance(value, bool | np.bool_):  # float(True) is 1.0: a flag given for a number
+        raise ParameterError(f"{what}={value!r} must be a real number, not a bool")
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -287,9 +290,26 @@ def _record(items: Any) -> Any:
 
 
 @operation("PZModel", category="models", script="function:lt.PZModel")
+@fill_doc(meta=MODEL_META_DOC)
 def _pzmodel_op(gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: float = 0.0,
                 iunits: Any = "", ounits: Any = "", name: str = "", description: str = "") -> PZModel:
-    """Make a pole-zero model (see :class:`pyltpda.PZModel`)."""
+    """Make a pole-zero model (see :class:`pyltpda.PZModel`).
+
+    Parameters
+    ----------
+    gain : float
+        The DC gain (of the part without roots at the origin), real and finite, in
+        ``ounits / iunits`` (default 1).
+    poles, zeros : sequence
+        Each entry a real root at f Hz (the factor ``1 + i f'/f``; negative f: right
+        half-plane; 0: a root at the origin), a pair ``(f, Q)`` with Q > 0 (a complex
+        pair at f Hz), or a complex s-plane root in rad/s (its conjugate is added).
+        Default ``()``: none.
+    delay : float
+        Pure delay in seconds, real and finite (default 0): the response is multiplied
+        by ``exp(−2πi f delay)``.
+    %(meta)s
+    """
     p = _tf.roots_from_spec(poles, "poles")
     z = _tf.roots_from_spec(zeros, "zeros")
     return PZModel._build(gain=gain, poles_s=p, zeros_s=z, delay=delay, iunits=iunits, ounits=ounits,
@@ -297,11 +317,23 @@ def _pzmodel_op(gain: float = 1.0, poles: Any = (), zeros: Any = (), delay: floa
 
 
 @operation("model_from_zpk", category="models", constructor_of=PZModel, method_name="from_zpk")
+@fill_doc(meta=MODEL_META_DOC)
 def from_zpk(zeros: Any, poles: Any, k: float, *, delay: float = 0.0, iunits: Any = "", ounits: Any = "",
              name: str = "", description: str = "") -> PZModel:
     """A PZModel from s-plane zeros, poles (rad/s, all conjugates given) and the zpk gain k.
 
     ``H(s) = k Π(s − z)/Π(s − p)`` — scipy's convention.
+
+    Parameters
+    ----------
+    zeros, poles : array_like of complex
+        The s-plane roots in rad/s, finite; complex roots with their conjugates
+        (conjugates equal to rounding are made exact).
+    k : float
+        The zpk gain, real and finite (the DC gain follows from it and the roots).
+    delay : float
+        Pure delay in seconds, real and finite (default 0).
+    %(meta)s
 
     Examples
     --------

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from pyltpda._docs import MODEL_META_DOC, fill_doc
 from pyltpda._methods import ParFracMethods, RationalMethods
 from pyltpda.errors import InvalidObjectError, ParameterError
 from pyltpda.history.registry import operation
@@ -220,16 +221,43 @@ def _arr(value: Any) -> Any:
 
 
 @operation("Rational", category="models", script="function:lt.Rational")
+@fill_doc(meta=MODEL_META_DOC)
 def _rational_op(num: Any, den: Any = (1.0,), *, delay: float = 0.0, iunits: Any = "", ounits: Any = "",
                  name: str = "", description: str = "") -> Rational:
-    """Make a rational model (see :class:`pyltpda.Rational`)."""
+    """Make a rational model (see :class:`pyltpda.Rational`).
+
+    Parameters
+    ----------
+    num, den : array_like
+        Real numerator and denominator coefficients in descending powers of s (s in
+        rad/s), finite; leading zeros are dropped; ``den`` defaults to ``[1]``.
+    delay : float
+        Pure delay in seconds, real and finite (default 0).
+    %(meta)s
+    """
     return Rational._build(num=num, den=den, delay=delay, iunits=iunits, ounits=ounits, name=name,
                            description=description)
 
 
 @operation("ParFrac", category="models", script="function:lt.ParFrac")
+@fill_doc(meta=MODEL_META_DOC)
 def _parfrac_op(residues: Any, poles: Any, direct: Any = (), *, delay: float = 0.0, iunits: Any = "",
                 ounits: Any = "", name: str = "", description: str = "") -> ParFrac:
-    """Make a partial-fraction model (see :class:`pyltpda.ParFrac`)."""
+    """Make a partial-fraction model (see :class:`pyltpda.ParFrac`).
+
+    Parameters
+    ----------
+    residues : array_like of complex
+        One residue per pole entry (for a pole repeated m times, the residues of the
+        powers 1..m in order, as ``scipy.signal.residue``); conjugate pairs for complex
+        poles.
+    poles : array_like of complex
+        The s-plane poles in rad/s, finite, complex ones with their conjugates.
+    direct : array_like
+        The polynomial part in descending powers of s (default ``()``: none).
+    delay : float
+        Pure delay in seconds, real and finite (default 0).
+    %(meta)s
+    """
     return ParFrac._build(residues=residues, poles=poles, direct=direct, delay=delay, iunits=iunits,
                           ounits=ounits, name=name, description=description)

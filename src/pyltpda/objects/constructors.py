@@ -26,7 +26,7 @@ from pyltpda.objects.expression import evaluate
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
-from pyltpda.validation import as_float, check_size, one_of
+from pyltpda.validation import as_float, as_str, check_size, one_of
 
 __all__ = ["cdata", "frequencyseries", "timeseries", "xydata"]
 
@@ -585,7 +585,9 @@ def set_name(obj: Any, name: str) -> Any:
     >>> lt.CData(1.0).set_name("g").name
     'g'
     """
-    return obj._replace(name=str(name))
+    if not isinstance(obj, LTPDAObject):
+        raise ParameterError(f"set_name: obj= needs a pyltpda object, got {type(obj).__name__}")
+    return obj._replace(name=as_str(name, "name", opname="set_name"))
 
 
 @operation("set_description", category="metadata", methods=(LTPDAObject,))
@@ -599,7 +601,9 @@ def set_description(obj: Any, description: str) -> Any:
     description : str
         The new description (free text).
     """
-    return obj._replace(description=str(description))
+    if not isinstance(obj, LTPDAObject):
+        raise ParameterError(f"set_description: obj= needs a pyltpda object, got {type(obj).__name__}")
+    return obj._replace(description=as_str(description, "description", opname="set_description"))
 
 
 @operation("as_type", category="constructors")

@@ -131,6 +131,8 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
 
     Parameters
     ----------
+    model : SSM
+        A discrete model (timestep > 0): discretise a continuous one first.
     inputs : dict, optional
         ``{"BLOCK.port": TimeSeries}``, sampled at ``1/timestep`` and all of
         the same length; a series is converted to the port's units (a
@@ -398,6 +400,20 @@ def bode(model: SSM, inputs: Any = None, outputs: Any = None, f: Any = None) -> 
     use (default: 1000 log-spaced points around the poles).  Units: output
     units / input units.
 
+    Parameters
+    ----------
+    model : SSM
+        A continuous or discrete model.
+    inputs : str or list of str, optional
+        Input ports (``"BLOCK.port"``) or whole blocks (``"BLOCK"``), case-insensitive;
+        default None: all.
+    outputs : str or list of str, optional
+        Output ports or blocks, case-insensitive; default None: all.
+    f : array_like or FrequencySeries, optional
+        Frequencies in Hz, finite and ≥ 0 (up to Nyquist for a discrete model), or a
+        series whose frequency grid to use; default: 1000 log-spaced points around the
+        poles.
+
     Examples
     --------
     >>> import numpy as np, pyltpda as lt
@@ -435,6 +451,27 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
     its grid).  Returns ``{"OUT.port": PSD}`` (real, units²/Hz)
     and, with ``cross=True``, ``{"OUT1.port,OUT2.port": CPSD}`` (complex)
     for each pair.
+
+    Parameters
+    ----------
+    model : SSM
+        A continuous or discrete model.
+    noise : dict or list, optional
+        ``{"BLOCK.port" or "BLOCK": variance}`` (discrete models: per-sample variance,
+        in the port's units squared), or the list of ports naming the rows of
+        ``noise_cov`` / ``noise_psd``.
+    noise_cov : array, optional
+        Covariance matrix (per sample) of the noise inputs of a discrete model.
+    noise_psd : array or dict, optional
+        One-sided PSD levels (units²/Hz) of the noise inputs: a matrix (rows named by
+        ``noise``) or ``{port: level or FrequencySeries}``.
+    outputs : str or list of str, optional
+        Output ports or blocks, case-insensitive; default None: all.
+    f : array_like or FrequencySeries, optional
+        Frequencies in Hz (≥ 0, finite), or a series whose grid to use (default: the
+        grid of a FrequencySeries in ``noise_psd``, else as :func:`bode`).
+    cross : bool
+        Also return the CPSD of every pair of outputs (default False).
 
     Examples
     --------

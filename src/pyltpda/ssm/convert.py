@@ -23,6 +23,7 @@ from pyltpda.history.registry import operation
 from pyltpda.ssm import _core
 from pyltpda.ssm.blocks import Block, port_list, resolve
 from pyltpda.ssm.model import SSM
+from pyltpda.validation import as_bool, as_float, as_int
 
 __all__ = ["from_model", "to_miir", "to_pzmodel", "to_rational"]
 
@@ -74,6 +75,24 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
     approximant (n extra states; all-pass, phase exact to O((ωτ)^(2n+1))),
     or ``ignore_delay=True`` to drop it; otherwise it is an error.
 
+    Parameters
+    ----------
+    model : PZModel, Rational, ParFrac or MIIR
+        A proper model (no more zeros than poles).
+    inputs : str
+        The input port ``"BLOCK.port"`` (default ``"INPUT.in"``).
+    outputs : str
+        The output port ``"BLOCK.port"`` (default ``"OUTPUT.out"``).
+    states : str, optional
+        Name of the state block (default: the model's name, or ``"STATE"``).
+    ignore_delay : bool
+        Drop the model's delay (default False).
+    pade_order : int, optional
+        Order n (an integer in [1, 20]) of the Padé approximant that replaces a delay;
+        default None: a delay is an error unless ``ignore_delay``.
+    name : str
+        Name of the SSM (default: the model's name).
+
     Examples
     --------
     >>> import numpy as np, pyltpda as lt
@@ -88,6 +107,9 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
     from pyltpda.filters.miir import MIIR
     from pyltpda.models.base import TransferModel
 
+    ignore_delay = as_bool(ignore_delay, "ignore_delay", opname="SSM.from_model")
+    if pade_order is not None:
+        pade_order = as_int(pade_order, "pade_order", minimum=1, maximum=20, opname="SSM.from_model")
     if isinstance(model, MIIR):
         z, p, k = model.zpk()
         timestep = 1.0 / model.fs
@@ -195,14 +217,25 @@ def _conj_clean(r: np.ndarray) -> np.ndarray:
 
 
 def _check_tol(tol: float) -> float:
-    if not np.isfinite(tol) or tol < 0:
-        raise ParameterError(f"tol={tol!r} must be a non-negative number")
-    return float(tol)
+    return as_float(tol, "tol", minimum=0)
 
 
 @operation("ssm_to_pzmodel", category="ssm", methods=(SSM,), method_name="to_pzmodel")
 def to_pzmodel(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
     """The transfer function of one input → output path of a continuous model, as a PZModel.
+
+    Parameters
+    ----------
+    model : SSM
+        A continuous model.
+    inputs : str, optional
+        The input port (``"BLOCK.port"``, or a block with one port), case-insensitive;
+        default None: the model's only input.
+    outputs : str, optional
+        The output port, as ``inputs``; default None: the model's only output.
+    tol : float
+        Poles and zeros closer than ``tol`` (relative to their magnitude; ≥ 0, finite)
+        cancel (default 1e-8).
 
     Examples
     --------
@@ -223,6 +256,19 @@ def to_pzmodel(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: floa
 def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
     """The transfer function of one input → output path of a continuous model, as a Rational.
 
+    Parameters
+    ----------
+    model : SSM
+        A continuous model.
+    inputs : str, optional
+        The input port (``"BLOCK.port"``, or a block with one port), case-insensitive;
+        default None: the model's only input.
+    outputs : str, optional
+        The output port, as ``inputs``; default None: the model's only output.
+    tol : float
+        Poles and zeros closer than ``tol`` (relative to their magnitude; ≥ 0, finite)
+        cancel (default 1e-8).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -241,6 +287,19 @@ def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: flo
 @operation("ssm_to_miir", category="ssm", methods=(SSM,), method_name="to_miir")
 def to_miir(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
     """One input → output path of a discrete model as an MIIR filter (second-order sections).
+
+    Parameters
+    ----------
+    model : SSM
+        A discrete model.
+    inputs : str, optional
+        The input port (``"BLOCK.port"``, or a block with one port), case-insensitive;
+        default None: the model's only input.
+    outputs : str, optional
+        The output port, as ``inputs``; default None: the model's only output.
+    tol : float
+        Poles and zeros closer than ``tol`` (relative to their magnitude; ≥ 0, finite)
+        cancel (default 1e-8).
 
     Examples
     --------

@@ -24,7 +24,7 @@ from pyltpda.ssm.builtin import (
     variant_recipe,
 )
 from pyltpda.ssm.model import SSM, compose, recipe_parameters, replay
-from pyltpda.validation import in_units
+from pyltpda.validation import as_float, in_units
 
 __all__ = ["append", "assemble", "ssm_model", "ssm_models"]
 
@@ -82,7 +82,28 @@ def ssm_from_matrices(A: Any = None, B: Any = None, C: Any = None, D: Any = None
 def _ssm_op(A: Any = None, B: Any = None, C: Any = None, D: Any = None, *,
             timestep: float = 0.0, inputs: Any = None, states: Any = None, outputs: Any = None,
             parameters: Any = None, name: str = "", description: str = "") -> SSM:
-    """Make a state-space model from matrices and blocks (see :class:`pyltpda.SSM`)."""
+    """Make a state-space model from matrices and blocks (see :class:`pyltpda.SSM`).
+
+    Parameters
+    ----------
+    A, B, C, D : array_like, optional
+        The state (n×n), input (n×m), output (p×n) and feed-through (p×m) matrices,
+        real and finite; missing ones are zero, with sizes taken from the others or
+        from the blocks.
+    timestep : float
+        0 (default) for a continuous model, else the sampling interval in seconds
+        (> 0, finite).
+    inputs, states, outputs : sequence of Block, optional
+        The block structure, whose port counts must match the matrices; by default one
+        block ``"INPUT"`` (ports ``u1…``), ``"STATE"`` (``x1…``), ``"OUTPUT"``
+        (``y1…``).  Block names are unique within a kind.
+    parameters : dict, optional
+        ``{name: value}`` or ``{name: (value, units, description)}``: documentation of
+        the values the matrices were made from (``set_parameters`` needs a builder
+        model).
+    name, description : str
+        Free text kept with the model (default ``""``).
+    """
     sa, sb, sc, sd = (_shape_of(x) for x in (A, B, C, D))
     n = sa[0] if sa else (sb[0] if sb else (sc[1] if sc else None))
     m = sb[1] if sb else (sd[1] if sd else None)
@@ -182,6 +203,15 @@ def set_parameters(model: SSM, **values: float) -> SSM:
     of that name is rebuilt with the new value.  For many evaluations
     without history (fitting) use :meth:`SSM.matrices`.
 
+    Parameters
+    ----------
+    model : SSM
+        A model made by :func:`ssm_model` builders (possibly assembled, selected,
+        discretised, ...).
+    **values : float
+        New parameter values by name (case as the builder declares them), finite
+        numbers or Quantities in the parameter's units.
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -238,6 +268,16 @@ def assemble(*models: SSM, connect: Any = None, name: str = "") -> SSM:
     explicit connections ``[("CTRL.u", "PLANT.f"), ...]`` (output, input);
     whole blocks may be given.  All models must have the same timestep.
 
+    Parameters
+    ----------
+    *models : SSM
+        The models, at least one, with distinct state block names.
+    connect : list of (str, str), optional
+        Explicit connections ``(output, input)`` of ports or whole blocks, added to
+        those made by name; default None.
+    name : str
+        Name of the result (default: made from the models' names).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -262,6 +302,13 @@ def assemble(*models: SSM, connect: Any = None, name: str = "") -> SSM:
 def append(*models: SSM, name: str = "") -> SSM:
     """Models side by side, nothing connected (block-diagonal); block names must differ.
 
+    Parameters
+    ----------
+    *models : SSM
+        The models, at least one, all with the same timestep.
+    name : str
+        Name of the result (default: made from the models' names).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -283,6 +330,14 @@ def series(model: SSM, other: SSM) -> SSM:
 
     Port counts and units must match; the result has the inputs of ``model``
     and the outputs of ``other`` (for connections by name use :func:`assemble`).
+
+    Parameters
+    ----------
+    model : SSM
+        The first model.
+    other : SSM
+        The second model, with as many inputs as ``model`` has outputs (same units)
+        and the same timestep.
     """
     for x, what in ((model, "model"), (other, "other")):
         if not isinstance(x, SSM):
@@ -294,7 +349,13 @@ def series(model: SSM, other: SSM) -> SSM:
 
 @operation("ssm_parallel", category="ssm", methods=(SSM,), method_name="parallel")
 def parallel(model: SSM, other: SSM) -> SSM:
-    """The sum of two models with the same inputs and outputs (matched by position)."""
+    """The sum of two models with the same inputs and outputs (matched by position).
+
+    Parameters
+    ----------
+    model, other : SSM
+        Models with the same numbers and units of inputs and outputs and the same
+        timestep."""
     for x, what in ((model, "model"), (other, "other")):
         if not isinstance(x, SSM):
             raise ParameterTypeError(f"parallel: {what} is a {type(x).__name__}, not an SSM")
@@ -318,6 +379,18 @@ def select(model: SSM, inputs: Any = None, outputs: Any = None, states: Any = No
     blocks, in block order.  Dropping states truncates the model (their
     coupling is removed); use :meth:`minreal` to drop only states that do not
     matter.
+
+    Parameters
+    ----------
+    model : SSM
+        The model.
+    inputs : str or list of str, optional
+        Input ports (``"BLOCK.port"``) or whole blocks (``"BLOCK"``), case-insensitive;
+        default None: all.
+    outputs : str or list of str, optional
+        Output ports or blocks, case-insensitive; default None: all.
+    states : str or list of str, optional
+        State ports or blocks, case-insensitive; default None: all.
 
     Examples
     --------
@@ -348,6 +421,17 @@ def minreal(model: SSM, *, tol: float = 0.0, method: str = "structural") -> SSM:
     numerically (e.g. two identical subsystems in parallel).  The kept
     coordinates mix the original states and are named ``MINREAL.x1…``.
 
+    Parameters
+    ----------
+    model : SSM
+        The model.
+    tol : float
+        Threshold (≥ 0, finite): coefficients (structural) or singular values
+        (numerical) at or below it count as zero.  Default 0 (for ``"numerical"``:
+        √eps times the matrix scale).
+    method : {"structural", "numerical"}
+        The reduction (see above; default ``"structural"``).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -355,8 +439,7 @@ def minreal(model: SSM, *, tol: float = 0.0, method: str = "structural") -> SSM:
     >>> m.nstates
     0
     """
-    if not np.isfinite(tol) or tol < 0:
-        raise ParameterError(f"tol={tol!r} must be a non-negative number")
+    tol = as_float(tol, "tol", minimum=0, opname="minreal")
     core = _core.minreal(model._core(), float(tol), method)
     recipe, fixed = compose("minreal", [model], tol=float(tol), method=method)
     return SSM._from_core(core, name=model.name, description=model.description, recipe=recipe,
@@ -373,6 +456,17 @@ def discretize(model: SSM, dt: float, *, method: str = "internal", antialias: bo
     ``"zoh"`` (zero-order hold, exact for piecewise-constant inputs),
     ``"foh"`` (first-order hold) or ``"tustin"`` (bilinear).
     ``antialias`` only affects ``"internal"``.
+
+    Parameters
+    ----------
+    model : SSM
+        A continuous model (timestep 0).
+    dt : float or Quantity
+        The time step in seconds, > 0 and finite.
+    method : {"internal", "zoh", "foh", "tustin"}
+        The discretisation (see above; default ``"internal"``).
+    antialias : bool
+        Average the output over the step with ``"internal"`` (default True).
 
     Examples
     --------
