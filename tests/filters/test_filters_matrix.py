@@ -485,7 +485,7 @@ def test_bad_state_and_padlen():
         x.filter(flt, state=[0.0, 0.0, 0.0])
     with pytest.raises(ParameterError, match="must be a numeric array"):
         x.filter(flt, state=["a"] * 4)
-    with pytest.raises(ParameterError, match="padlen=-1 must be >= 0"):
+    with pytest.raises(ParameterError, match="padlen=-1 must be an integer >= 0"):
         x.filtfilt(flt, padlen=-1)
 
 

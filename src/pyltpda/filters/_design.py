@@ -65,8 +65,12 @@ def iir_design(order: int, fc: Any, fs: float, btype: str, ftype: str, ripple: f
         raise ParameterError(f"type={ftype!r} must be one of {sorted(set(IIR_TYPES.values()))}"
                              f"{did_you_mean(str(ftype), IIR_TYPES)}")
     # checked whatever the type, so that a mistyped value is never silently unused
-    ripple = as_float(ripple, "ripple", minimum=0, low="exclusive")
-    attenuation = as_float(attenuation, "attenuation", minimum=0, low="exclusive")
+    ripple = as_float(ripple, "ripple", finite=False)
+    attenuation = as_float(attenuation, "attenuation", finite=False)
+    if not (np.isfinite(ripple) and ripple > 0):
+        raise ParameterError(f"ripple={ripple!r} (dB) must be > 0")
+    if not (np.isfinite(attenuation) and attenuation > 0):
+        raise ParameterError(f"attenuation={attenuation!r} (dB) must be > 0")
     kw: dict[str, Any] = {}
     if ft in ("cheby1", "ellip"):
         kw["rp"] = float(ripple)

@@ -443,7 +443,7 @@ def from_model(model: Any, *, fs: float, prewarp: float | None = None, method: s
     True
     """
     if prewarp is not None:
-        prewarp = as_float(prewarp, "prewarp", minimum=0, low="exclusive", opname="MIIR.from_model")
+        prewarp = as_float(prewarp, "prewarp", finite=False, opname="MIIR.from_model")  # range: below
     if fmax is not None:
         fmax = as_float(fmax, "fmax", minimum=0, low="exclusive", opname="MIIR.from_model")
     ignore_delay = as_bool(ignore_delay, "ignore_delay", opname="MIIR.from_model")
