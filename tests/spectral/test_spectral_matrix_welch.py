@@ -116,7 +116,8 @@ def test_tfe_and_cohere_against_scipy(pair, name, order):
     _, coh = ss.coherence(x.y, y.y, **common)
     np.testing.assert_allclose(c.y, coh, rtol=1e-10, atol=1e-13)
     cc = x.cohere(y, type="C", **kw)
-    np.testing.assert_allclose(cc.y, pxy / np.sqrt(pxx * pyy), rtol=1e-10, atol=1e-13)
+    # (the same DC cancellation: |C| <= 1 is the scale; seen 2e-12 at DC for order=2, Hanning)
+    np.testing.assert_allclose(cc.y, pxy / np.sqrt(pxx * pyy), rtol=1e-10, atol=1e-10 * np.abs(cc.y).max())
     # tfe(x, y) · tfe(y, x) = γ², and coherence is symmetric
     np.testing.assert_allclose(t.y * y.tfe(x, **kw).y, c.y, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(y.cohere(x, **kw).y, c.y, rtol=1e-10, atol=1e-13)
