@@ -21,7 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from pyltpda.errors import InvalidObjectError, ParameterError, UnitsError
+from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeError, UnitsError
 from pyltpda.ssm.blocks import (
     Block,
     Parameter,
@@ -98,6 +98,8 @@ def make_core(A: object, B: object, C: object, D: object, *, timestep: float,
               params: Mapping[str, Parameter] | None = None) -> Core:
     """Validate shapes, finiteness and the timestep and build a :class:`Core`."""
     n, m, p = block_sizes(states), block_sizes(inputs), block_sizes(outputs)
+    if isinstance(timestep, bool | np.bool_):
+        raise ParameterTypeError(f"timestep={timestep!r} must be a number (0 for continuous), not a bool")
     try:
         dt = float(timestep)
     except (TypeError, ValueError):
@@ -405,9 +407,9 @@ def _port_at(blocks: Sequence[Block], index: int):
 
 def select(core: Core, inputs: object = None, outputs: object = None, states: object = None) -> Core:
     """Keep only the named input/output/state ports or blocks (block order is kept)."""
-    ki = sorted(resolve(inputs, core.inputs, "input"))
-    ko = sorted(resolve(outputs, core.outputs, "output"))
-    ks = sorted(resolve(states, core.states, "state"))
+    ki = sorted(resolve(inputs, core.inputs, "input", "inputs"))
+    ko = sorted(resolve(outputs, core.outputs, "output", "outputs"))
+    ks = sorted(resolve(states, core.states, "state", "states"))
     A = core.A[np.ix_(ks, ks)]
     B = core.B[np.ix_(ks, ki)]
     C = core.C[np.ix_(ko, ks)]

@@ -22,9 +22,9 @@ from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries, as_time
 from pyltpda.ssm import _freqresp, _linalg, _simkernel
 from pyltpda.ssm.blocks import Block, port_list, resolve
-from pyltpda.ssm.model import SSM
+from pyltpda.ssm.model import SSM, as_ssm
 from pyltpda.units import DIMENSIONLESS, display_unit
-from pyltpda.validation import as_float, as_int, check_size, in_units
+from pyltpda.validation import as_bool, as_float, as_float_array, as_int, check_size
 
 __all__ = ["bode", "psd", "simulate"]
 
@@ -32,8 +32,8 @@ _FS_TOLERANCE = 1e-9
 _MAX_SAMPLES = 2**34
 
 
-def _single_port(name: str, blocks: Sequence[Block], kind: str) -> int:
-    idx = resolve(name, blocks, kind)
+def _single_port(name: str, blocks: Sequence[Block], kind: str, param: str | None = None) -> int:
+    idx = resolve(name, blocks, kind, param)
     if len(idx) != 1:
         raise ParameterError(f"{kind} {name!r} is a block of {len(idx)} ports; name one port "
                              f"'BLOCK.port' for each series")
@@ -95,7 +95,10 @@ def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any
                 idx.append(i)
                 levels.append(level)
         return idx, np.diag(levels), kind
-    idx = resolve(list(noise) if not isinstance(noise, str) else noise, model.inputs, "noise input")
+    if matrix_arg is None:
+        raise ParameterTypeError(f"noise={noise!r} must be a dict {{'BLOCK.port': variance}}, or the list "
+                                 "of ports naming the rows of noise_cov / noise_psd")
+    idx = resolve(noise, model.inputs, "noise input", "noise")
     M = np.asarray(matrix_arg, dtype=np.float64)
     if M.ndim == 1 and M.size == len(idx):
         M = np.diag(M)
@@ -184,6 +187,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
     >>> y.yunits, round(float(y.y[-1]), 6)
     (Unit("m"), 1.0)
     """
+    as_ssm(model, "simulate")
     if not model.is_discrete:
         raise ParameterError("simulate: the model is continuous (timestep 0); discretise it "
                              "first, e.g. model.discretize(dt)")
@@ -200,7 +204,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         for key, ts in inputs.items():
             if not isinstance(ts, TimeSeries):
                 raise ParameterTypeError(f"inputs[{key!r}] is a {type(ts).__name__}, not a TimeSeries")
-            i = _single_port(key, model.inputs, "input")
+            i = _single_port(key, model.inputs, "input", "inputs")
             if i in used:
                 raise ParameterError(f"input {key!r} is given twice (also as {used[i]!r})")
             used[i] = key
@@ -258,7 +262,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         if not isinstance(constants, Mapping):
             raise ParameterTypeError("constants must be a dict {'BLOCK.port': value}")
         for key, value in constants.items():
-            for i in resolve(key, model.inputs, "input"):
+            for i in resolve(key, model.inputs, "input", "constants"):
                 if i in used:
                     raise ParameterError(f"input {key!r} is given twice (also as {used[i]!r})")
                 used[i] = key
@@ -271,7 +275,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         coloured = {k: v for k, v in noise_psd.items() if is_coloured(v)}
         if coloured:
             noise_psd = {k: v for k, v in noise_psd.items() if k not in coloured} or None
-            cidx = {k: _single_port(k, model.inputs, "noise input") for k in coloured}
+            cidx = {k: _single_port(k, model.inputs, "noise_psd input") for k in coloured}
             for key, i in cidx.items():
                 if i in used:
                     raise ParameterError(f"noise input {key!r} is given twice (also as {used[i]!r})")
@@ -302,18 +306,18 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
         else:
             U[:, cols] = w @ L.T
 
-    out_idx = resolve(outputs, model.outputs, "output")
-    state_idx = resolve(states, model.states, "state") if states is not None else []
+    out_idx = resolve(outputs, model.outputs, "output", "outputs")
+    state_idx = resolve(states, model.states, "state", "states") if states is not None else []
     n = model.nstates
     if x0 is None:
         x = np.zeros(n)
     elif isinstance(x0, Mapping):
         x = np.zeros(n)
         for key, value in x0.items():
-            for i in resolve(key, model.states, "state"):
+            for i in resolve(key, model.states, "state", "x0"):
                 x[i] = _as_float(value, port_list(model.states)[i].units, f"x0[{key!r}]")
     else:
-        x = np.asarray(x0, dtype=np.float64).reshape(-1)
+        x = as_float_array(x0, "x0", ndim=None, finite=False, opname="simulate").reshape(-1)
         if x.size != n:
             raise ParameterError(f"x0 has {x.size} values but the model has {n} states")
         if not np.all(np.isfinite(x)):
@@ -371,7 +375,7 @@ def _freqs(model: SSM, f: Any) -> np.ndarray:
         return np.logspace(np.log10(lo), np.log10(hi), 1000)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(in_units(f, "f", u.Hz), dtype=np.float64).reshape(-1)
+    arr = as_float_array(f, "f", unit=u.Hz, ndim=None, finite=False).reshape(-1)
     if arr.size == 0:
         raise ParameterError("f is empty")
     if not np.all(np.isfinite(arr)) or np.any(arr < 0):
@@ -423,8 +427,9 @@ def bode(model: SSM, inputs: Any = None, outputs: Any = None, f: Any = None) -> 
     >>> np.abs(r.y).round(12), r.yunits
     (array([1., 1.]), Unit("m / N"))
     """
-    in_idx = resolve(inputs, model.inputs, "input")
-    out_idx = resolve(outputs, model.outputs, "output")
+    as_ssm(model, "bode")
+    in_idx = resolve(inputs, model.inputs, "input", "inputs")
+    out_idx = resolve(outputs, model.outputs, "output", "outputs")
     freqs = _freqs(model, f)
     H = _response(model, in_idx, out_idx, freqs)
     iports, oports = port_list(model.inputs), port_list(model.outputs)
@@ -481,6 +486,8 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
     >>> s["HARMONIC_OSC_1D.position"].y, s["HARMONIC_OSC_1D.position"].yunits
     (array([4., 4.]), Unit("m2 / Hz"))
     """
+    as_ssm(model, "psd")
+    cross = as_bool(cross, "cross", opname="psd")
     colored: dict[str, Any] = {}
     spectral = (FrequencySeries, TransferObject)
     if isinstance(noise_psd, Mapping) and any(isinstance(v, spectral) for v in noise_psd.values()):
@@ -499,7 +506,7 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
         S = 2.0 * matrix * model.timestep
     else:
         S = matrix
-    out_idx = resolve(outputs, model.outputs, "output")
+    out_idx = resolve(outputs, model.outputs, "output", "outputs")
     freqs = _freqs(model, f)
     H = _response(model, nidx, out_idx, freqs)
     if colored:
@@ -513,7 +520,7 @@ def psd(model: SSM, noise: Any = None, *, noise_cov: Any = None, noise_psd: Any 
                                                 yunits=series_unit(series.units, psd=False) ** 2 / u.Hz)
             if series.f.shape != freqs.shape or not np.allclose(series.f, freqs, rtol=1e-12, atol=0):
                 raise XAxisError(f"noise_psd[{key!r}] is given on another frequency grid than f")
-            for i in resolve(key, model.inputs, "noise input"):
+            for i in resolve(key, model.inputs, "noise_psd input"):
                 unit = ports[i].units ** 2 / u.Hz
                 try:
                     scale = series.yunits.to(unit) if series.yunits != DIMENSIONLESS else 1.0

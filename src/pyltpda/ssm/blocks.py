@@ -162,18 +162,31 @@ def as_block(value: Any) -> Block:
 
 
 def as_blocks(values: Any, kind: str) -> tuple[Block, ...]:
-    """Blocks of one kind (inputs, states or outputs) with unique names."""
+    """Blocks of one kind (inputs, states or outputs) with unique names.
+
+    Errors name the parameter (``inputs``, ``states`` or ``outputs``) and,
+    for one bad block, its position.
+    """
+    param = f"{kind}s"
     if values is None:
         return ()
     if isinstance(values, Block | Mapping):
         values = [values]
-    blocks = tuple(as_block(v) for v in values)
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise ParameterTypeError(f"{param}={values!r} must be a list of Blocks, e.g. "
+                                 f"[lt.Block('NAME', ['port1', 'port2'])]")
+    blocks = []
+    for i, v in enumerate(values):
+        try:
+            blocks.append(as_block(v))
+        except ParameterError as exc:  # and ParameterTypeError: the same class, the position added
+            raise type(exc)(f"{param}[{i}]: {exc}") from None
     names: set[str] = set()
     for b in blocks:
         if b.name in names:
-            raise ParameterError(f"duplicate {kind} block name {b.name!r}")
+            raise ParameterError(f"{param}: duplicate {kind} block name {b.name!r}")
         names.add(b.name)
-    return blocks
+    return tuple(blocks)
 
 
 def blocks_json(blocks: Sequence[Block]) -> list[dict[str, Any]]:
@@ -196,19 +209,25 @@ def port_list(blocks: Sequence[Block]) -> list[Port]:
     return [p for b in blocks for p in b.ports]
 
 
-def resolve(names: Any, blocks: Sequence[Block], kind: str) -> list[int]:
+def resolve(names: Any, blocks: Sequence[Block], kind: str, param: str | None = None) -> list[int]:
     """Indices (into the flattened port list) of ``names``: ``"BLOCK.port"`` or ``"BLOCK"``.
 
     ``names`` may be one string or a sequence; ``None`` means every port.
     Matching is case-insensitive; an unknown name raises
     :class:`~pyltpda.errors.ParameterError` listing the closest names.
-    Order follows ``names``; duplicates are an error.
+    Order follows ``names``; duplicates are an error.  ``param`` is the
+    parameter the names were given as (e.g. ``"outputs"``): the errors start
+    with it.
     """
+    where = f"{param}: " if param else ""
     nports = block_sizes(blocks)
     if names is None:
         return list(range(nports))
     if isinstance(names, str):
         names = [names]
+    elif not isinstance(names, Iterable) or isinstance(names, bytes | Mapping):
+        raise ParameterTypeError(f"{param or kind + ' names'}={names!r} must name {kind} ports: "
+                                 "'BLOCK.port', a whole block 'BLOCK', or a list of them")
     index: dict[str, list[int]] = {}
     offset = 0
     for b in blocks:
@@ -219,7 +238,8 @@ def resolve(names: Any, blocks: Sequence[Block], kind: str) -> list[int]:
     out: list[int] = []
     for name in names:
         if not isinstance(name, str):
-            raise ParameterTypeError(f"{kind} name {name!r} must be a string 'BLOCK.port' or 'BLOCK'")
+            raise ParameterTypeError(f"{where}{kind} name {name!r} must be a string 'BLOCK.port' or "
+                                     "'BLOCK'")
         idx = index.get(name.strip().lower())
         if idx is None:
             candidates = [b.name for b in blocks] + addresses(blocks)
@@ -230,10 +250,10 @@ def resolve(names: Any, blocks: Sequence[Block], kind: str) -> list[int]:
                                                                          n=5, cutoff=0.3)]
             hint = f"; closest: {', '.join(close)}" if close else ""
             listing = ", ".join(candidates[:40]) + (" ..." if len(candidates) > 40 else "")
-            raise ParameterError(f"unknown {kind} {name!r}{hint} (available: {listing or 'none'})")
+            raise ParameterError(f"{where}unknown {kind} {name!r}{hint} (available: {listing or 'none'})")
         for i in idx:
             if i in out:
-                raise ParameterError(f"{kind} {name!r} is given twice")
+                raise ParameterError(f"{where}{kind} {name!r} is given twice")
             out.append(i)
     return out
 

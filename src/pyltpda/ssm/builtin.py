@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from pyltpda.errors import ParameterError
+from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.ssm import _core
 from pyltpda.ssm.blocks import Block, Parameter, addresses, as_blocks, as_parameters
 from pyltpda.units import format_unit
@@ -163,7 +163,7 @@ def _variant_info(spec: ModelSpec) -> dict[str, Any]:
 
 def get_model_spec(name: str) -> ModelSpec:
     if not isinstance(name, str):
-        raise ParameterError(f"model name {name!r} must be a string")
+        raise ParameterTypeError(f"name={name!r}: the model name must be a string")
     spec = _MODELS.get(name.upper())
     if spec is None:
         import difflib
@@ -171,7 +171,7 @@ def get_model_spec(name: str) -> ModelSpec:
         shown = [k for k, v in _MODELS.items() if not v.hidden]
         close = difflib.get_close_matches(name.upper(), shown, n=3, cutoff=0.3)
         hint = f"; closest: {', '.join(close)}" if close else ""
-        raise ParameterError(f"unknown ssm model {name!r}{hint} (known: {', '.join(sorted(shown))})")
+        raise ParameterError(f"name={name!r}: unknown ssm model{hint} (known: {', '.join(sorted(shown))})")
     return spec
 
 

@@ -22,8 +22,8 @@ from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.history.registry import operation
 from pyltpda.ssm import _core
 from pyltpda.ssm.blocks import Block, port_list, resolve
-from pyltpda.ssm.model import SSM
-from pyltpda.validation import as_bool, as_float, as_int
+from pyltpda.ssm.model import SSM, as_ssm
+from pyltpda.validation import as_bool, as_float, as_int, as_str
 
 __all__ = ["from_model", "to_miir", "to_pzmodel", "to_rational"]
 
@@ -124,11 +124,17 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
                                  "Padé approximant or ignore_delay=True")
         timestep = 0.0
     else:
-        raise ParameterTypeError(f"from_model: a {type(model).__name__} is not a PZModel, Rational, "
-                                 "ParFrac or MIIR")
+        raise ParameterTypeError(f"from_model: model= is a {type(model).__name__}, not a PZModel, "
+                                 "Rational, ParFrac or MIIR")
     if len(z) > len(p):
         raise ParameterError(f"the model has {len(z)} zeros and {len(p)} poles: an improper transfer "
                              "function has no state-space realisation")
+    if states is not None:
+        as_str(states, "states", opname="SSM.from_model")
+        try:
+            Block(states)
+        except ParameterError as exc:
+            raise ParameterError(f"SSM.from_model: states={states!r} must be a block name: {exc}") from None
     ib, ip = _split_address(inputs, "inputs")
     ob, op = _split_address(outputs, "outputs")
     if timestep and len(p) == 0:
@@ -148,15 +154,16 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
     return SSM._from_core(core, name=name or model.name, description=model.description)
 
 
-def _path_zpk(model: SSM, inputs: Any, outputs: Any, tol: float, *, discrete: bool = False
+def _path_zpk(model: SSM, inputs: Any, outputs: Any, tol: float, what: str, *, discrete: bool = False
               ) -> tuple[np.ndarray, np.ndarray, float, Any, Any]:
+    as_ssm(model, what)
     if not discrete and not model.is_continuous:
         raise ParameterError("to_pzmodel/to_rational need a continuous model (timestep 0); this one "
                              f"is discrete (timestep={model.timestep!r} s): use to_miir")
     if discrete and not model.is_discrete:
         raise ParameterError("to_miir needs a discrete model: discretize it first")
-    i_idx = resolve(inputs, model.inputs, "input")
-    o_idx = resolve(outputs, model.outputs, "output")
+    i_idx = resolve(inputs, model.inputs, "input", "inputs")
+    o_idx = resolve(outputs, model.outputs, "output", "outputs")
     if len(i_idx) != 1 or len(o_idx) != 1:
         raise ParameterError(f"name one input and one output port (got {len(i_idx)} inputs, "
                              f"{len(o_idx)} outputs)")
@@ -247,7 +254,7 @@ def to_pzmodel(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: floa
     from pyltpda.models import _tf
     from pyltpda.models.pzmodel import PZModel
 
-    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol))
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), "to_pzmodel")
     return PZModel._build(gain=_tf.k_to_gain(k, p, z), poles_s=p, zeros_s=z, delay=0.0, iunits=iu,
                           ounits=ou, name=model.name)
 
@@ -279,7 +286,7 @@ def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: flo
     from pyltpda.models import _tf
     from pyltpda.models.rational import Rational
 
-    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol))
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), "to_rational")
     num, den = _tf.zpk_to_rational(z, p, k)
     return Rational._build(num=num, den=den, delay=0.0, iunits=iu, ounits=ou, name=model.name)
 
@@ -312,7 +319,7 @@ def to_miir(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float =
     """
     from pyltpda.filters.miir import MIIR
 
-    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), discrete=True)
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), "to_miir", discrete=True)
     d = len(p) - len(z)  # relative degree: H(z) = k Π(z − z_i)/Π(z − p_i) has d samples of delay
     if len(p) == 0:
         sos = np.array([[k, 0.0, 0.0, 1.0, 0.0, 0.0]])

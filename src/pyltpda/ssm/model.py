@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from pyltpda._methods import SSMMethods
-from pyltpda.errors import InvalidObjectError, ParameterError
+from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeError
 from pyltpda.objects.base import LTPDAObject, as_subclass
 from pyltpda.ssm import _core
 from pyltpda.ssm._core import Core
@@ -48,6 +48,13 @@ __all__ = ["SSM"]
 #   {"op": "select", "model": r, "inputs": .., "outputs": .., "states": ..}
 #   {"op": "discretize", "model": r, "dt": .., "method": .., "antialias": ..}
 #   {"op": "minreal", "model": r, "tol": ..}
+
+
+def as_ssm(value: Any, opname: str, name: str = "model") -> SSM:
+    """``value`` if it is an :class:`SSM`, else a ParameterTypeError naming ``name``."""
+    if not isinstance(value, SSM):
+        raise ParameterTypeError(f"{opname}: {name}= needs an SSM, got {type(value).__name__}")
+    return value
 
 
 def _has_builder(recipe: Any) -> bool:

@@ -23,8 +23,8 @@ from pyltpda.ssm.builtin import (
     ssm_model_specs,
     variant_recipe,
 )
-from pyltpda.ssm.model import SSM, compose, recipe_parameters, replay
-from pyltpda.validation import as_float, in_units
+from pyltpda.ssm.model import SSM, as_ssm, compose, recipe_parameters, replay
+from pyltpda.validation import as_bool, as_float, as_int, in_units
 
 __all__ = ["append", "assemble", "ssm_model", "ssm_models"]
 
@@ -162,6 +162,10 @@ def ssm_model(name: str = DEFAULT_SSM_MODEL, *, dim: int | None = None, continuo
     >>> lt.ssm_model("SMD").poles().round(4)
     array([-0.1+0.1732j, -0.1-0.1732j])
     """
+    if dim is not None:
+        dim = as_int(dim, "dim", minimum=1, opname="ssm_model")
+    if continuous is not None:
+        continuous = as_bool(continuous, "continuous", opname="ssm_model")
     spec = get_model_spec(name)
     if spec.variants is None and dim is None and continuous is None and version is None:
         core = build_core(spec.name, params)
@@ -220,6 +224,7 @@ def set_parameters(model: SSM, **values: float) -> SSM:
     array([[ 0. ,  1. ],
            [-2. , -0.5]])
     """
+    as_ssm(model, "set_parameters")
     core = model._reevaluate(values)
     recipe = model._set_recipe_values({k: float(v) for k, v in values.items()})
     return SSM._from_core(core, name=model.name, description=model.description, recipe=recipe,
@@ -234,7 +239,7 @@ def _models(models: Any, what: str) -> list[SSM]:
         out = list(out[0])
     for i, m in enumerate(out):
         if not isinstance(m, SSM):
-            raise ParameterTypeError(f"{what}: argument {i} is a {type(m).__name__}, not an SSM")
+            raise ParameterTypeError(f"{what}: models[{i}] is a {type(m).__name__}, not an SSM")
     if not out:
         raise ParameterError(f"{what}: give at least one model")
     return out
@@ -245,10 +250,12 @@ def _connect_arg(connect: Any) -> list[list[str]] | None:
         return None
     if isinstance(connect, tuple) and len(connect) == 2 and all(isinstance(c, str) for c in connect):
         connect = [connect]
+    if isinstance(connect, str) or not isinstance(connect, list | tuple):
+        raise ParameterTypeError(f"connect={connect!r} must be a list of pairs ('OUT.port', 'IN.port')")
     out = []
     for pair in connect:
         if not isinstance(pair, list | tuple) or len(pair) != 2 or not all(isinstance(c, str) for c in pair):
-            raise ParameterError(f"connect entry {pair!r} must be a pair ('OUT.port', 'IN.port')")
+            raise ParameterError(f"connect: entry {pair!r} must be a pair ('OUT.port', 'IN.port')")
         out.append([pair[0], pair[1]])
     return out
 
@@ -365,8 +372,8 @@ def parallel(model: SSM, other: SSM) -> SSM:
 
 
 def _names_arg(value: Any) -> Any:
-    if value is None or isinstance(value, str):
-        return value
+    if value is None or isinstance(value, str) or not isinstance(value, list | tuple):
+        return value  # resolve() refuses what is not a name or a list of names
     return [str(v) if isinstance(v, str) else v for v in value]
 
 
@@ -399,6 +406,7 @@ def select(model: SSM, inputs: Any = None, outputs: Any = None, states: Any = No
     >>> m.input_names
     ('COMMAND.Force',)
     """
+    as_ssm(model, "select")
     core = _core.select(model._core(), _names_arg(inputs), _names_arg(outputs), _names_arg(states))
     recipe, fixed = compose("select", [model], inputs=_names_arg(inputs), outputs=_names_arg(outputs),
                             states=_names_arg(states))
@@ -439,6 +447,7 @@ def minreal(model: SSM, *, tol: float = 0.0, method: str = "structural") -> SSM:
     >>> m.nstates
     0
     """
+    as_ssm(model, "minreal")
     tol = as_float(tol, "tol", minimum=0, opname="minreal")
     core = _core.minreal(model._core(), float(tol), method)
     recipe, fixed = compose("minreal", [model], tol=float(tol), method=method)
@@ -475,6 +484,8 @@ def discretize(model: SSM, dt: float, *, method: str = "internal", antialias: bo
     >>> d.timestep, d.fs
     (0.1, 10.0)
     """
+    as_ssm(model, "discretize")
+    antialias = as_bool(antialias, "antialias", opname="discretize")
     dt = in_units(dt, "dt", u.s)
     core = _core.discretize_core(model._core(), dt, method, antialias)
     recipe, fixed = compose("discretize", [model], dt=float(dt), method=method,
