@@ -328,9 +328,8 @@ def dg_asd(a12: TimeSeries, *, nsigma: float = 1.0, fmax: float | None = None, b
     y = np.asarray(a12.y, dtype=float)
     n = y.size
     fs = float(a12.fs)
-    top = fs / 2 if fmax is None else float(fmax)
-    if not (np.isfinite(top) and 0 < top <= fs / 2):
-        raise ParameterError(f"dg_asd: fmax={fmax!r} must be in (0, {fs / 2!r}] Hz")
+    top = fs / 2 if fmax is None else as_float(fmax, "fmax", minimum=0.0, maximum=fs / 2, low="exclusive",
+                                               unit="Hz", opname="dg_asd")
     if n < 8 * bins:
         raise ParameterError(f"dg_asd: {n} samples are too few (need {8 * bins})")
     from pyltpda.spectral.windows import Window

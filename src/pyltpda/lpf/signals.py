@@ -11,7 +11,7 @@ from pyltpda.errors import ParameterError
 from pyltpda.history.registry import operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries, as_time
-from pyltpda.validation import as_float, check_size, in_units, one_of
+from pyltpda.validation import as_bool, as_float, as_float_array, check_size, one_of
 
 __all__ = ["INJECTION_AMPLITUDES", "injection", "requirement"]
 
@@ -91,7 +91,7 @@ def _freq_arg(f: Any) -> np.ndarray:
         return np.logspace(-4, 0, 200)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(in_units(f, "f", u.Hz), dtype=float).reshape(-1)
+    arr = as_float_array(f, "f", unit=u.Hz, ndim=None, finite=False, opname="requirement").reshape(-1)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0) or np.any(np.diff(arr) <= 0):
         raise ParameterError("requirement: f must be positive, increasing frequencies in Hz")
     return arr
@@ -128,6 +128,7 @@ def requirement(which: str = "LPF", f: Any = None, *, differential: bool = True)
     6e-14
     """
     arr = _freq_arg(f)
+    differential = as_bool(differential, "differential", opname="requirement")
     key = one_of(which, "which", ("LPF", "LISA"), opname="requirement")
     if key == "LPF":
         y = 3e-14 * (1 + (arr / 3e-3) ** 2)

@@ -30,7 +30,7 @@ from pyltpda.lpf import blocks as _b
 from pyltpda.lpf._params import PARAMETERS
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.ssm.blocks import port_list, resolve
-from pyltpda.validation import in_units, one_of
+from pyltpda.validation import as_float_array, one_of
 
 __all__ = ["TFModel", "tf_bode", "tf_model"]
 
@@ -267,7 +267,7 @@ def _freqs(f: Any) -> np.ndarray:
         return np.logspace(-5, 0, 500)
     if isinstance(f, FrequencySeries):
         f = f.f
-    arr = np.asarray(in_units(f, "f", u.Hz), dtype=np.float64).reshape(-1)
+    arr = as_float_array(f, "f", unit=u.Hz, ndim=None, finite=False).reshape(-1)
     if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ParameterError("f must be finite, positive frequencies in Hz (the drag-free "
                              "controller has an integrator: no response at f = 0)")
@@ -310,8 +310,8 @@ def tf_bode(inputs: Any = None, outputs: Any = None, f: Any = None, *, form: str
     model = _structure()
     values = _check_params(params)
     freqs = _freqs(f)
-    in_idx = resolve(inputs, model.inputs, "input")
-    out_idx = resolve(outputs, model.outputs, "output")
+    in_idx = resolve(inputs, model.inputs, "input", "inputs")
+    out_idx = resolve(outputs, model.outputs, "output", "outputs")
     H, ins, outs = response(freqs, values, form=form, delay=delay)
     iports, oports = port_list(model.inputs), port_list(model.outputs)
     result: dict[str, FrequencySeries] = {}
