@@ -17,7 +17,7 @@ import numpy as np
 from scipy import signal as _signal
 
 from pyltpda._docs import fill_doc
-from pyltpda.errors import InvalidObjectError, ParameterError
+from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeError
 from pyltpda.history.registry import operation
 from pyltpda.objects.base import LTPDAObject, object_types, readonly
 from pyltpda.objects.cdata import CData
@@ -26,7 +26,7 @@ from pyltpda.objects.expression import evaluate
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
-from pyltpda.validation import as_float, as_str, check_size, one_of
+from pyltpda.validation import as_float, as_float_array, as_int, as_str, check_size, one_of
 
 __all__ = ["cdata", "frequencyseries", "timeseries", "xydata"]
 
@@ -86,6 +86,7 @@ def _timeseries_op(y: Any, *, fs: float | None = None, x: Any = None, t0: Any = 
     %(name)s
     %(dy)s
     """
+    toffset = as_float(toffset, "toffset", unit="s", opname="TimeSeries")
     return TimeSeries._build(y, fs=fs, x=x, t0=t0, toffset=toffset, yunits=yunits, name=name,
                              description=description, dy=dy)
 
@@ -137,8 +138,21 @@ def _frequencyseries_op(y: Any, *, f: Any, yunits: Any = "", fs: float | None = 
         Number of averages (integer ≥ 1), one value or one per bin (LPSD).  Default None
         (unknown).
     """
+    if navs is not None:
+        navs = _navs_arg(navs)
     return FrequencySeries._build(y, f=f, yunits=yunits, fs=fs, dy=dy, name=name,
                                   description=description, enbw=enbw, navs=navs)
+
+
+def _navs_arg(navs: Any) -> Any:
+    """``navs`` checked: an integer >= 1, or an array of them (one per bin)."""
+    if isinstance(navs, np.ndarray) and navs.ndim:
+        arr = as_float_array(navs, "navs", ndim=1, minimum=1, opname="FrequencySeries")
+        if np.any(arr != np.floor(arr)):
+            bad = arr[arr != np.floor(arr)][0]
+            raise ParameterError(f"FrequencySeries: navs: every element must be an integer (got {bad!r})")
+        return navs
+    return as_int(navs, "navs", minimum=1, opname="FrequencySeries")
 
 
 def frequencyseries(y: Any, **kw: Any) -> FrequencySeries:
@@ -526,10 +540,21 @@ def from_text_content(content: Any, *, columns: Any = (0, 1), fs: float | None =
     TimeSeries or list of TimeSeries
         One series per value column.
     """
+    op = "from_text"
     raw = np.asarray(content, dtype=np.uint8).tobytes()
-    cols = tuple(int(c) for c in columns)
+    if isinstance(columns, str | bytes) or not isinstance(columns, list | tuple | np.ndarray):
+        raise ParameterTypeError(f"{op}: columns={columns!r} must be a sequence of column numbers, "
+                                 "e.g. (0, 1)")
+    cols = tuple(as_int(c, f"columns[{i}]", minimum=0, opname=op) for i, c in enumerate(columns))
     if not cols:
         raise ParameterError("columns=() must name at least one column")
+    if delimiter is not None:
+        as_str(delimiter, "delimiter", opname=op)
+    if comments is not None and not (isinstance(comments, str) or (
+            isinstance(comments, list | tuple) and all(isinstance(c, str) for c in comments))):
+        raise ParameterTypeError(f"{op}: comments={comments!r} must be a string (or a list of "
+                                 "strings, or None)")
+    skiprows = as_int(skiprows, "skiprows", minimum=0, opname=op)
     try:
         table = np.loadtxt(io.BytesIO(raw), delimiter=delimiter, comments=comments,
                            skiprows=skiprows, usecols=cols, ndmin=2, dtype=np.float64)
@@ -641,6 +666,8 @@ def as_type(obj: Any, *, type_name: str) -> Any:
     if target is None:
         raise ParameterError(f"type_name={type_name!r} is not a pyltpda class defined in this "
                              "process: define the subclass before rebuilding or loading it")
+    if not isinstance(obj, LTPDAObject):
+        raise ParameterTypeError(f"as_type: obj= needs a pyltpda object, got {type(obj).__name__}")
     if not issubclass(target, type(obj)):
         raise ParameterError(f"type_name={type_name!r} is not a subclass of {type(obj).__name__}")
     return _retyped(obj, target)

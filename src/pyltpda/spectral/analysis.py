@@ -20,7 +20,7 @@ import numpy as np
 import scipy.ndimage
 import scipy.stats
 
-from pyltpda.errors import ParameterError
+from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.history.registry import operation
 from pyltpda.objects.cdata import CData
 from pyltpda.objects.frequencyseries import FrequencySeries
@@ -290,7 +290,9 @@ def linedetect(spectrum: FrequencySeries, *, thresh: float = 10.0, bw: int = 21,
     [1.5]
     """
     if not isinstance(spectrum, FrequencySeries) or spectrum.is_complex:
-        raise ParameterError("linedetect: needs a real FrequencySeries (a PSD or ASD)")
+        what = "a complex FrequencySeries" if isinstance(spectrum, FrequencySeries) else type(spectrum).__name__
+        raise ParameterTypeError(f"linedetect: spectrum= needs a real FrequencySeries (a PSD or ASD), "
+                                 f"got {what}")
     if isinstance(thresh, bool) or not isinstance(thresh, int | float | np.number) or not float(thresh) > 1:
         raise ParameterError(f"thresh={thresh!r} must be a ratio > 1")
     bw = check_positive_int(bw, "bw", 3)
