@@ -4,8 +4,9 @@ Built from the registry: each operation has one valid call (``CALLS``); each of 
 replaced in turn by wrong-typed and out-of-range values (``bad_values``: per operation and
 parameter, per parameter name, else by annotation).  Every such call must raise a pyltpda error
 whose message names the parameter.  Parameters that legitimately accept anything are listed in
-``PERMISSIVE`` with the reason.  A new operation without an entry in ``CALLS`` fails
-``test_every_operation_has_a_valid_call``.
+``PERMISSIVE`` with the reason; a "bad" value that is in fact valid is listed in ``ACCEPTED`` with
+the reason, and must succeed.  There is no list of known gaps: every other case must pass.  A new
+operation without an entry in ``CALLS`` fails ``test_every_operation_has_a_valid_call``.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ import math
 import re
 import warnings
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -385,6 +385,8 @@ SPECIFIC: dict[tuple[str, str], list[Any]] = {
     ("FrequencySeries", "fs"): ["x", 0.0, math.nan],
     ("TimeSeries", "fs"): ["x", 0.0, math.nan],
     ("zdomain_fit", "fs"): ["x", 0.0, math.nan],
+    ("MIIR", "b"): [3, "x", [math.nan]], ("MIIR", "a"): [3, "x", [0.0, 1.0]],
+    ("lpf_injection", "gaps"): ["x", 3, -1.0],
 }
 
 #: Parameters that accept any value of their kind, with the reason (no bad value to try).
@@ -415,13 +417,6 @@ def bad_values(opname: str, pname: str, param: inspect.Parameter) -> list[Any]:
     return []
 
 
-#: Cases (``op-param-i`` ids) that do not raise a pyltpda error naming the parameter yet: the sweep's
-#: remaining work, each marked xfail (strict: a case fixed since fails until its line is removed).
-#: Never add a new operation here.
-_GAPS_FILE = Path(__file__).with_name("matrix_known_gaps.txt")
-KNOWN_GAPS = {line.strip() for line in _GAPS_FILE.read_text().splitlines() if line.strip()} \
-    if _GAPS_FILE.exists() else set()
-
 #: Cases whose "bad" value is in fact valid, with the reason; each is run and must succeed
 #: (``test_the_accepted_values_are_accepted``).
 ACCEPTED: dict[str, str] = {
@@ -441,6 +436,13 @@ ACCEPTED: dict[str, str] = {
     "lcohere-jdes-4": "jdes=1 is valid: a single frequency bin",
     "from_expression-fs-3": "fs=1e6 Hz over nsecs=10 s is 1e7 samples, within the size limit",
     "Timespan-duration-2": "duration=0 is valid: a Timespan of one instant",
+    "MIIR-b-0": "b=3 is a valid numerator: a pure gain of 3",
+    "MIIR-a-0": "a=3 is a valid denominator: the numerator divided by 3",
+    "lpf_injection-gaps-1": "gaps=3 is a valid duration: 3 s between bursts (not gapfilling's intervals)",
+    "chirp-f1-1": "f1=-1 Hz is valid for a linear sweep (the frequency passes through 0, as "
+                  "scipy.signal.chirp); the logarithmic and hyperbolic sweeps refuse it",
+    "ssm_from_model-inputs-1": "inputs='NOSUCH.port' names the new model's input port: any 'BLOCK.port'",
+    "ssm_from_model-outputs-1": "outputs='NOSUCH.port' names the new model's output port: any 'BLOCK.port'",
 }
 
 
@@ -466,9 +468,7 @@ def _cases(accepted: bool = False) -> list[Any]:
                 cid = f"{opname}-{pname}-{i}"
                 if (cid in ACCEPTED) is not accepted:
                     continue
-                marks = [pytest.mark.xfail(reason="known gap of the validation sweep", strict=True)] \
-                    if cid in KNOWN_GAPS else []
-                cases.append(pytest.param(opname, pname, value, id=cid, marks=marks))
+                cases.append(pytest.param(opname, pname, value, id=cid))
     return cases
 
 
@@ -519,5 +519,3 @@ def test_the_accepted_values_are_accepted(opname, pname, value):
 def test_the_lists_name_real_cases():
     ids = {p.id for p in _cases()} | {p.id for p in _cases(accepted=True)}
     assert not set(ACCEPTED) - ids, f"ACCEPTED names no case: {sorted(set(ACCEPTED) - ids)}"
-    assert not KNOWN_GAPS - ids, f"matrix_known_gaps.txt names no case: {sorted(KNOWN_GAPS - ids)}"
-    assert not KNOWN_GAPS & set(ACCEPTED), "a case is both a gap and accepted"
