@@ -22,7 +22,8 @@ from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.history.registry import operation
 from pyltpda.ssm import _core
 from pyltpda.ssm.blocks import Block, port_list, resolve
-from pyltpda.ssm.model import SSM
+from pyltpda.ssm.model import SSM, as_ssm
+from pyltpda.validation import as_bool, as_float, as_int, as_str
 
 __all__ = ["from_model", "to_miir", "to_pzmodel", "to_rational"]
 
@@ -74,6 +75,24 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
     approximant (n extra states; all-pass, phase exact to O((ωτ)^(2n+1))),
     or ``ignore_delay=True`` to drop it; otherwise it is an error.
 
+    Parameters
+    ----------
+    model : PZModel, Rational, ParFrac or MIIR
+        A proper model (no more zeros than poles).
+    inputs : str
+        The input port ``"BLOCK.port"`` (default ``"INPUT.in"``).
+    outputs : str
+        The output port ``"BLOCK.port"`` (default ``"OUTPUT.out"``).
+    states : str, optional
+        Name of the state block (default: the model's name, or ``"STATE"``).
+    ignore_delay : bool
+        Drop the model's delay (default False).
+    pade_order : int, optional
+        Order n (an integer in [1, 20]) of the Padé approximant that replaces a delay;
+        default None: a delay is an error unless ``ignore_delay``.
+    name : str
+        Name of the SSM (default: the model's name).
+
     Examples
     --------
     >>> import numpy as np, pyltpda as lt
@@ -88,6 +107,9 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
     from pyltpda.filters.miir import MIIR
     from pyltpda.models.base import TransferModel
 
+    ignore_delay = as_bool(ignore_delay, "ignore_delay", opname="SSM.from_model")
+    if pade_order is not None:
+        pade_order = as_int(pade_order, "pade_order", minimum=1, maximum=20, opname="SSM.from_model")
     if isinstance(model, MIIR):
         z, p, k = model.zpk()
         timestep = 1.0 / model.fs
@@ -102,11 +124,17 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
                                  "Padé approximant or ignore_delay=True")
         timestep = 0.0
     else:
-        raise ParameterTypeError(f"from_model: a {type(model).__name__} is not a PZModel, Rational, "
-                                 "ParFrac or MIIR")
+        raise ParameterTypeError(f"from_model: model= is a {type(model).__name__}, not a PZModel, "
+                                 "Rational, ParFrac or MIIR")
     if len(z) > len(p):
         raise ParameterError(f"the model has {len(z)} zeros and {len(p)} poles: an improper transfer "
                              "function has no state-space realisation")
+    if states is not None:
+        as_str(states, "states", opname="SSM.from_model")
+        try:
+            Block(states)
+        except ParameterError as exc:
+            raise ParameterError(f"SSM.from_model: states={states!r} must be a block name: {exc}") from None
     ib, ip = _split_address(inputs, "inputs")
     ob, op = _split_address(outputs, "outputs")
     if timestep and len(p) == 0:
@@ -126,15 +154,16 @@ def from_model(model: Any, *, inputs: str = "INPUT.in", outputs: str = "OUTPUT.o
     return SSM._from_core(core, name=name or model.name, description=model.description)
 
 
-def _path_zpk(model: SSM, inputs: Any, outputs: Any, tol: float, *, discrete: bool = False
+def _path_zpk(model: SSM, inputs: Any, outputs: Any, tol: float, what: str, *, discrete: bool = False
               ) -> tuple[np.ndarray, np.ndarray, float, Any, Any]:
+    as_ssm(model, what)
     if not discrete and not model.is_continuous:
         raise ParameterError("to_pzmodel/to_rational need a continuous model (timestep 0); this one "
                              f"is discrete (timestep={model.timestep!r} s): use to_miir")
     if discrete and not model.is_discrete:
         raise ParameterError("to_miir needs a discrete model: discretize it first")
-    i_idx = resolve(inputs, model.inputs, "input")
-    o_idx = resolve(outputs, model.outputs, "output")
+    i_idx = resolve(inputs, model.inputs, "input", "inputs")
+    o_idx = resolve(outputs, model.outputs, "output", "outputs")
     if len(i_idx) != 1 or len(o_idx) != 1:
         raise ParameterError(f"name one input and one output port (got {len(i_idx)} inputs, "
                              f"{len(o_idx)} outputs)")
@@ -195,14 +224,25 @@ def _conj_clean(r: np.ndarray) -> np.ndarray:
 
 
 def _check_tol(tol: float) -> float:
-    if not np.isfinite(tol) or tol < 0:
-        raise ParameterError(f"tol={tol!r} must be a non-negative number")
-    return float(tol)
+    return as_float(tol, "tol", minimum=0)
 
 
 @operation("ssm_to_pzmodel", category="ssm", methods=(SSM,), method_name="to_pzmodel")
 def to_pzmodel(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
     """The transfer function of one input → output path of a continuous model, as a PZModel.
+
+    Parameters
+    ----------
+    model : SSM
+        A continuous model.
+    inputs : str, optional
+        The input port (``"BLOCK.port"``, or a block with one port), case-insensitive;
+        default None: the model's only input.
+    outputs : str, optional
+        The output port, as ``inputs``; default None: the model's only output.
+    tol : float
+        Poles and zeros closer than ``tol`` (relative to their magnitude; ≥ 0, finite)
+        cancel (default 1e-8).
 
     Examples
     --------
@@ -214,7 +254,7 @@ def to_pzmodel(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: floa
     from pyltpda.models import _tf
     from pyltpda.models.pzmodel import PZModel
 
-    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol))
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), "to_pzmodel")
     return PZModel._build(gain=_tf.k_to_gain(k, p, z), poles_s=p, zeros_s=z, delay=0.0, iunits=iu,
                           ounits=ou, name=model.name)
 
@@ -222,6 +262,19 @@ def to_pzmodel(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: floa
 @operation("ssm_to_rational", category="ssm", methods=(SSM,), method_name="to_rational")
 def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
     """The transfer function of one input → output path of a continuous model, as a Rational.
+
+    Parameters
+    ----------
+    model : SSM
+        A continuous model.
+    inputs : str, optional
+        The input port (``"BLOCK.port"``, or a block with one port), case-insensitive;
+        default None: the model's only input.
+    outputs : str, optional
+        The output port, as ``inputs``; default None: the model's only output.
+    tol : float
+        Poles and zeros closer than ``tol`` (relative to their magnitude; ≥ 0, finite)
+        cancel (default 1e-8).
 
     Examples
     --------
@@ -233,7 +286,7 @@ def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: flo
     from pyltpda.models import _tf
     from pyltpda.models.rational import Rational
 
-    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol))
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), "to_rational")
     num, den = _tf.zpk_to_rational(z, p, k)
     return Rational._build(num=num, den=den, delay=0.0, iunits=iu, ounits=ou, name=model.name)
 
@@ -241,6 +294,19 @@ def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: flo
 @operation("ssm_to_miir", category="ssm", methods=(SSM,), method_name="to_miir")
 def to_miir(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
     """One input → output path of a discrete model as an MIIR filter (second-order sections).
+
+    Parameters
+    ----------
+    model : SSM
+        A discrete model.
+    inputs : str, optional
+        The input port (``"BLOCK.port"``, or a block with one port), case-insensitive;
+        default None: the model's only input.
+    outputs : str, optional
+        The output port, as ``inputs``; default None: the model's only output.
+    tol : float
+        Poles and zeros closer than ``tol`` (relative to their magnitude; ≥ 0, finite)
+        cancel (default 1e-8).
 
     Examples
     --------
@@ -253,7 +319,7 @@ def to_miir(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float =
     """
     from pyltpda.filters.miir import MIIR
 
-    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), discrete=True)
+    z, p, k, iu, ou = _path_zpk(model, inputs, outputs, _check_tol(tol), "to_miir", discrete=True)
     d = len(p) - len(z)  # relative degree: H(z) = k Π(z − z_i)/Π(z − p_i) has d samples of delay
     if len(p) == 0:
         sos = np.array([[k, 0.0, 0.0, 1.0, 0.0, 0.0]])

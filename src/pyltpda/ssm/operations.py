@@ -23,8 +23,8 @@ from pyltpda.ssm.builtin import (
     ssm_model_specs,
     variant_recipe,
 )
-from pyltpda.ssm.model import SSM, compose, recipe_parameters, replay
-from pyltpda.validation import in_units
+from pyltpda.ssm.model import SSM, as_ssm, compose, recipe_parameters, replay
+from pyltpda.validation import as_bool, as_float, as_int, in_units
 
 __all__ = ["append", "assemble", "ssm_model", "ssm_models"]
 
@@ -82,7 +82,28 @@ def ssm_from_matrices(A: Any = None, B: Any = None, C: Any = None, D: Any = None
 def _ssm_op(A: Any = None, B: Any = None, C: Any = None, D: Any = None, *,
             timestep: float = 0.0, inputs: Any = None, states: Any = None, outputs: Any = None,
             parameters: Any = None, name: str = "", description: str = "") -> SSM:
-    """Make a state-space model from matrices and blocks (see :class:`pyltpda.SSM`)."""
+    """Make a state-space model from matrices and blocks (see :class:`pyltpda.SSM`).
+
+    Parameters
+    ----------
+    A, B, C, D : array_like, optional
+        The state (n×n), input (n×m), output (p×n) and feed-through (p×m) matrices,
+        real and finite; missing ones are zero, with sizes taken from the others or
+        from the blocks.
+    timestep : float
+        0 (default) for a continuous model, else the sampling interval in seconds
+        (> 0, finite).
+    inputs, states, outputs : sequence of Block, optional
+        The block structure, whose port counts must match the matrices; by default one
+        block ``"INPUT"`` (ports ``u1…``), ``"STATE"`` (``x1…``), ``"OUTPUT"``
+        (``y1…``).  Block names are unique within a kind.
+    parameters : dict, optional
+        ``{name: value}`` or ``{name: (value, units, description)}``: documentation of
+        the values the matrices were made from (``set_parameters`` needs a builder
+        model).
+    name, description : str
+        Free text kept with the model (default ``""``).
+    """
     sa, sb, sc, sd = (_shape_of(x) for x in (A, B, C, D))
     n = sa[0] if sa else (sb[0] if sb else (sc[1] if sc else None))
     m = sb[1] if sb else (sd[1] if sd else None)
@@ -141,6 +162,10 @@ def ssm_model(name: str = DEFAULT_SSM_MODEL, *, dim: int | None = None, continuo
     >>> lt.ssm_model("SMD").poles().round(4)
     array([-0.1+0.1732j, -0.1-0.1732j])
     """
+    if dim is not None:
+        dim = as_int(dim, "dim", minimum=1, opname="ssm_model")
+    if continuous is not None:
+        continuous = as_bool(continuous, "continuous", opname="ssm_model")
     spec = get_model_spec(name)
     if spec.variants is None and dim is None and continuous is None and version is None:
         core = build_core(spec.name, params)
@@ -182,6 +207,15 @@ def set_parameters(model: SSM, **values: float) -> SSM:
     of that name is rebuilt with the new value.  For many evaluations
     without history (fitting) use :meth:`SSM.matrices`.
 
+    Parameters
+    ----------
+    model : SSM
+        A model made by :func:`ssm_model` builders (possibly assembled, selected,
+        discretised, ...).
+    **values : float
+        New parameter values by name (case as the builder declares them), finite
+        numbers or Quantities in the parameter's units.
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -190,6 +224,7 @@ def set_parameters(model: SSM, **values: float) -> SSM:
     array([[ 0. ,  1. ],
            [-2. , -0.5]])
     """
+    as_ssm(model, "set_parameters")
     core = model._reevaluate(values)
     recipe = model._set_recipe_values({k: float(v) for k, v in values.items()})
     return SSM._from_core(core, name=model.name, description=model.description, recipe=recipe,
@@ -204,7 +239,7 @@ def _models(models: Any, what: str) -> list[SSM]:
         out = list(out[0])
     for i, m in enumerate(out):
         if not isinstance(m, SSM):
-            raise ParameterTypeError(f"{what}: argument {i} is a {type(m).__name__}, not an SSM")
+            raise ParameterTypeError(f"{what}: models[{i}] is a {type(m).__name__}, not an SSM")
     if not out:
         raise ParameterError(f"{what}: give at least one model")
     return out
@@ -215,10 +250,12 @@ def _connect_arg(connect: Any) -> list[list[str]] | None:
         return None
     if isinstance(connect, tuple) and len(connect) == 2 and all(isinstance(c, str) for c in connect):
         connect = [connect]
+    if isinstance(connect, str) or not isinstance(connect, list | tuple):
+        raise ParameterTypeError(f"connect={connect!r} must be a list of pairs ('OUT.port', 'IN.port')")
     out = []
     for pair in connect:
         if not isinstance(pair, list | tuple) or len(pair) != 2 or not all(isinstance(c, str) for c in pair):
-            raise ParameterError(f"connect entry {pair!r} must be a pair ('OUT.port', 'IN.port')")
+            raise ParameterError(f"connect: entry {pair!r} must be a pair ('OUT.port', 'IN.port')")
         out.append([pair[0], pair[1]])
     return out
 
@@ -237,6 +274,16 @@ def assemble(*models: SSM, connect: Any = None, name: str = "") -> SSM:
     All states and outputs are kept, with their blocks.  ``connect`` adds
     explicit connections ``[("CTRL.u", "PLANT.f"), ...]`` (output, input);
     whole blocks may be given.  All models must have the same timestep.
+
+    Parameters
+    ----------
+    *models : SSM
+        The models, at least one, with distinct state block names.
+    connect : list of (str, str), optional
+        Explicit connections ``(output, input)`` of ports or whole blocks, added to
+        those made by name; default None.
+    name : str
+        Name of the result (default: made from the models' names).
 
     Examples
     --------
@@ -262,6 +309,13 @@ def assemble(*models: SSM, connect: Any = None, name: str = "") -> SSM:
 def append(*models: SSM, name: str = "") -> SSM:
     """Models side by side, nothing connected (block-diagonal); block names must differ.
 
+    Parameters
+    ----------
+    *models : SSM
+        The models, at least one, all with the same timestep.
+    name : str
+        Name of the result (default: made from the models' names).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -283,6 +337,14 @@ def series(model: SSM, other: SSM) -> SSM:
 
     Port counts and units must match; the result has the inputs of ``model``
     and the outputs of ``other`` (for connections by name use :func:`assemble`).
+
+    Parameters
+    ----------
+    model : SSM
+        The first model.
+    other : SSM
+        The second model, with as many inputs as ``model`` has outputs (same units)
+        and the same timestep.
     """
     for x, what in ((model, "model"), (other, "other")):
         if not isinstance(x, SSM):
@@ -294,7 +356,13 @@ def series(model: SSM, other: SSM) -> SSM:
 
 @operation("ssm_parallel", category="ssm", methods=(SSM,), method_name="parallel")
 def parallel(model: SSM, other: SSM) -> SSM:
-    """The sum of two models with the same inputs and outputs (matched by position)."""
+    """The sum of two models with the same inputs and outputs (matched by position).
+
+    Parameters
+    ----------
+    model, other : SSM
+        Models with the same numbers and units of inputs and outputs and the same
+        timestep."""
     for x, what in ((model, "model"), (other, "other")):
         if not isinstance(x, SSM):
             raise ParameterTypeError(f"parallel: {what} is a {type(x).__name__}, not an SSM")
@@ -304,8 +372,8 @@ def parallel(model: SSM, other: SSM) -> SSM:
 
 
 def _names_arg(value: Any) -> Any:
-    if value is None or isinstance(value, str):
-        return value
+    if value is None or isinstance(value, str) or not isinstance(value, list | tuple):
+        return value  # resolve() refuses what is not a name or a list of names
     return [str(v) if isinstance(v, str) else v for v in value]
 
 
@@ -319,6 +387,18 @@ def select(model: SSM, inputs: Any = None, outputs: Any = None, states: Any = No
     coupling is removed); use :meth:`minreal` to drop only states that do not
     matter.
 
+    Parameters
+    ----------
+    model : SSM
+        The model.
+    inputs : str or list of str, optional
+        Input ports (``"BLOCK.port"``) or whole blocks (``"BLOCK"``), case-insensitive;
+        default None: all.
+    outputs : str or list of str, optional
+        Output ports or blocks, case-insensitive; default None: all.
+    states : str or list of str, optional
+        State ports or blocks, case-insensitive; default None: all.
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -326,6 +406,7 @@ def select(model: SSM, inputs: Any = None, outputs: Any = None, states: Any = No
     >>> m.input_names
     ('COMMAND.Force',)
     """
+    as_ssm(model, "select")
     core = _core.select(model._core(), _names_arg(inputs), _names_arg(outputs), _names_arg(states))
     recipe, fixed = compose("select", [model], inputs=_names_arg(inputs), outputs=_names_arg(outputs),
                             states=_names_arg(states))
@@ -348,6 +429,17 @@ def minreal(model: SSM, *, tol: float = 0.0, method: str = "structural") -> SSM:
     numerically (e.g. two identical subsystems in parallel).  The kept
     coordinates mix the original states and are named ``MINREAL.x1…``.
 
+    Parameters
+    ----------
+    model : SSM
+        The model.
+    tol : float
+        Threshold (≥ 0, finite): coefficients (structural) or singular values
+        (numerical) at or below it count as zero.  Default 0 (for ``"numerical"``:
+        √eps times the matrix scale).
+    method : {"structural", "numerical"}
+        The reduction (see above; default ``"structural"``).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -355,8 +447,8 @@ def minreal(model: SSM, *, tol: float = 0.0, method: str = "structural") -> SSM:
     >>> m.nstates
     0
     """
-    if not np.isfinite(tol) or tol < 0:
-        raise ParameterError(f"tol={tol!r} must be a non-negative number")
+    as_ssm(model, "minreal")
+    tol = as_float(tol, "tol", minimum=0, opname="minreal")
     core = _core.minreal(model._core(), float(tol), method)
     recipe, fixed = compose("minreal", [model], tol=float(tol), method=method)
     return SSM._from_core(core, name=model.name, description=model.description, recipe=recipe,
@@ -374,6 +466,17 @@ def discretize(model: SSM, dt: float, *, method: str = "internal", antialias: bo
     ``"foh"`` (first-order hold) or ``"tustin"`` (bilinear).
     ``antialias`` only affects ``"internal"``.
 
+    Parameters
+    ----------
+    model : SSM
+        A continuous model (timestep 0).
+    dt : float or Quantity
+        The time step in seconds, > 0 and finite.
+    method : {"internal", "zoh", "foh", "tustin"}
+        The discretisation (see above; default ``"internal"``).
+    antialias : bool
+        Average the output over the step with ``"internal"`` (default True).
+
     Examples
     --------
     >>> import pyltpda as lt
@@ -381,6 +484,8 @@ def discretize(model: SSM, dt: float, *, method: str = "internal", antialias: bo
     >>> d.timestep, d.fs
     (0.1, 10.0)
     """
+    as_ssm(model, "discretize")
+    antialias = as_bool(antialias, "antialias", opname="discretize")
     dt = in_units(dt, "dt", u.s)
     core = _core.discretize_core(model._core(), dt, method, antialias)
     recipe, fixed = compose("discretize", [model], dt=float(dt), method=method,
