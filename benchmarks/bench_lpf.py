@@ -11,6 +11,15 @@
 
 from __future__ import annotations
 
+import os
+
+# Single-threaded BLAS for every measurement (pyltpda and the baseline alike): on the shared,
+# loaded 2-core machine OpenBLAS threads on the small matrices of the LPF model (19-30
+# states) — in the simulation and in the numpy loop — spin for cores that are busy and
+# cost 3-100x, whichever side happens to call them.  Set before numpy is imported.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 import sys
 from pathlib import Path
 
