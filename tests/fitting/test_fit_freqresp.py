@@ -1,4 +1,5 @@
-"""The compiled Hessenberg frequency-response kernel against an independent dense solve."""
+"""The compiled frequency-response kernels (dense LU, Hessenberg, real Schur) against an independent
+dense solve."""
 
 import numpy as np
 import pytest
@@ -27,11 +28,37 @@ def test_kernel_equals_dense_solve(n, p, m, seed, dt, nf):
         A = A / (np.max(np.abs(np.linalg.eigvals(A))) * 1.2)        # a stable discrete matrix
     B, C, D = rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m))
     f = np.sort(rng.uniform(0, 4.9, nf))
-    got = _freqresp.freqresp(A, B, C, D, f, dt)
     ref = _dense(A, B, C, D, _freqresp.points(f, dt))
-    # the pivoted Hessenberg elimination is backward stable: errors at rounding level times the
-    # condition of sI − A (at most ~1e3 here)
+    for method in _freqresp.METHODS:
+        got = _freqresp.freqresp(A, B, C, D, f, dt, method)
+        # LU, the pivoted Hessenberg elimination and the Schur back substitution are backward
+        # stable: errors at rounding level times the condition of sI − A (at most ~1e3 here)
+        assert np.allclose(got, ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max()), method
+
+
+@settings(max_examples=25, deadline=None)
+@given(n=st.integers(1, 16), r=st.integers(1, 3), seed=st.integers(0, 2**31), dt=st.sampled_from([0.0, 0.1]))
+def test_schur_kernel_on_input_spectra_and_its_eigenvalues(n, r, seed, dt):
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n))
+    A -= (np.max(np.linalg.eigvals(A).real) + 0.5) * np.eye(n)
+    if dt:
+        A = A / (np.max(np.abs(np.linalg.eigvals(A))) * 1.2)
+    B, C, D = rng.standard_normal((n, 2)), rng.standard_normal((3, n)), rng.standard_normal((3, 2))
+    s = _freqresp.points(np.linspace(0.01, 4.9, 37), dt)
+    U = rng.standard_normal((2, r, s.size)) + 1j * rng.standard_normal((2, r, s.size))
+    ref = np.einsum("kpm,mrk->kpr", _dense(A, B, C, D, s), U)
+    T, Bq, Cq = _freqresp.schur_form(A, B, C)
+    got = _freqresp.response_to(T, Bq, Cq, D, s, np.ascontiguousarray(U.real),
+                                np.ascontiguousarray(U.imag), "schur")
     assert np.allclose(got, ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
+    lam = _freqresp.schur_eigenvalues(T)
+    ref_lam = np.linalg.eigvals(A)
+    # every eigenvalue found in the other set (both ways: same multiset for distinct eigenvalues)
+    dist = np.abs(lam[:, None] - ref_lam[None, :])
+    tol = 1e-8 * np.abs(ref_lam).max()
+    assert dist.min(axis=1).max() <= tol and dist.min(axis=0).max() <= tol
+    assert _freqresp.stable_eigenvalues(lam, dt)
 
 
 def test_bode_uses_the_kernel_and_keeps_its_contract():

@@ -65,8 +65,8 @@ class SSMEvaluator:
 
     def form(self, theta: np.ndarray, check_stable: bool = True, kernel: str | None = None
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-        """The kernel's matrices (M, Bq, Cq, D) at θ (``kernel``: "lu" or "hessenberg", default
-        the evaluator's); None when the model is unstable or cannot be built there."""
+        """The kernel's matrices (M, Bq, Cq, D) at θ (``kernel``: "lu", "hessenberg" or "schur",
+        default the evaluator's); None when the model is unstable or cannot be built there."""
         try:
             core = self.core(theta)
         except (ParameterError, ValueError, ZeroDivisionError, FloatingPointError,
@@ -75,14 +75,22 @@ class SSMEvaluator:
         A = core.A
         if not np.all(np.isfinite(A)):
             return None
-        if check_stable and not _freqresp.is_stable(A, self.timestep):
+        kernel = kernel or self.kernel
+        # the Schur form holds the eigenvalues: its stability check costs nothing more
+        if check_stable and kernel != "schur" and not _freqresp.is_stable(A, self.timestep):
             return None
         B = core.B[:, self.in_idx]
         C = core.C[self.out_idx, :]
         D = core.D[np.ix_(self.out_idx, self.in_idx)]
         if self.scale is None or self.scale.size != A.shape[0]:
             self.scale = _freqresp.balance_scale(A) if A.shape[0] else np.ones(0)
-        M, Bq, Cq = _freqresp.form(A, B, C, kernel or self.kernel, self.scale)
+        try:
+            M, Bq, Cq = _freqresp.form(A, B, C, kernel, self.scale)
+        except (ValueError, np.linalg.LinAlgError):
+            return None
+        if check_stable and kernel == "schur" and not _freqresp.stable_eigenvalues(
+                _freqresp.schur_eigenvalues(M), self.timestep):
+            return None
         return M, Bq, Cq, np.ascontiguousarray(D)
 
     def response(self, form: tuple[np.ndarray, ...], s: np.ndarray, kernel: str | None = None
@@ -93,27 +101,33 @@ class SSMEvaluator:
 
 def choose_kernel(evaluator: SSMEvaluator, theta: np.ndarray, grids: Sequence[np.ndarray],
                   npoints: int = 32, rtol: float = 1e-10) -> tuple[str, float]:
-    """("hessenberg" or "lu", the Hessenberg kernel's error) for this model at θ.
+    """(kernel, its error): the fastest of "schur", "hessenberg" that is accurate at θ, else "lu".
 
-    The fast Hessenberg kernel is used when, on the fitted paths at up to ``npoints``
-    frequencies of each grid, it agrees with the dense LU kernel to ``rtol`` times the
-    largest response of each output; else the LU kernel (an orthogonal reduction can lose
-    digits on models whose states span many orders of magnitude).
+    A kernel is accurate when, on the fitted paths at up to ``npoints`` frequencies of each
+    grid, it agrees with the dense LU kernel to ``rtol`` times the largest response of each
+    output (an orthogonal reduction can lose digits on models whose states span many orders of
+    magnitude).  The error returned is that of the kernel chosen (of Hessenberg when LU is).
     """
     lu = evaluator.form(theta, check_stable=False, kernel="lu")
-    he = evaluator.form(theta, check_stable=False, kernel="hessenberg")
-    if lu is None or he is None:
+    if lu is None:
         return "lu", float("nan")
-    worst = 0.0
-    for s in grids:
-        pick = s[np.unique(np.linspace(0, s.size - 1, min(npoints, s.size)).astype(int))]
-        a = evaluator.response(lu, pick, "lu")
-        b = evaluator.response(he, pick, "hessenberg")
-        peak = np.abs(a).max(axis=(0, 2))[None, :, None]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            err = np.where(peak > 0, np.abs(b - a) / peak, np.where(np.abs(b - a) > 0, np.inf, 0.0))
-        worst = max(worst, float(np.max(err)) if err.size else 0.0)
-    return ("hessenberg" if worst <= rtol else "lu"), worst
+    picks = [s[np.unique(np.linspace(0, s.size - 1, min(npoints, s.size)).astype(int))] for s in grids]
+    ref = [evaluator.response(lu, pick, "lu") for pick in picks]
+    worst = float("nan")
+    for kernel in ("schur", "hessenberg"):
+        fast = evaluator.form(theta, check_stable=False, kernel=kernel)
+        if fast is None:
+            continue
+        worst = 0.0
+        for pick, a in zip(picks, ref, strict=True):
+            b = evaluator.response(fast, pick, kernel)
+            peak = np.abs(a).max(axis=(0, 2))[None, :, None]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                err = np.where(peak > 0, np.abs(b - a) / peak, np.where(np.abs(b - a) > 0, np.inf, 0.0))
+            worst = max(worst, float(np.max(err)) if err.size else 0.0)
+        if worst <= rtol:
+            return kernel, worst
+    return "lu", worst
 
 
 @dataclass

@@ -460,10 +460,11 @@ _COMMON_DOC = """    model : SSM
         detrending order).
     steps : dict or list, optional
         Numerical-derivative steps per parameter (default: chosen automatically).
-    kernel : {"auto", "hessenberg", "lu"}
-        Frequency-response kernel: the fast Hessenberg one, or a dense LU per
-        frequency; ``"auto"`` uses Hessenberg when it agrees with LU to 1e-10 of
-        each output's peak response at x0 (``info["kernel"]``)."""
+    kernel : {"auto", "schur", "hessenberg", "lu"}
+        Frequency-response kernel: the fast real-Schur or Hessenberg one, or a
+        dense LU per frequency; ``"auto"`` uses the first of Schur and Hessenberg
+        that agrees with LU to 1e-10 of each output's peak response at x0, else LU
+        (``info["kernel"]``)."""
 
 #: The common parameters without those the Fisher matrix does not use (it is the Whittle
 #: likelihood's, with one segment).

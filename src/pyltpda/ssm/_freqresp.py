@@ -27,9 +27,9 @@ from scipy import linalg
 from pyltpda.errors import ParameterError
 
 __all__ = ["METHODS", "balance", "form", "freqresp", "hessenberg_form", "is_stable", "lu_form",
-           "points", "response", "response_to"]
+           "points", "response", "response_to", "schur_form"]
 
-METHODS = ("lu", "hessenberg")
+METHODS = ("lu", "hessenberg", "schur")
 
 _BLOCK = 64  # frequencies per block: the factors of one block stay in cache
 
@@ -74,6 +74,44 @@ def hessenberg_form(A: np.ndarray, B: np.ndarray, C: np.ndarray, scale: np.ndarr
             np.ascontiguousarray(C @ Q))
 
 
+def schur_form(A: np.ndarray, B: np.ndarray, C: np.ndarray, scale: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(T, Zᵀ T⁻¹B, C T Z): A balanced by a diagonal scaling T (:func:`balance`), then its real
+    Schur form T⁻¹AT = Z T Zᵀ (T quasi upper triangular: 2 × 2 diagonal blocks for complex pairs).
+
+    (sI − T) is then solved by back substitution alone: n²/2 real-by-complex operations per
+    frequency and right-hand side, a quarter of the Hessenberg kernel's work.  The reduction is
+    orthogonal, as Hessenberg's (the same caveat on badly scaled models).
+    """
+    A = np.asarray(A, dtype=np.float64)
+    B = np.asarray(B, dtype=np.float64)
+    C = np.asarray(C, dtype=np.float64)
+    if A.shape[0] == 0:
+        return A.copy(), B, C
+    A, B, C = balance(A, B, C, scale)
+    T, Z = linalg.schur(A, output="real", check_finite=False)
+    return (np.ascontiguousarray(T), np.ascontiguousarray(Z.T @ B),
+            np.ascontiguousarray(C @ Z))
+
+
+def schur_eigenvalues(T: np.ndarray) -> np.ndarray:
+    """The eigenvalues of a real quasi upper triangular matrix (from its diagonal blocks)."""
+    n = T.shape[0]
+    lam = T.diagonal().astype(np.complex128)
+    i = 0
+    while i < n - 1:
+        if T[i + 1, i] != 0.0:
+            a, b, c, d = T[i, i], T[i, i + 1], T[i + 1, i], T[i + 1, i + 1]
+            half = 0.5 * (a + d)
+            disc = complex(0.25 * (a - d) ** 2 + b * c)
+            root = np.sqrt(disc)
+            lam[i], lam[i + 1] = half + root, half - root
+            i += 2
+        else:
+            i += 1
+    return lam
+
+
 def points(f: np.ndarray, dt: float) -> np.ndarray:
     """s = 2πif (continuous, dt = 0) or z = e^{2πif·dt} (discrete)."""
     f = np.asarray(f, dtype=np.float64)
@@ -90,6 +128,13 @@ def is_stable(A: np.ndarray, dt: float, margin: float = 0.0) -> bool:
         lam = np.linalg.eigvals(A)
     except np.linalg.LinAlgError:
         return False
+    return stable_eigenvalues(lam, dt, margin)
+
+
+def stable_eigenvalues(lam: np.ndarray, dt: float, margin: float = 0.0) -> bool:
+    """:func:`is_stable` from the eigenvalues ``lam`` (e.g. :func:`schur_eigenvalues`)."""
+    if lam.size == 0:
+        return True
     if not np.all(np.isfinite(lam)):
         return False
     if dt == 0:
@@ -340,12 +385,109 @@ def _lu_kernel(A, Gr, Gi, Cq, sr, si, out, blk):  # pragma: no cover - compiled
                     out[k0 + b, a, c] = complex(accr, acci)
 
 
+@numba.njit(cache=True, error_model="numpy")  # no fast-math: results reproducible bit for bit
+def _schur_kernel(T, Gr, Gi, Cq, sr, si, out):  # pragma: no cover - compiled
+    # back substitution with (s I − T), T real quasi upper triangular, for blocks of frequencies;
+    # right-hand sides G[:, c, k]; out[k, a, c] = (Cq X)[a, c]
+    n = T.shape[0]
+    m = Gr.shape[1]
+    p = Cq.shape[0]
+    nf = sr.shape[0]
+    blk = _BLOCK
+    Xr = np.empty((n, m, blk))
+    Xi = np.empty((n, m, blk))
+    two = np.zeros(n, dtype=np.bool_)  # row i starts a 2 × 2 diagonal block
+    for i in range(n - 1):
+        if T[i + 1, i] != 0.0:
+            two[i] = True
+    for k0 in range(0, nf, blk):
+        nb = min(blk, nf - k0)
+        for i in range(n):
+            for c in range(m):
+                for b in range(nb):
+                    Xr[i, c, b] = Gr[i, c, k0 + b]
+                    Xi[i, c, b] = Gi[i, c, k0 + b]
+        i = n - 1
+        while i >= 0:
+            if i > 0 and two[i - 1]:
+                j = i - 1  # rows j, i: the 2 × 2 block [[a, b], [c, d]]
+                for q in range(i + 1, n):
+                    t0 = T[j, q]
+                    t1 = T[i, q]
+                    for c in range(m):
+                        for b in range(nb):
+                            yr = Xr[q, c, b]
+                            yi = Xi[q, c, b]
+                            Xr[j, c, b] += t0 * yr
+                            Xi[j, c, b] += t0 * yi
+                            Xr[i, c, b] += t1 * yr
+                            Xi[i, c, b] += t1 * yi
+                ta = T[j, j]
+                tb = T[j, i]
+                tc = T[i, j]
+                td = T[i, i]
+                for c in range(m):
+                    for b in range(nb):
+                        # [[s − a, −b], [−c, s − d]] [x_j, x_i] = [r_j, r_i]
+                        pr = sr[k0 + b] - ta
+                        pi_ = si[k0 + b]
+                        qr = sr[k0 + b] - td
+                        qi = si[k0 + b]
+                        detr = pr * qr - pi_ * qi - tb * tc
+                        deti = pr * qi + pi_ * qr
+                        rjr = Xr[j, c, b]
+                        rji = Xi[j, c, b]
+                        rir = Xr[i, c, b]
+                        rii = Xi[i, c, b]
+                        # numerators (s − d) r_j + b r_i and c r_j + (s − a) r_i
+                        njr = qr * rjr - qi * rji + tb * rir
+                        nji = qr * rji + qi * rjr + tb * rii
+                        nir = tc * rjr + pr * rir - pi_ * rii
+                        nii = tc * rji + pr * rii + pi_ * rir
+                        den = detr * detr + deti * deti
+                        Xr[j, c, b] = (njr * detr + nji * deti) / den
+                        Xi[j, c, b] = (nji * detr - njr * deti) / den
+                        Xr[i, c, b] = (nir * detr + nii * deti) / den
+                        Xi[i, c, b] = (nii * detr - nir * deti) / den
+                i -= 2
+            else:
+                for q in range(i + 1, n):
+                    t0 = T[i, q]
+                    for c in range(m):
+                        for b in range(nb):
+                            Xr[i, c, b] += t0 * Xr[q, c, b]
+                            Xi[i, c, b] += t0 * Xi[q, c, b]
+                td = T[i, i]
+                for c in range(m):
+                    for b in range(nb):
+                        pr = sr[k0 + b] - td
+                        pi_ = si[k0 + b]
+                        den = pr * pr + pi_ * pi_
+                        ar = Xr[i, c, b]
+                        ai = Xi[i, c, b]
+                        Xr[i, c, b] = (ar * pr + ai * pi_) / den
+                        Xi[i, c, b] = (ai * pr - ar * pi_) / den
+                i -= 1
+        for a in range(p):
+            for c in range(m):
+                for b in range(nb):
+                    accr = 0.0
+                    acci = 0.0
+                    for q in range(n):
+                        w = Cq[a, q]
+                        accr += w * Xr[q, c, b]
+                        acci += w * Xi[q, c, b]
+                    out[k0 + b, a, c] = complex(accr, acci)
+
+
 def _run(method: str, M: np.ndarray, Gr: np.ndarray, Gi: np.ndarray, Cq: np.ndarray, s: np.ndarray,
          out: np.ndarray) -> None:
     sr, si = np.ascontiguousarray(s.real), np.ascontiguousarray(s.imag)
     Cq = np.ascontiguousarray(Cq, dtype=np.float64)
     if method == "hessenberg":
         _kernel(M, Gr, Gi, Cq, sr, si, out)
+    elif method == "schur":
+        _schur_kernel(M, Gr, Gi, Cq, sr, si, out)
     else:
         n = M.shape[0]
         _lu_kernel(np.ascontiguousarray(M), Gr, Gi, Cq, sr, si, out,
@@ -366,9 +508,11 @@ def lu_form(A: np.ndarray, B: np.ndarray, C: np.ndarray, scale: np.ndarray | Non
 
 def form(A: np.ndarray, B: np.ndarray, C: np.ndarray, method: str, scale: np.ndarray | None = None
          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The matrices the kernel of ``method`` ("hessenberg" or "lu") works on."""
+    """The matrices the kernel of ``method`` ("hessenberg", "schur" or "lu") works on."""
     if method == "hessenberg":
         return hessenberg_form(A, B, C, scale)
+    if method == "schur":
+        return schur_form(A, B, C, scale)
     return lu_form(A, B, C, scale)
 
 
