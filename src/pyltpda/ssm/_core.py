@@ -205,15 +205,9 @@ def _block_ranges(blocks: Sequence[Block], offset: int) -> list[tuple[Block, int
     return out
 
 
-def assemble(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None = None) -> Core:
-    """Connect input blocks to the output blocks of the same name in other models.
-
-    See :func:`pyltpda.ssm.assemble` for the rules.  Works on sparse matrices.
-    """
+def _assembly_plan(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None) -> _Plan:
+    """How ``cores`` connect: depends on their blocks only (names, ports, units), not on numbers."""
     what = "assemble"
-    if not cores:
-        raise ParameterError(f"{what}: give at least one model")
-    dt = _check_timesteps(cores, what)
     states = _unique_blocks([c.states for c in cores], "state", what)
     outputs = _unique_blocks([c.outputs for c in cores], "output", what)
 
@@ -311,6 +305,66 @@ def assemble(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None = No
 
     conn = np.flatnonzero(source >= 0)
     free_rows = np.flatnonzero(ext_col >= 0)
+    for arr in (conn, source, free_rows, ext_col):
+        arr.flags.writeable = False  # shared by every assembly with this plan
+    return _Plan(states, outputs, tuple(ext_blocks), conn, source, free_rows, ext_col, m_tot, p_tot, m_ext)
+
+
+@dataclass(frozen=True, eq=False)
+class _Plan:
+    states: tuple[Block, ...]
+    outputs: tuple[Block, ...]
+    inputs: tuple[Block, ...]
+    conn: np.ndarray
+    source: np.ndarray
+    free_rows: np.ndarray
+    ext_col: np.ndarray
+    m_tot: int
+    p_tot: int
+    m_ext: int
+
+
+# Assembly plans by the identity of the cores' block tuples (a builder's cores share its spec's
+# blocks, so re-evaluating a model with other parameter values re-uses the plan); each entry keeps
+# the tuples alive, so that an identity cannot be re-used by other blocks while it is cached.
+_PLANS: dict[Any, tuple[tuple[Any, ...], _Plan]] = {}
+_PLANS_SIZE = 256
+
+
+def _plan_for(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None) -> _Plan:
+    blocks = tuple(b for c in cores for b in (c.inputs, c.states, c.outputs))
+    try:
+        conn_key = tuple(tuple(pair) for pair in connect) if connect else ()
+        key = (tuple(id(b) for b in blocks), conn_key)
+        hash(key)
+    except TypeError:  # an odd connect entry: no caching, the plan reports it
+        return _assembly_plan(cores, connect)
+    hit = _PLANS.get(key)
+    if hit is not None and all(a is b for a, b in zip(hit[0], blocks, strict=True)):
+        return hit[1]
+    plan = _assembly_plan(cores, connect)
+    if len(_PLANS) >= _PLANS_SIZE:
+        _PLANS.pop(next(iter(_PLANS)))
+    _PLANS[key] = (blocks, plan)
+    return plan
+
+
+def assemble(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None = None) -> Core:
+    """Connect input blocks to the output blocks of the same name in other models.
+
+    See :func:`pyltpda.ssm.assemble` for the rules.  Works on sparse matrices.  The structure
+    (which port feeds which) is worked out once per set of blocks and cached; re-evaluating
+    the same blocks with other numbers only redoes the algebra.
+    """
+    what = "assemble"
+    if not cores:
+        raise ParameterError(f"{what}: give at least one model")
+    dt = _check_timesteps(cores, what)
+    plan = _plan_for(cores, connect)
+    conn, source, free_rows, ext_col = plan.conn, plan.source, plan.free_rows, plan.ext_col
+    m_tot, p_tot, m_ext = plan.m_tot, plan.p_tot, plan.m_ext
+
+
     n_tot = sum(c.nstates for c in cores)
     if n_tot + m_tot + p_tot <= _DENSE_LIMIT:
         Acl, Bcl, Ccl, Dcl = _close_dense(cores, conn, source, free_rows, ext_col, m_tot, p_tot, m_ext,
@@ -318,8 +372,8 @@ def assemble(cores: Sequence[Core], connect: Sequence[Sequence[str]] | None = No
     else:
         Acl, Bcl, Ccl, Dcl = _close_sparse(cores, conn, source, free_rows, ext_col, m_tot, p_tot,
                                            m_ext, what)
-    return Core(_dense(Acl), _dense(Bcl), _dense(Ccl), _dense(Dcl), dt, tuple(ext_blocks), states,
-                outputs, _merge_params(cores))
+    return Core(_dense(Acl), _dense(Bcl), _dense(Ccl), _dense(Dcl), dt, plan.inputs, plan.states,
+                plan.outputs, _merge_params(cores))
 
 
 #: Models with fewer rows + columns than this are assembled with dense algebra (less overhead).
@@ -329,6 +383,22 @@ _DENSE_LIMIT = 300
 def _singular(what: str, detail: str = "") -> ParameterError:
     return ParameterError(f"{what}: the algebraic loop is singular: I - D_loop cannot be inverted "
                           f"(a feed-through loop with gain 1){detail}")
+
+
+# The feed-through loops I − D_loop already checked (fits re-evaluate a model whose feed-through
+# rarely depends on the fitted parameters): the matrix's bytes → its condition number is fine.
+_REGULAR: dict[tuple[tuple[int, ...], bytes], bool] = {}
+
+
+def _regular(F: np.ndarray) -> bool:
+    key = (F.shape, F.tobytes())
+    ok = _REGULAR.get(key)
+    if ok is None:
+        ok = not bool(np.linalg.cond(F) > 1e12)
+        if len(_REGULAR) >= 256:
+            _REGULAR.pop(next(iter(_REGULAR)))
+        _REGULAR[key] = ok
+    return ok
 
 
 def _close_dense(cores, conn, source, free_rows, ext_col, m_tot, p_tot, m_ext, what):
@@ -344,7 +414,7 @@ def _close_dense(cores, conn, source, free_rows, ext_col, m_tot, p_tot, m_ext, w
     R[free_rows, ext_col[free_rows]] = 1.0
     if PD.any():
         F = np.eye(m_tot) - PD
-        if np.linalg.cond(F) > 1e12:
+        if not _regular(F):
             raise _singular(what)
         G = np.linalg.solve(F, PC)
         H = np.linalg.solve(F, R)
