@@ -20,6 +20,22 @@ def median_time(func: Callable[[], Any], *, repeat: int = 5, warmup: int = 1) ->
     return statistics.median(times)
 
 
+def median_cpu_time(func: Callable[[], Any], *, repeat: int = 5, warmup: int = 1) -> float:
+    """Median CPU time (``time.process_time``) of ``func()`` over ``repeat`` runs after ``warmup``.
+
+    For single-threaded work on the shared machine: wall time also counts whatever else ran in
+    the time slices (a factor 3 on a loaded day, unequal between two measurements).
+    """
+    for _ in range(warmup):
+        func()
+    times = []
+    for _ in range(repeat):
+        t = time.process_time()
+        func()
+        times.append(time.process_time() - t)
+    return statistics.median(times)
+
+
 def interleaved(funcs: dict[str, Callable[[], Any]], *, repeat: int = 5, warmup: int = 1) -> dict[str, float]:
     """Median times of several functions, run interleaved so machine noise hits all alike."""
     for f in funcs.values():

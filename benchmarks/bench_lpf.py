@@ -27,7 +27,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from _util import interleaved, median_time, report
+from _util import interleaved, median_cpu_time, median_time, report
 
 import pyltpda as lt
 from pyltpda.lpf.blocks import LTP_BLOCKS
@@ -55,8 +55,11 @@ def bench_simulate() -> None:
         U = np.random.default_rng(1).standard_normal((n_loop, len(cols)))
         return simulate_loop(A, B, C, D, U, np.zeros(m.nstates))
 
-    t_ours = median_time(ours, repeat=1, warmup=0)
-    t_loop = median_time(loop, repeat=3, warmup=1) * (n_ours / n_loop)
+    # CPU time: both sides are single-threaded (BLAS limited above, numba kernels serial), and on
+    # the shared machine wall time of one 10^7 run also counts the other users' time slices
+    m.simulate(noise=noise, nsamples=1000, outputs=OUTS, seed=1)  # warm-up: loads the kernels
+    t_ours = median_cpu_time(ours, repeat=1, warmup=0)
+    t_loop = median_cpu_time(loop, repeat=3, warmup=1) * (n_ours / n_loop)
     # the two agree on the same noise (first 10^5 samples)
     short = m.simulate(noise=noise, nsamples=n_loop, outputs=OUTS, seed=1)
     U = np.random.default_rng(1).standard_normal((n_loop, len(cols)))
@@ -64,8 +67,8 @@ def bench_simulate() -> None:
     Y = np.column_stack([short[o].y for o in OUTS])
     rel = float(np.max(np.abs(Y - Yr).max(axis=0) / np.abs(Yr).max(axis=0)))
     report("lpf_simulate_1e7_speedup_vs_numpy_loop", t_loop / t_ours, ">= 20",
-           f"{m.nstates} states, {len(cols)} noise inputs; pyltpda {t_ours:.2f} s for 1e7 samples, "
-           f"numpy loop {t_loop:.1f} s (1e5 samples x 100); max rel diff {rel:.1e}")
+           f"{m.nstates} states, {len(cols)} noise inputs; pyltpda {t_ours:.2f} s CPU for 1e7 samples, "
+           f"numpy loop {t_loop:.1f} s CPU (1e5 samples x 100); max rel diff {rel:.1e}")
 
 
 def bench_set_parameters_bode() -> None:

@@ -15,14 +15,17 @@ Three kernels, picked automatically:
   Round-off grows with cond(T) · eps (≈ 1e-14 relative for typical models).
 * **csr**: sparse state matrices (assembled chains, LPF closed loops with
   defective A — double integrators), cost = number of non-zero coefficients.
-* **dense**: the exact x[k+1] = A x[k] + B u[k] loop, vectorised by LLVM.
+* **dense**: the exact x[k+1] = A x[k] + w[k] recursion, compiled and vectorised over the
+  states, with the projections w = B u and y = C x + D u as BLAS products on chunks.
 
 Nothing of size N × nstates is allocated (chunks of samples are processed
-in turn) unless states are requested.
+in turn) unless states are requested, and :func:`simulate_stream` takes its
+inputs chunk by chunk, so that only the outputs are of length N.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numba
@@ -30,36 +33,30 @@ import numpy as np
 
 from pyltpda._numba import FASTMATH
 
-__all__ = ["simulate_arrays", "simulate_loop"]
+__all__ = ["simulate_arrays", "simulate_loop", "simulate_stream"]
 
 _FAST = set(FASTMATH)  # see pyltpda._numba: nothing else keeps cold and warm processes equal
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _dense_kernel(A, B, C, D, U, x0, state_idx, Y, X):  # pragma: no cover - compiled
+def _dense_states(A, W, x0, X):  # pragma: no cover - compiled
+    """X[k] = x[k]; x[k+1] = A x[k] + W[k] (W = U Bᵀ); A padded with zeros to a multiple of 4
+    states (whole vectors).  Two rows at a time: two independent sums share each x[j] load."""
     n = A.shape[0]
-    m = B.shape[1]
-    p = C.shape[0]
-    ns = state_idx.shape[0]
     x = x0.copy()
     xn = np.empty(n)
-    for k in range(U.shape[0]):
-        for i in range(p):
-            s = 0.0
-            for j in range(n):
-                s += C[i, j] * x[j]
-            for j in range(m):
-                s += D[i, j] * U[k, j]
-            Y[k, i] = s
-        for i in range(ns):
-            X[k, i] = x[state_idx[i]]
+    for k in range(W.shape[0]):
         for i in range(n):
-            s = 0.0
+            X[k, i] = x[i]
+        for i in range(0, n, 2):
+            s0 = W[k, i]
+            s1 = W[k, i + 1]
             for j in range(n):
-                s += A[i, j] * x[j]
-            for j in range(m):
-                s += B[i, j] * U[k, j]
-            xn[i] = s
+                xj = x[j]
+                s0 += A[i, j] * xj
+                s1 += A[i + 1, j] * xj
+            xn[i] = s0
+            xn[i + 1] = s1
         x, xn = xn, x
     return x
 
@@ -166,34 +163,6 @@ def real_modal_form(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     return T, d, sup, sub
 
 
-def _simulate_modal(form, B, C, D, U, x0, idx, chunk, bar=None):
-    T, d, sup, sub = form
-    Tinv = np.linalg.inv(T)
-    BtT = np.ascontiguousarray((Tinv @ B).T)
-    CtT = np.ascontiguousarray((C @ T).T)
-    DT = np.ascontiguousarray(D.T)
-    TsT = np.ascontiguousarray(T[idx, :].T)
-    N = U.shape[0]
-    Y = np.empty((N, C.shape[0]))
-    X = np.empty((N, idx.size))
-    z = Tinv @ x0
-    Z = np.empty((min(chunk, N), T.shape[0]))
-    for start in range(0, N, chunk):
-        stop = min(N, start + chunk)
-        Uc = U[start:stop]
-        Zc = Z[:stop - start]
-        z = _modal_kernel(d, sup, sub, np.ascontiguousarray(Uc @ BtT), z, Zc)
-        if Y.shape[1]:
-            np.matmul(Zc, CtT, out=Y[start:stop])
-            if DT.size:
-                Y[start:stop] += Uc @ DT
-        if idx.size:
-            np.matmul(Zc, TsT, out=X[start:stop])
-        if bar is not None:
-            bar.update(stop - start)
-    return Y, X, T @ z
-
-
 def _csr(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     rows, cols = np.nonzero(M)
     indptr = np.zeros(M.shape[0] + 1, dtype=np.int64)
@@ -202,47 +171,123 @@ def _csr(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return indptr, cols.astype(np.int64), np.ascontiguousarray(M[rows, cols], dtype=np.float64)
 
 
-def simulate_arrays(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, U: np.ndarray,
-                    x0: np.ndarray, state_idx: np.ndarray, *, chunk: int = 1 << 16,
-                    method: str = "auto", bar: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Run the recursion; returns (Y (N, p), X (N, len(state_idx)), final state x[N]).
+def _padded(n: int) -> int:
+    return -(-n // 4) * 4  # whole AVX2 vectors of doubles
 
-    ``U`` is (N, m).  ``method``: ``"auto"`` (modal when well-conditioned and
-    n ≥ 4, else CSR when A is less than 25 % filled and larger than 16 × 16,
-    else dense), ``"modal"``, ``"csr"`` or ``"dense"``.  ``bar``: a progress bar
-    advanced by the samples done.
+
+def simulate_stream(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
+                    inputs: Callable[[int, int], np.ndarray], N: int, x0: np.ndarray,
+                    state_idx: np.ndarray, *, chunk: int = 1 << 12, method: str = "auto",
+                    bar: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run the recursion on inputs made chunk by chunk; returns (Yᵀ (p, N), Xᵀ (len(state_idx),
+    N), final state x[N]).
+
+    ``inputs(start, stop)`` returns the inputs of samples start…stop−1, shape (stop − start, m):
+    only one chunk of them exists at a time (a long noise simulation never holds N × m noise
+    samples).  The outputs are returned one row per port (the layout of the series made from
+    them).  ``method``: ``"auto"`` (modal when well-conditioned and n ≥ 4, else CSR when A is
+    less than 25 % filled and larger than 16 × 16, else dense), ``"modal"``, ``"csr"`` or
+    ``"dense"``.  ``bar``: a progress bar advanced by the samples done.
     """
     A = np.ascontiguousarray(A, dtype=np.float64)
     B = np.ascontiguousarray(B, dtype=np.float64)
     C = np.ascontiguousarray(C, dtype=np.float64)
     D = np.ascontiguousarray(D, dtype=np.float64)
-    U = np.ascontiguousarray(U, dtype=np.float64)
     x = np.array(x0, dtype=np.float64)
     idx = np.ascontiguousarray(state_idx, dtype=np.int64)
-    N = U.shape[0]
-    n, p = A.shape[0], C.shape[0]
-    Y = np.empty((N, p))
-    X = np.empty((N, idx.size))
+    p = C.shape[0]
+    Yt = np.empty((p, N))
+    Xt = np.empty((idx.size, N))
     if method not in ("auto", "modal", "csr", "dense"):
         raise ValueError(f"method={method!r}")
+    step = _chunk_runner(A, B, C, D, x, idx, method, N)
+    for start in range(0, N, chunk):
+        stop = min(N, start + chunk)
+        Yc, Xc = step(np.ascontiguousarray(inputs(start, stop), dtype=np.float64))
+        Yt[:, start:stop] = Yc.T
+        Xt[:, start:stop] = Xc.T
+        if bar is not None:
+            bar.update(stop - start)
+    return Yt, Xt, step(None)[0]
+
+
+def _chunk_runner(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, x: np.ndarray,
+                  idx: np.ndarray, method: str, N: int) -> Callable[[np.ndarray | None], Any]:
+    """``step(Uc) -> (Yc, Xc)`` for consecutive chunks of inputs; ``step(None)`` → (x_final,)."""
+    n, p = A.shape[0], C.shape[0]
+    state = {"x": x}
     if method in ("auto", "modal") and (n >= 4 or method == "modal") and N:
         form = real_modal_form(A)
         if form is not None:
-            return _simulate_modal(form, B, C, D, U, x, idx, min(chunk, 8192), bar)
+            T, d, sup, sub = form
+            Tinv = np.linalg.inv(T)
+            BtT = np.ascontiguousarray((Tinv @ B).T)
+            CtT = np.ascontiguousarray((C @ T).T)
+            DT = np.ascontiguousarray(D.T)
+            TsT = np.ascontiguousarray(T[idx, :].T)
+            state["z"] = Tinv @ x
+
+            def modal(Uc: np.ndarray | None) -> Any:
+                if Uc is None:
+                    return (T @ state["z"],)
+                Zc = np.empty((Uc.shape[0], n))
+                state["z"] = _modal_kernel(d, sup, sub, np.ascontiguousarray(Uc @ BtT), state["z"], Zc)
+                Yc = Zc @ CtT
+                if DT.size and p:
+                    Yc += Uc @ DT
+                return Yc, Zc @ TsT
+
+            return modal
         if method == "modal":
             raise ValueError("the state matrix is not diagonalisable with a well-conditioned basis")
     sparse = method == "csr" or (method == "auto" and n > 16 and np.count_nonzero(A) < 0.25 * n * n)
     if sparse:
         mats = (*_csr(A), *_csr(B), *_csr(C), *_csr(D))
-    for start in range(0, N, chunk):
-        stop = min(N, start + chunk)
-        if sparse:
-            x = _csr_kernel(*mats, U[start:stop], x, idx, Y[start:stop], X[start:stop])
-        else:
-            x = _dense_kernel(A, B, C, D, U[start:stop], x, idx, Y[start:stop], X[start:stop])
-        if bar is not None:
-            bar.update(stop - start)
-    return Y, X, x
+
+        def csr(Uc: np.ndarray | None) -> Any:
+            if Uc is None:
+                return (state["x"],)
+            Yc = np.empty((Uc.shape[0], p))
+            Xc = np.empty((Uc.shape[0], idx.size))
+            state["x"] = _csr_kernel(*mats, Uc, state["x"], idx, Yc, Xc)
+            return Yc, Xc
+
+        return csr
+    # dense: W = U Bᵀ and Y = X Cᵀ + U Dᵀ as matrix products, the recursion compiled
+    n4 = _padded(n)
+    Ap = np.zeros((n4, n4))
+    Ap[:n, :n] = A
+    BtP = np.zeros((B.shape[1], n4))
+    BtP[:, :n] = B.T
+    CtT = np.ascontiguousarray(C.T)
+    DT = np.ascontiguousarray(D.T)
+    xp = np.zeros(n4)
+    xp[:n] = x
+    state["x"] = xp
+
+    def dense(Uc: np.ndarray | None) -> Any:
+        if Uc is None:
+            return (state["x"][:n].copy(),)
+        W = Uc @ BtP if BtP.shape[0] else np.zeros((Uc.shape[0], n4))
+        Xc = np.empty((Uc.shape[0], n4))
+        state["x"] = _dense_states(Ap, W, state["x"], Xc)
+        Yc = Xc[:, :n] @ CtT if n else np.zeros((Uc.shape[0], p))
+        if DT.size and p:
+            Yc += Uc @ DT
+        return Yc, Xc[:, idx]
+
+    return dense
+
+
+def simulate_arrays(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, U: np.ndarray,
+                    x0: np.ndarray, state_idx: np.ndarray, *, chunk: int = 1 << 12,
+                    method: str = "auto", bar: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run the recursion on given inputs ``U`` (N, m); returns (Y (N, p), X (N,
+    len(state_idx)), final state x[N]).  See :func:`simulate_stream` for ``method``."""
+    U = np.ascontiguousarray(U, dtype=np.float64)
+    Yt, Xt, x = simulate_stream(A, B, C, D, lambda a, b: U[a:b], U.shape[0], x0, state_idx,
+                                chunk=chunk, method=method, bar=bar)
+    return Yt.T, Xt.T, x
 
 
 def simulate_loop(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, U: np.ndarray,

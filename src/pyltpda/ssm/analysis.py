@@ -286,19 +286,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
 
     order = sorted(used)
     col_of = {i: k for k, i in enumerate(order)}
-    U = np.zeros((N, len(order)))
-    for i, value in columns:
-        U[:, col_of[i]] = value
-    if nidx:
-        cov = matrix if kind == "cov" else matrix * fs / 2.0
-        L = _factor(cov)
-        rng = np.random.default_rng(seed)
-        w = rng.standard_normal((N, len(nidx)))
-        cols = [col_of[i] for i in nidx]
-        if np.count_nonzero(L - np.diag(np.diag(L))) == 0:
-            U[:, cols] = w * np.diag(L)
-        else:
-            U[:, cols] = w @ L.T
+    inputs_of = _input_chunks(columns, col_of, nidx, matrix, kind, fs, seed)
 
     out_idx = resolve(outputs, model.outputs, "output")
     state_idx = resolve(states, model.states, "state") if states is not None else []
@@ -322,9 +310,9 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
     long_run = N * max(n, 1) > 20_000_000
     enabled = progress if progress is not None else (None if long_run else False)
     with progress_bar(total=N, desc="simulate", enabled=enabled) as bar:
-        Y, X, xf = _simkernel.simulate_arrays(model.A, model.B[:, order], model.C[out_idx, :],
-                                              model.D[np.ix_(out_idx, order)], U, x,
-                                              np.asarray(state_idx, dtype=np.int64), bar=bar)
+        Yt, Xt, xf = _simkernel.simulate_stream(model.A, model.B[:, order], model.C[out_idx, :],
+                                                model.D[np.ix_(out_idx, order)], inputs_of, N, x,
+                                                np.asarray(state_idx, dtype=np.int64), bar=bar)
     if series:
         first = series[0][1]
         start, toffset = first.t0, first.toffset
@@ -335,8 +323,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
                 "seed": seed}
     result: dict[str, TimeSeries] = {}
     oports = port_list(model.outputs)
-    Yt, Xt = np.ascontiguousarray(Y.T), np.ascontiguousarray(X.T)  # rows are the series, no copies
-    Yt.flags.writeable = Xt.flags.writeable = False
+    Yt.flags.writeable = Xt.flags.writeable = False  # rows are the series, no copies
     for k, i in enumerate(out_idx):
         key = model.output_names[i]
         result[key] = TimeSeries._build(Yt[k], fs=fs, t0=start,
@@ -351,6 +338,50 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
                                         toffset=toffset, yunits=sports[i].units, name=key,
                                         description=sports[i].description, procinfo=procinfo)
     return result
+
+
+def _input_chunks(columns: list[tuple[int, Any]], col_of: dict[int, int], nidx: list[int],
+                  matrix: np.ndarray | None, kind: str, fs: float, seed: int | None
+                  ) -> Any:
+    """``inputs(start, stop)``: the input matrix of samples start…stop−1, made when asked for.
+
+    Series and constants fill their columns; the white noise is drawn chunk after chunk from
+    one generator, ``standard_normal`` filling rows in order, so the samples are those of one
+    (N, len(nidx)) draw: the same for every chunk size.
+    """
+    m = len(col_of)
+    factor: np.ndarray | None = None
+    rng = np.random.default_rng(seed) if nidx else None
+    cols: list[int] = []
+    whole = False
+    if nidx:
+        assert matrix is not None
+        cov = matrix if kind == "cov" else matrix * fs / 2.0
+        L = _factor(cov)
+        cols = [col_of[i] for i in nidx]
+        diagonal = np.count_nonzero(L - np.diag(np.diag(L))) == 0
+        factor = np.diag(L) if diagonal else np.ascontiguousarray(L.T)
+        whole = cols == list(range(m)) and not columns  # noise on every column, in order
+
+    def inputs(start: int, stop: int) -> np.ndarray:
+        n = stop - start
+        if factor is not None and rng is not None and whole:
+            U = np.empty((n, m))
+            rng.standard_normal(out=U)
+            if factor.ndim == 1:
+                U *= factor
+            else:
+                U = U @ factor
+            return U
+        U = np.zeros((n, m))
+        for i, value in columns:
+            U[:, col_of[i]] = value[start:stop] if isinstance(value, np.ndarray) else value
+        if factor is not None and rng is not None:
+            w = rng.standard_normal((n, len(nidx)))
+            U[:, cols] = w * factor if factor.ndim == 1 else w @ factor
+        return U
+
+    return inputs
 
 
 # -- frequency domain ---------------------------------------------------------------------------------
