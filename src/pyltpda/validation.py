@@ -76,6 +76,7 @@ __all__ = [
     "max_samples",
     "one_of",
     "renamed_parameters",
+    "sampling_rate",
     "series",
     "warn",
 ]
@@ -448,6 +449,13 @@ def evenly_sampled(obj: Any, opname: str, name: str = "ts") -> Any:
         raise ParameterError(f"{opname}: {name}={obj.name or 'the series'!r} is unevenly sampled "
                              "(fs=None); resample it first (fixfs or interp)")
     return obj
+
+
+def sampling_rate(obj: Any, opname: str, name: str = "ts") -> float:
+    """``obj.fs`` once :func:`evenly_sampled` has accepted ``obj``: the checked rate, typed as a
+    float, for operations that compute with it."""
+    fs: float = evenly_sampled(obj, opname, name).fs
+    return fs
 
 
 def finite_data(obj: Any, opname: str, name: str = "ts") -> Any:

@@ -6,11 +6,12 @@ times given by users into x values (seconds from ``t0``), and check inputs.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, overload
 
 import astropy.units as u
 import numpy as np
 from astropy.time import Time
+from numpy.typing import ArrayLike
 
 from pyltpda import validation
 from pyltpda.errors import ParameterError, ParameterTypeError
@@ -33,6 +34,10 @@ __all__ = [
 ]
 
 
+@overload
+def frozen(arr: None, dtype: Any = None) -> None: ...
+@overload
+def frozen(arr: ArrayLike, dtype: Any = None) -> np.ndarray: ...
 def frozen(arr: Any, dtype: Any = None) -> np.ndarray | None:
     """``arr`` made read-only in place (no copy): pass only arrays this package made or owns."""
     if arr is None:
@@ -58,7 +63,7 @@ def pairs(value: Any, name: str) -> list[tuple[Any, Any]]:
         pairs = [tuple(v) for v in value]
         if any(len(p) != 2 for p in pairs):
             raise ParameterError(f"{name}={value!r}: every interval needs [start, end]")
-        return pairs  # type: ignore[return-value]
+        return pairs
     if len(value) % 2:
         raise ParameterError(f"{name}={value!r} has an odd number of values; give [start, end] pairs")
     return [(value[i], value[i + 1]) for i in range(0, len(value), 2)]
@@ -76,8 +81,9 @@ def check_series(obj: Any, opname: str, kinds: tuple[type, ...] = (Series,)) -> 
     validation.series(obj, opname, _first_param(opname), kinds=kinds)
 
 
-def check_even(ts: Any, opname: str) -> None:
-    validation.evenly_sampled(ts, opname, _first_param(opname, "ts"))
+def check_even(ts: Any, opname: str) -> float:
+    """The sampling rate of ``ts``, once checked to be an evenly sampled TimeSeries."""
+    return validation.sampling_rate(ts, opname, _first_param(opname, "ts"))
 
 
 def check_finite(obj: DataObject, opname: str) -> None:
@@ -117,7 +123,7 @@ def to_x(ts: TimeSeries, value: Any, name: str) -> float:
     return validation.as_float(value, name, unit=u.s)
 
 
-def like(obj: Series | CData, y: np.ndarray, *, x: Any = None, fs: Any = "keep", toffset: Any = None,
+def like(obj: DataObject, y: np.ndarray, *, x: Any = None, fs: Any = "keep", toffset: Any = None,
          dy: Any = None, yunits: Any = None, name: str | None = None,
          procinfo: Any = None, **extra: Any) -> Any:
     """A new object of ``obj``'s type with new samples (and, optionally, a new x axis).
@@ -169,7 +175,7 @@ def subset(obj: Series, index: Any) -> Any:
     if isinstance(index, slice) and isinstance(obj, TimeSeries) and obj.fs is not None:
         start, _, step = index.indices(len(obj))
         return like(obj, obj.y[index], dy=dy, fs=obj.fs / step, toffset=obj.toffset + start / obj.fs)
-    extra = {}
+    extra: dict[str, Any] = {}
     if isinstance(obj, FrequencySeries):
         extra = {k: (v[index] if isinstance(v, np.ndarray) else v)
                  for k, v in (("enbw", obj.enbw), ("navs", obj.navs))}

@@ -148,15 +148,16 @@ def diff(ts: Any, *, order: int = 1, method: str = "3point", m: float | None = N
         if np.all(np.abs(dx - step) <= 1e-9 * abs(step)):
             even = True
     if even:
-        dt = float(x[1] - x[0]) if not isinstance(ts, TimeSeries) else 1.0 / ts.fs
+        fs = ts.fs if isinstance(ts, TimeSeries) else None
+        dt = float(x[1] - x[0]) if fs is None else 1.0 / fs
         y = K.stencil_derivative(ts.y, dt, order, method, float(m))
         if method == "2point":
             xn = 0.5 * (x[1:] + x[:-1])
         else:
             cut = (need - 1) // 2
             xn = x[cut:-cut]
-        if isinstance(ts, TimeSeries):
-            return like(ts, y, fs=ts.fs, toffset=float(xn[0]), yunits=units)
+        if fs is not None:
+            return like(ts, y, fs=fs, toffset=float(xn[0]), yunits=units)
         return like(ts, y, x=xn, yunits=units)
     if method not in ("2point", "3point"):
         raise ParameterError(f"diff: method={method!r} needs evenly spaced x; use '2point' or '3point' "
@@ -254,17 +255,17 @@ def spikecleaning(ts: TimeSeries, *, kspike: float = 3.3, fc: float | None = Non
     >>> clean.procinfo["spikes"].tolist(), bool(abs(clean.y - ts.y).max() < 1e-2)
     ([500], True)
     """
-    check_even(ts, "spikecleaning")
+    fs = check_even(ts, "spikecleaning")
     check_finite(ts, "spikecleaning")
     if ts.is_complex:
         raise ParameterError("spikecleaning: needs real data")
     method = one_of(method, "method", _SPIKE_METHODS, opname="spikecleaning")
     kspike = as_float(kspike, "kspike", minimum=0, low="exclusive", opname="spikecleaning")
     order = as_int(order, "order", minimum=1, maximum=MAX_SPIKE_ORDER, opname="spikecleaning")
-    f = 0.025 * ts.fs if fc is None else as_float(fc, "fc", unit="Hz", opname="spikecleaning")
-    if not 0 < f < ts.fs / 2:
-        raise ParameterError(f"spikecleaning: fc={fc!r} must be between 0 and fs/2={ts.fs / 2:g} Hz")
-    sos = _signal.butter(int(order), f, btype="high", fs=ts.fs, output="sos")
+    f = 0.025 * fs if fc is None else as_float(fc, "fc", unit="Hz", opname="spikecleaning")
+    if not 0 < f < fs / 2:
+        raise ParameterError(f"spikecleaning: fc={fc!r} must be between 0 and fs/2={fs / 2:g} Hz")
+    sos = _signal.butter(int(order), f, btype="high", fs=fs, output="sos")
     y0, x = ts.y, ts.x
     try:
         hp = _signal.sosfiltfilt(sos, y0)
@@ -442,7 +443,7 @@ def timeaverage(ts: TimeSeries, *, times: Any = None, start: Any = None, duratio
                                  f"(data from {float(x[0]):g} to {float(x[-1]):g} s)")
         seg = ts.y[i0:i1]
         if not np.isfinite(seg).all():
-            raise_nonfinite(ts, i0 + int(np.flatnonzero(~np.isfinite(seg))[0]), "timeaverage")
+            raise_nonfinite(ts, int(i0) + int(np.flatnonzero(~np.isfinite(seg))[0]), "timeaverage")
         nn = seg.size
         values.append(seg.mean() if method == "mean" else np.median(seg))
         sem = seg.std(ddof=1) / np.sqrt(nn) if nn > 1 else 0.0

@@ -231,9 +231,9 @@ def resample(ts: TimeSeries, fs: float, *, atten: float = DEFAULT_ATTEN,
     >>> r.fs, len(r), r.yunits
     (4.0, 400, Unit("m"))
     """
-    check_even(ts, "resample")
+    rate = check_even(ts, "resample")
     check_finite(ts, "resample")
-    up, down = _factor(ts.fs, fs, "resample")
+    up, down = _factor(rate, fs, "resample")
     atten, passband = _antialias(atten, passband, "resample")
     padtype = one_of(padtype, "padtype", ("line", "constant", "mean", "median", "maximum", "minimum",
                                           "wrap", "edge", "smooth", "symmetric", "reflect"),
@@ -241,7 +241,7 @@ def resample(ts: TimeSeries, fs: float, *, atten: float = DEFAULT_ATTEN,
     _check_output(len(ts) * up / down, f"fs={fs!r} × {ts.nsecs:g} s", "resample")
     taps = K.antialias_taps(up, down, atten=atten, passband=passband)
     y = K.resample_rational(ts.y, up, down, taps, padtype)
-    return like(ts, y, fs=ts.fs * up / down, procinfo={"up": up, "down": down, "ntaps": int(taps.size)})
+    return like(ts, y, fs=rate * up / down, procinfo={"up": up, "down": down, "ntaps": int(taps.size)})
 
 
 def _check_int(value: Any, name: str, opname: str, minimum: int) -> int:
@@ -264,7 +264,7 @@ def downsample(ts: TimeSeries, factor: int, *, offset: int = 0, antialias: bool 
     >>> d.y, d.fs, d.toffset
     (array([1., 3., 5.]), 0.5, 1.0)
     """
-    check_even(ts, "downsample")
+    fs = check_even(ts, "downsample")
     k = _check_int(factor, "factor", "downsample", 1)
     off = _check_int(offset, "offset", "downsample", 0)
     if off >= len(ts):
@@ -272,11 +272,11 @@ def downsample(ts: TimeSeries, factor: int, *, offset: int = 0, antialias: bool 
     atten, passband = _antialias(atten, passband, "downsample")
     if not as_bool(antialias, "antialias", opname="downsample"):
         dy = None if ts.dy is None else ts.dy[off::k]
-        return like(ts, ts.y[off::k], dy=dy, fs=ts.fs / k, toffset=ts.toffset + off / ts.fs)
+        return like(ts, ts.y[off::k], dy=dy, fs=fs / k, toffset=ts.toffset + off / fs)
     check_finite(ts, "downsample")
     taps = K.antialias_taps(1, k, atten=atten, passband=passband)
     y = K.resample_rational(ts.y[off:], 1, k, taps)
-    return like(ts, y, fs=ts.fs / k, toffset=ts.toffset + off / ts.fs)
+    return like(ts, y, fs=fs / k, toffset=ts.toffset + off / fs)
 
 
 @operation("pre_dsmean", category="preprocessing", methods=(TimeSeries,), method_name="dsmean")
@@ -294,7 +294,7 @@ def dsmean(ts: TimeSeries, factor: int) -> TimeSeries:
     >>> m.y, m.x
     (array([2., 6.]), array([0.5, 2.5]))
     """
-    check_even(ts, "dsmean")
+    fs = check_even(ts, "dsmean")
     k = _check_int(factor, "factor", "dsmean", 1)
     nb = len(ts) // k
     if nb == 0:
@@ -303,7 +303,7 @@ def dsmean(ts: TimeSeries, factor: int) -> TimeSeries:
     blocks = ts.y[:nb * k].reshape(nb, k)
     mean = blocks.mean(axis=1)
     dy = blocks.std(axis=1, ddof=1) / np.sqrt(k) if k > 1 else None
-    return like(ts, mean, dy=dy, fs=ts.fs / k, toffset=ts.toffset + (k - 1) / (2 * ts.fs))
+    return like(ts, mean, dy=dy, fs=fs / k, toffset=ts.toffset + (k - 1) / (2 * fs))
 
 
 @operation("upsample", category="preprocessing", methods=(TimeSeries,))
@@ -323,14 +323,14 @@ def upsample(ts: TimeSeries, factor: int, *, method: str = "zeros", phase: int =
     >>> lt.TimeSeries([1.0, 2.0], fs=1).upsample(2, method="hold").y
     array([1., 1., 2., 2.])
     """
-    check_even(ts, "upsample")
+    rate = check_even(ts, "upsample")
     k = _check_int(factor, "factor", "upsample", 1)
     ph = _check_int(phase, "phase", "upsample", 0)
     if ph >= k:
         raise ParameterError(f"upsample: phase={phase!r} must be < factor={k}")
     method = one_of(method, "method", ("zeros", "hold", "filter"), opname="upsample")
     _check_output(len(ts) * k, f"factor={factor!r} × len(ts)={len(ts)}", "upsample")
-    fs = ts.fs * k
+    fs = rate * k
     if method == "zeros":
         y = np.zeros(len(ts) * k, dtype=ts.y.dtype)
         y[ph::k] = ts.y
@@ -496,28 +496,28 @@ def heterodyne(ts: TimeSeries, f0: float, *, bandwidth: float | None = None, ord
     >>> bool(abs(z.y[2000] - 3 * np.exp(0.5j)) < 1e-3)
     True
     """
-    check_even(ts, "heterodyne")
+    fs = check_even(ts, "heterodyne")
     check_finite(ts, "heterodyne")
     if len(ts) == 0:
         raise ParameterError(f"heterodyne: the data {ts.name!r} is empty")
     f0 = as_float(f0, "f0", unit="Hz", opname="heterodyne")
     order = as_int(order, "order", minimum=1, maximum=MAX_HETERODYNE_ORDER, opname="heterodyne")
-    if not 0 < f0 < ts.fs / 2:
-        raise ParameterError(f"heterodyne: f0={f0!r} Hz must be between 0 and fs/2={ts.fs / 2:g} Hz")
+    if not 0 < f0 < fs / 2:
+        raise ParameterError(f"heterodyne: f0={f0!r} Hz must be between 0 and fs/2={fs / 2:g} Hz")
     bw = f0 / 2 if bandwidth is None else as_float(bandwidth, "bandwidth", unit="Hz", opname="heterodyne")
     k = _check_int(downsample, "downsample", "heterodyne", 1)
-    if not 0 < bw < ts.fs / (2 * k):
+    if not 0 < bw < fs / (2 * k):
         raise ParameterError(f"heterodyne: bandwidth={bw!r} Hz must be between 0 and "
-                             f"fs/(2·downsample)={ts.fs / (2 * k):g} Hz")
+                             f"fs/(2·downsample)={fs / (2 * k):g} Hz")
     output = one_of(output, "output", ("complex", "iq"), opname="heterodyne")
     z = 2.0 * ts.y * np.exp(-2j * np.pi * f0 * ts.x)
-    sos = _signal.butter(int(order), bw, btype="low", fs=ts.fs, output="sos")
+    sos = _signal.butter(int(order), bw, btype="low", fs=fs, output="sos")
     # pad (even extension) by about the settling time of the filter, so the ends settle sooner
-    padlen = min(len(ts) - 1, int(np.ceil(2 * order * ts.fs / bw)))
+    padlen = min(len(ts) - 1, int(np.ceil(2 * order * fs / bw)))
     z = (_signal.sosfiltfilt(sos, z.real, padtype="even", padlen=padlen)
          + 1j * _signal.sosfiltfilt(sos, z.imag, padtype="even", padlen=padlen))
     z = z[::k]
-    fs_out = ts.fs / k
+    fs_out = fs / k
     if output == "complex":
         return like(ts, z, fs=fs_out, dy=None, name=ts.name)
     return [like(ts, z.real, fs=fs_out, name=part(ts.name, "I")),
@@ -541,12 +541,12 @@ def delay(ts: TimeSeries, delay: float, *, method: str = "fft", order: int = 31)
     >>> lt.TimeSeries([1.0, 2.0, 3.0, 4.0], fs=1).delay(1.0, method="zero").y
     array([0., 1., 2., 3.])
     """
-    check_even(ts, "delay")
+    fs = check_even(ts, "delay")
     check_finite(ts, "delay")
     if len(ts) == 0:
         return like(ts, ts.y, dy=None)
     method = one_of(method, "method", ("fft", "lagrange", "zero"), opname="delay")
-    shift = as_float(delay, "delay", unit="s", opname="delay") * ts.fs
+    shift = as_float(delay, "delay", unit="s", opname="delay") * fs
     if method == "zero":
         k = round(shift)
         if abs(shift - k) > 1e-9 * max(1.0, abs(shift)):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Literal, cast, get_args
 
 import astropy.units as u
 import numpy as np
@@ -369,6 +369,7 @@ def _join_even(items: list[TimeSeries], fill: str | None, overlap: str, toleranc
             elif fill == "zeros":
                 seg = np.zeros(gap, dtype=o.y.dtype)
             else:
+                assert prev is not None  # a gap follows a series: the first one sets pos
                 a, b = prev.y[-1], o.y[0]
                 seg = a + (b - a) * np.arange(1, gap + 1) / (gap + 1)
             ys.append(seg)
@@ -384,7 +385,8 @@ def _join_even(items: list[TimeSeries], fill: str | None, overlap: str, toleranc
     return like(first, y, dy=dy, fs=fs, toffset=first.toffset + start_sample / fs)
 
 
-_PAD_MODES = ("constant", "edge", "reflect", "symmetric", "mean", "linear_ramp", "wrap")
+_PadMode = Literal["constant", "edge", "reflect", "symmetric", "mean", "linear_ramp", "wrap"]
+_PAD_MODES: tuple[_PadMode, ...] = get_args(_PadMode)
 
 
 @operation("pad", category="preprocessing", methods=(TimeSeries,))
@@ -403,20 +405,21 @@ def pad(ts: TimeSeries, *, before: int = 0, after: int = 0, mode: str = "constan
     >>> p.y, p.toffset
     (array([1., 1., 2., 2., 2.]), -1.0)
     """
-    check_even(ts, "pad")
+    fs = check_even(ts, "pad")
     b = as_int(before, "before", minimum=0, opname="pad")
     a = as_int(after, "after", minimum=0, opname="pad")
     mode = one_of(mode, "mode", _PAD_MODES, opname="pad")
     value = as_float(value, "value", unit=ts.yunits, finite=False, opname="pad")
     check_size(len(ts) + b + a, f"before={before!r} + len(ts)={len(ts)} + after={after!r}", opname="pad")
-    return _pad(ts, b, a, mode, value)
+    return _pad(ts, fs, b, a, mode, value)
 
 
-def _pad(ts: TimeSeries, b: int, a: int, mode: str, value: float) -> TimeSeries:
-    kw = {"constant_values": value} if mode == "constant" else {}
-    y = np.pad(ts.y, (b, a), mode=mode, **kw)
+def _pad(ts: TimeSeries, fs: float, b: int, a: int, mode: str, value: float) -> TimeSeries:
+    kw: dict[str, Any] = {"constant_values": value} if mode == "constant" else {}
+    # mode is one of _PAD_MODES: pad checked it with one_of, zeropad passes "constant"
+    y = np.pad(ts.y, (b, a), mode=cast(_PadMode, mode), **kw)
     dy = None if ts.dy is None else np.pad(ts.dy, (b, a), mode="constant" if mode == "constant" else "edge")
-    return like(ts, y, dy=dy, toffset=ts.toffset - b / ts.fs)
+    return like(ts, y, dy=dy, toffset=ts.toffset - b / fs)
 
 
 @operation("zeropad", category="preprocessing", methods=(TimeSeries,))
@@ -432,7 +435,7 @@ def zeropad(ts: TimeSeries, *, factor: float | None = 2.0, n: int | None = None,
     >>> lt.TimeSeries([1.0, 2.0], fs=1).zeropad().y
     array([1., 2., 0., 0.])
     """
-    check_even(ts, "zeropad")
+    fs = check_even(ts, "zeropad")
     if n is None:
         if factor is None:
             raise ParameterError("zeropad: factor=None: give a factor >= 1 or n")
@@ -451,7 +454,7 @@ def zeropad(ts: TimeSeries, *, factor: float | None = 2.0, n: int | None = None,
         b, a = total // 2, total - total // 2
     else:
         raise ParameterError(f"zeropad: position={position!r} must be 'post', 'pre' or 'both'")
-    return _pad(ts, b, a, "constant", 0.0)
+    return _pad(ts, fs, b, a, "constant", 0.0)
 
 
 def _keep(obj: Any, mask: np.ndarray, opname: str) -> Any:
