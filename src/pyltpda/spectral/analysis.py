@@ -37,7 +37,7 @@ from pyltpda.spectral._lpsd import segment_starts
 from pyltpda.spectral._welch import onesided_factor
 from pyltpda.spectral.welch import plan_welch
 from pyltpda.spectral.windows import DEFAULT_WINDOW, resolve_window
-from pyltpda.validation import one_of
+from pyltpda.validation import one_of, sampling_rate
 
 __all__ = ["getdof", "linedetect", "psdconf", "spectrogram"]
 
@@ -74,6 +74,7 @@ def spectrogram(ts: TimeSeries, *, nfft: int | None = None, win: Any = DEFAULT_W
     """
     scale = check_scale(scale)
     x = check_series(ts, "spectrogram")
+    fs = sampling_rate(ts, "spectrogram")
     order = check_order(order)
     if nfft is None:
         nfft = max(2, x.size // 8)
@@ -83,14 +84,14 @@ def spectrogram(ts: TimeSeries, *, nfft: int | None = None, win: Any = DEFAULT_W
 
     spec = np.abs(_segments(x, 0, nseg, nfft, step, window.values, order)) ** 2
     fac = onesided_factor(nfft)
-    norm = fac / (ts.fs * window.s2) if scale in ("PSD", "ASD") else fac / window.s1**2
+    norm = fac / (fs * window.s2) if scale in ("PSD", "ASD") else fac / window.s1**2
     p = (spec * norm).T
     if scale in ("ASD", "AS"):
         p = np.sqrt(p)
-    t = ts.toffset + (np.arange(nseg) * step + nfft / 2.0) / ts.fs
-    info = {"f": np.fft.rfftfreq(nfft, 1.0 / ts.fs), "t": t, "win": window.name,
+    t = ts.toffset + (np.arange(nseg) * step + nfft / 2.0) / fs
+    info = {"f": np.fft.rfftfreq(nfft, 1.0 / fs), "t": t, "win": window.name,
             "win_params": dict(window.params), "nfft": nfft, "olap": ov, "noverlap": noverlap,
-            "order": order, "scale": scale, "enbw": window.enbw(ts.fs), "t0": ts.t0.isot}
+            "order": order, "scale": scale, "enbw": window.enbw(fs), "t0": ts.t0.isot}
     return CData._build(p, yunits=scaled_units(ts.yunits, scale), name=derived("spectrogram", ts.name),
                         procinfo=info)
 
@@ -231,17 +232,17 @@ def psdconf(spectrum: FrequencySeries, *, conf: float = 95.0,
     if isinstance(conf, bool) or not isinstance(conf, int | float | np.number) or not 0 < float(conf) < 100:
         raise ParameterError(f"conf={conf!r} must be a confidence level in percent, in (0, 100)")
     rule = one_of(dof, "dof", ("exact", "ltpda"), opname="psdconf")
-    dof = _spectrum_dof(spectrum, "psdconf")
+    nu = _spectrum_dof(spectrum, "psdconf")
     if rule == "ltpda":
-        dof = _ltpda_dof(spectrum) if spectrum.procinfo.get("method") == "welch" else np.round(dof)
+        nu = _ltpda_dof(spectrum) if spectrum.procinfo.get("method") == "welch" else np.round(nu)
     p = float(conf) / 100.0
     amplitude = spectrum.procinfo["scale"] in ("ASD", "AS")
     power = spectrum.y**2 if amplitude else spectrum.y
-    lower = dof * power / scipy.stats.chi2.ppf((1.0 + p) / 2.0, dof)
-    upper = dof * power / scipy.stats.chi2.ppf((1.0 - p) / 2.0, dof)
+    lower = nu * power / scipy.stats.chi2.ppf((1.0 + p) / 2.0, nu)
+    upper = nu * power / scipy.stats.chi2.ppf((1.0 - p) / 2.0, nu)
     if amplitude:
         lower, upper = np.sqrt(lower), np.sqrt(upper)
-    info = {"conf": float(conf), "dof": dof}
+    info = {"conf": float(conf), "dof": nu}
     common = {"f": spectrum.f, "yunits": spectrum.yunits, "fs": spectrum.fs}
     return (FrequencySeries._build(lower, name=part(spectrum.name, f"lower {conf:g}%"), procinfo=info, **common),
             FrequencySeries._build(upper, name=part(spectrum.name, f"upper {conf:g}%"), procinfo=info, **common))

@@ -41,7 +41,7 @@ from pyltpda.spectral._detrend import check_order
 from pyltpda.spectral._lpsd import Plan, lpsd_sums, plan_ltpda, plan_paper
 from pyltpda.spectral.welch import check_convention
 from pyltpda.spectral.windows import DEFAULT_WINDOW, resolve_window
-from pyltpda.validation import as_int, one_of
+from pyltpda.validation import as_int, one_of, sampling_rate
 
 __all__ = ["lcohere", "lcpsd", "lpsd", "ltfe", "make_plan"]
 
@@ -197,14 +197,15 @@ def lpsd(ts: TimeSeries, *, kdes: int = 100, jdes: int = 1000, kmin: int = 2, lm
     """
     scale = check_scale(scale)
     x = check_series(ts, "lpsd")
-    sums, p, info = _run(x, None, ts.fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
+    fs = sampling_rate(ts, "lpsd")
+    sums, p, info = _run(x, None, fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
                          order=order, plan=plan, fmin=fmin, fmax=fmax, progress=progress, desc="lpsd")
-    y, dy = _scaled(sums[:, 0], sums[:, 1], sums, p, ts.fs, "PSD" if scale in ("PSD", "ASD") else "PS")
+    y, dy = _scaled(sums[:, 0], sums[:, 1], sums, p, fs, "PSD" if scale in ("PSD", "ASD") else "PS")
     if scale in ("ASD", "AS"):
         y, dy = to_amplitude(y, dy)
     info["scale"] = scale
-    return FrequencySeries._build(y, f=p.f, yunits=scaled_units(ts.yunits, scale), fs=ts.fs, dy=dy,
-                                  enbw=_enbw(sums, ts.fs), navs=_frozen(p.K), name=derived(f"l{scale.lower()}", ts.name),
+    return FrequencySeries._build(y, f=p.f, yunits=scaled_units(ts.yunits, scale), fs=fs, dy=dy,
+                                  enbw=_enbw(sums, fs), navs=_frozen(p.K), name=derived(f"l{scale.lower()}", ts.name),
                                   procinfo=info)
 
 
@@ -236,16 +237,17 @@ def lcpsd(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 100
     scale = check_scale(scale, ("PSD", "PS"))
     convention = check_convention(convention)
     x, y = check_pair(ts, other, "lcpsd")
-    sums, p, info = _run(x, y, ts.fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
+    fs = sampling_rate(ts, "lcpsd")
+    sums, p, info = _run(x, y, fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
                          order=order, plan=plan, fmin=fmin, fmax=fmax, progress=progress, desc="lcpsd")
     mean = sums[:, 4] + 1j * sums[:, 5]
-    c, dc = _scaled(mean, sums[:, 6], sums, p, ts.fs, scale)
+    c, dc = _scaled(mean, sums[:, 6], sums, p, fs, scale)
     if convention == "ltpda":
         c = c.conj()
     info["scale"] = scale
     info["convention"] = convention
     unit = ts.yunits * other.yunits / (u.Hz if scale == "PSD" else 1)
-    return FrequencySeries._build(c, f=p.f, yunits=unit, fs=ts.fs, dy=dc, enbw=_enbw(sums, ts.fs),
+    return FrequencySeries._build(c, f=p.f, yunits=unit, fs=fs, dy=dc, enbw=_enbw(sums, fs),
                                   navs=_frozen(p.K), name=derived("lcpsd", ts.name, other.name), procinfo=info)
 
 
@@ -275,7 +277,8 @@ def ltfe(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000
     True
     """
     x, y = check_pair(ts, other, "ltfe")
-    sums, p, info = _run(x, y, ts.fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
+    fs = sampling_rate(ts, "ltfe")
+    sums, p, info = _run(x, y, fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
                          order=order, plan=plan, fmin=fmin, fmax=fmax, progress=progress, desc="ltfe")
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (sums[:, 4] + 1j * sums[:, 5]) / sums[:, 0]
@@ -284,8 +287,8 @@ def ltfe(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1000
     with np.errstate(divide="ignore", invalid="ignore"):
         dy = np.abs(t) * np.sqrt((1.0 - g2) / (2.0 * p.K * g2))
     dy = np.where(np.isfinite(dy), dy, 0.0)
-    return FrequencySeries._build(t, f=p.f, yunits=other.yunits / ts.yunits, fs=ts.fs, dy=dy,
-                                  enbw=_enbw(sums, ts.fs), navs=_frozen(p.K), name=derived("ltfe", ts.name, other.name),
+    return FrequencySeries._build(t, f=p.f, yunits=other.yunits / ts.yunits, fs=fs, dy=dy,
+                                  enbw=_enbw(sums, fs), navs=_frozen(p.K), name=derived("ltfe", ts.name, other.name),
                                   procinfo=info)
 
 
@@ -321,7 +324,8 @@ def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1
     kind = type.upper()
     convention = check_convention(convention)
     x, y = check_pair(ts, other, "lcohere")
-    sums, p, info = _run(x, y, ts.fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
+    fs = sampling_rate(ts, "lcohere")
+    sums, p, info = _run(x, y, fs, kdes=kdes, jdes=jdes, kmin=kmin, lmin=lmin, win=win, olap=olap,
                          order=order, plan=plan, fmin=fmin, fmax=fmax, progress=progress, desc="lcohere")
     g2 = _coh2(sums)
     info["type"] = kind
@@ -333,6 +337,6 @@ def lcohere(ts: TimeSeries, other: TimeSeries, *, kdes: int = 100, jdes: int = 1
         val, dy = np.where(np.isfinite(val), val, 0.0), None
         if convention == "ltpda":
             val = val.conj()
-    return FrequencySeries._build(val, f=p.f, yunits="", fs=ts.fs, dy=dy, enbw=_enbw(sums, ts.fs),
+    return FrequencySeries._build(val, f=p.f, yunits="", fs=fs, dy=dy, enbw=_enbw(sums, fs),
                                   navs=_frozen(p.K), name=derived("lcohere", ts.name, other.name), procinfo=info)
 

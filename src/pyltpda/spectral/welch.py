@@ -32,7 +32,7 @@ import numpy as np
 
 from pyltpda._progress import progress as progress_bar
 from pyltpda.errors import ParameterError
-from pyltpda.history.registry import operation
+from pyltpda.history.registry import get_operation, operation
 from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.naming import derived
 from pyltpda.objects.timeseries import TimeSeries
@@ -48,7 +48,7 @@ from pyltpda.spectral._common import (
 from pyltpda.spectral._detrend import check_order
 from pyltpda.spectral._welch import onesided_factor, plan_segments, welch_sums
 from pyltpda.spectral.windows import DEFAULT_WINDOW, Window, resolve_window
-from pyltpda.validation import as_bool, one_of
+from pyltpda.validation import as_bool, one_of, sampling_rate
 
 __all__ = ["asd", "cohere", "cpsd", "nfft_from_navs", "overlap_samples", "plan_welch", "psd", "tfe"]
 
@@ -213,15 +213,16 @@ def psd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     """
     scale = check_scale(scale)
     x = check_series(ts, "psd")
-    sums, window, f, info = _estimate(x, None, ts.fs, ("xx",), nfft=nfft, navs=navs, win=win, olap=olap,
+    fs = sampling_rate(ts, "psd")
+    sums, window, f, info = _estimate(x, None, fs, ("xx",), nfft=nfft, navs=navs, win=win, olap=olap,
                                       order=order, progress=progress, desc="psd")
-    p, dp = _density(sums, "xx", window, ts.fs, "PSD" if scale in ("PSD", "ASD") else "PS")
+    p, dp = _density(sums, "xx", window, fs, "PSD" if scale in ("PSD", "ASD") else "PS")
     if scale in ("ASD", "AS"):
         p, dp = to_amplitude(p, dp)
     info["scale"] = scale
     f, p, dp = _dropped(window, drop_window_bins, info, f, p, dp)
-    return FrequencySeries._build(p, f=f, yunits=scaled_units(ts.yunits, scale), fs=ts.fs, dy=dp,
-                                  enbw=window.enbw(ts.fs), navs=info["navs"],
+    return FrequencySeries._build(p, f=f, yunits=scaled_units(ts.yunits, scale), fs=fs, dy=dp,
+                                  enbw=window.enbw(fs), navs=info["navs"],
                                   name=derived(scale.lower(), ts.name), procinfo=info)
 
 
@@ -242,7 +243,7 @@ def asd(ts: TimeSeries, *, nfft: int | None = None, navs: int | None = None, win
     Unit("m / Hz(1/2)")
     """
     check_series(ts, "asd")  # so that bad data is reported by asd, not by the psd it delegates to
-    return psd.operation.func(ts, nfft=nfft, navs=navs, win=win, olap=olap, order=order, scale="ASD",
+    return get_operation("psd").func(ts, nfft=nfft, navs=navs, win=win, olap=olap, order=order, scale="ASD",
                               drop_window_bins=drop_window_bins,
                               progress=progress)._replace(name=derived("asd", ts.name))
 
@@ -278,23 +279,25 @@ def cpsd(ts: TimeSeries, other: TimeSeries, *, nfft: int | None = None, navs: in
     scale = check_scale(scale, ("PSD", "PS"))
     convention = check_convention(convention)
     x, y = check_pair(ts, other, "cpsd")
-    sums, window, f, info = _estimate(x, y, ts.fs, ("xy",), nfft=nfft, navs=navs, win=win, olap=olap,
+    fs = sampling_rate(ts, "cpsd")
+    sums, window, f, info = _estimate(x, y, fs, ("xy",), nfft=nfft, navs=navs, win=win, olap=olap,
                                       order=order, progress=progress, desc="cpsd")
-    p, dp = _density(sums, "xy", window, ts.fs, scale)
+    p, dp = _density(sums, "xy", window, fs, scale)
     if convention == "ltpda":
         p = p.conj()
     info["scale"] = scale
     info["convention"] = convention
     f, p, dp = _dropped(window, drop_window_bins, info, f, p, dp)
     unit = ts.yunits * other.yunits / (u.Hz if scale == "PSD" else 1)
-    return FrequencySeries._build(p, f=f, yunits=unit, fs=ts.fs, dy=dp, enbw=window.enbw(ts.fs),
+    return FrequencySeries._build(p, f=f, yunits=unit, fs=fs, dy=dp, enbw=window.enbw(fs),
                                   navs=info["navs"], name=derived("cpsd", ts.name, other.name), procinfo=info)
 
 
 
 def _three(ts: TimeSeries, other: TimeSeries, where: str, **kw: Any) -> tuple[Any, ...]:
     x, y = check_pair(ts, other, where)
-    return _estimate(x, y, ts.fs, ("xx", "yy", "xy"), desc=where, **kw)
+    fs = sampling_rate(ts, where)
+    return _estimate(x, y, fs, ("xx", "yy", "xy"), desc=where, **kw)
 
 
 def _coherence_sq(sums: Any) -> np.ndarray:
