@@ -11,6 +11,7 @@ from scipy import signal
 from pyltpda import validation
 from pyltpda.errors import ParameterError, UnitsWarning, XAxisError
 from pyltpda.filters import _design
+from pyltpda.filters.bank import FilterBank
 from pyltpda.filters.mfir import MFIR
 from pyltpda.filters.miir import MIIR, DigitalFilter, discretise
 from pyltpda.history.registry import operation
@@ -23,10 +24,16 @@ __all__ = ["fftfilt", "filter", "filtfilt"]
 _INITIAL = ("zero", "steady")
 
 
-def _check_series(ts: Any, opname: str) -> TimeSeries:
-    validation.series(ts, opname, "ts")
+def _rate(ts: TimeSeries, opname: str) -> float:
+    """The sampling rate of ``ts``; XAxisError if it is unevenly sampled."""
     if ts.fs is None:
         raise XAxisError(f"{opname}: the series ts={ts.name!r} is unevenly sampled; resample it first")
+    return ts.fs
+
+
+def _check_series(ts: Any, opname: str) -> TimeSeries:
+    validation.series(ts, opname, "ts")
+    _rate(ts, opname)
     # one NaN would spread through the filter's memory into every later sample
     validation.finite_data(ts, opname, "ts")
     return ts
@@ -34,14 +41,15 @@ def _check_series(ts: Any, opname: str) -> TimeSeries:
 
 def _digital(flt: Any, ts: TimeSeries, opname: str, prewarp: float | None = None,
              method: str = "bilinear") -> DigitalFilter:
+    fs = _rate(ts, opname)
     if isinstance(flt, TransferModel):
-        return discretise(flt, ts.fs, prewarp, method=method)
+        return discretise(flt, fs, prewarp, method=method)
     if not isinstance(flt, DigitalFilter):
         raise ParameterError(f"{opname}: f must be an MIIR, MFIR, FilterBank or model, "
                              f"got {type(flt).__name__}")
-    if abs(flt.fs - ts.fs) > 1e-9 * ts.fs:
+    if abs(flt.fs - fs) > 1e-9 * fs:
         raise ParameterError(f"{opname}: the filter {flt.name!r} is designed for fs={flt.fs!r} Hz but the "
-                             f"data {ts.name!r} has fs={ts.fs!r} Hz")
+                             f"data {ts.name!r} has fs={fs!r} Hz")
     return flt
 
 
@@ -139,6 +147,7 @@ def _padlen(flt: DigitalFilter) -> int:
         return 3 * flt.ntaps
     if isinstance(flt, MIIR):
         return 3 * (2 * flt.sos.shape[0] + 1)
+    assert isinstance(flt, FilterBank), type(flt)  # the third and last kind of DigitalFilter
     return sum(_padlen(f) for f in flt.filters)
 
 

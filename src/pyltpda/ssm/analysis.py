@@ -10,7 +10,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, cast
 
 import astropy.units as u
 import numpy as np
@@ -56,8 +56,8 @@ def _as_float(value: Any, unit: u.UnitBase, where: str) -> float:
 
 
 def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any
-               ) -> tuple[list[int], np.ndarray | None, str]:
-    """Resolve the noise arguments into (input indices, matrix, "cov" | "psd").
+               ) -> tuple[list[int], np.ndarray, str]:
+    """Resolve the noise arguments into (input indices, matrix, "cov" | "psd"); no noise: ([], 0×0).
 
     ``noise`` is ``{port_or_block: variance}``; or, with a matrix in
     ``noise_cov`` / ``noise_psd``, the list of ports naming its rows.
@@ -80,7 +80,7 @@ def noise_spec(model: SSM, noise: Any, noise_cov: Any, noise_psd: Any
     else:
         kind, matrix_arg = "cov", None
     if noise is None:
-        return [], None, kind
+        return [], np.zeros((0, 0)), kind
     if isinstance(noise, Mapping):
         idx: list[int] = []
         levels: list[float] = []
@@ -274,7 +274,9 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
                 if i in used:
                     raise ParameterError(f"noise input {key!r} is given twice (also as {used[i]!r})")
                 used[i] = key
-            series_c = coloured_inputs(coloured, {k: ports[i].units for k, i in cidx.items()}, fs, N, seed)
+            # a random operation's recorder draws the seed before the call: an int here
+            series_c = coloured_inputs(coloured, {k: ports[i].units for k, i in cidx.items()}, fs, N,
+                                       cast(int, seed))
             columns.extend((cidx[k], y) for k, y in series_c.items())
 
     # Noise.
@@ -356,6 +358,7 @@ def simulate(model: SSM, inputs: Any = None, *, noise: Any = None, noise_cov: An
 # -- frequency domain ---------------------------------------------------------------------------------
 
 def _freqs(model: SSM, f: Any) -> np.ndarray:
+    fs = model.fs if model.is_discrete else None
     if f is None:
         p = np.abs(model.poles())
         if model.is_discrete:
@@ -363,8 +366,8 @@ def _freqs(model: SSM, f: Any) -> np.ndarray:
         p = p[(p > 0) & np.isfinite(p)]
         lo = (p.min() / (2 * np.pi) / 100) if p.size else 1e-4
         hi = (p.max() / (2 * np.pi) * 100) if p.size else 10.0
-        if model.is_discrete:
-            hi = model.fs / 2
+        if fs is not None:
+            hi = fs / 2
             lo = min(lo, hi / 1e4)
         return np.logspace(np.log10(lo), np.log10(hi), 1000)
     if isinstance(f, FrequencySeries):
@@ -376,8 +379,8 @@ def _freqs(model: SSM, f: Any) -> np.ndarray:
         raise ParameterError("f must be finite, non-negative frequencies in Hz")
     if np.any(np.diff(arr) <= 0):
         raise ParameterError("f must be strictly increasing")
-    if model.is_discrete and arr[-1] > model.fs / 2 * (1 + 1e-12):
-        raise ParameterError(f"f={arr[-1]!r} Hz is above the Nyquist frequency {model.fs / 2!r} Hz "
+    if fs is not None and arr[-1] > fs / 2 * (1 + 1e-12):
+        raise ParameterError(f"f={arr[-1]!r} Hz is above the Nyquist frequency {fs / 2!r} Hz "
                              "of the discrete model")
     return arr
 
