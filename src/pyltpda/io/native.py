@@ -39,8 +39,9 @@ import secrets
 import stat
 import struct
 from collections.abc import Iterable, Mapping
+from io import BufferedIOBase
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any, BinaryIO, TypeGuard, cast
 
 import numpy as np
 
@@ -132,7 +133,7 @@ def _pad(n: int) -> int:
 
 
 def _byte_view(arr: np.ndarray) -> memoryview:
-    return memoryview(arr.reshape(-1)).cast("B") if arr.size else memoryview(b"")
+    return arr.reshape(-1).data.cast("B") if arr.size else memoryview(b"")
 
 
 class _Hasher:
@@ -236,7 +237,7 @@ def _write(fh: BinaryIO, objs: list[LTPDAObject]) -> None:
                     fh.write(chunk)
                     if hasher is not None:
                         hasher.update(chunk)
-                sha = known if hasher is None else hasher.hexdigest()
+                sha = hasher.hexdigest() if hasher is not None else cast(str, known)  # no hasher: known
                 if sha in layout:  # equal content in another array: drop the copy just written
                     fh.seek(_ALIGN + offset)
                     fh.truncate()
@@ -343,7 +344,7 @@ def _bad(reason: str) -> InvalidObjectError:
     return InvalidObjectError(f"not a valid pyltpda file: {reason}")
 
 
-def _read_header(fh: BinaryIO, size: int) -> tuple[dict[str, Any], int, int]:
+def _read_header(fh: BufferedIOBase, size: int) -> tuple[dict[str, Any], int, int]:
     """The header, where the blobs start, and where they must end (the header's offset)."""
     pre = fh.read(_PREAMBLE.size)
     if len(pre) < _PREAMBLE.size:
@@ -411,7 +412,7 @@ def parse_header(text: bytes) -> dict[str, Any]:
     return header
 
 
-def _read_arrays(fh: BinaryIO, header: Mapping[str, Any], data_start: int, data_end: int,
+def _read_arrays(fh: BufferedIOBase, header: Mapping[str, Any], data_start: int, data_end: int,
                  wanted: set[str] | None = None) -> dict[str, ArrayRef]:
     from concurrent.futures import ThreadPoolExecutor
 
@@ -419,7 +420,7 @@ def _read_arrays(fh: BinaryIO, header: Mapping[str, Any], data_start: int, data_
         return _read_arrays_with(fh, header, data_start, data_end, wanted, pool)
 
 
-def _read_arrays_with(fh: BinaryIO, header: Mapping[str, Any], data_start: int, data_end: int,
+def _read_arrays_with(fh: BufferedIOBase, header: Mapping[str, Any], data_start: int, data_end: int,
                       wanted: set[str] | None, pool: Any) -> dict[str, ArrayRef]:
     specs = _array_specs(header, data_start, data_end)
     out: dict[str, ArrayRef] = {}
@@ -428,7 +429,7 @@ def _read_arrays_with(fh: BinaryIO, header: Mapping[str, Any], data_start: int, 
             continue
         arr = np.empty(shape, dtype=dtype)
         fh.seek(data_start + offset)
-        view = memoryview(arr.reshape(-1)).cast("B") if arr.size else memoryview(bytearray())
+        view = arr.reshape(-1).data.cast("B") if arr.size else memoryview(bytearray())
         h = _Hasher(arr, pool)
         pos = 0
         while pos < nbytes:
@@ -444,6 +445,11 @@ def _read_arrays_with(fh: BinaryIO, header: Mapping[str, Any], data_start: int, 
     return out
 
 
+def _is_count(v: Any) -> TypeGuard[int]:
+    """An int (not a bool) in [0, 2**63): a size or offset in a file."""
+    return isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2**63
+
+
 def _array_specs(header: Mapping[str, Any], data_start: int,
                  data_end: int) -> list[tuple[str, np.dtype, tuple[int, ...], int, int]]:
     """Every array's (sha, dtype, shape, offset, nbytes), all validated before any is read.
@@ -454,7 +460,7 @@ def _array_specs(header: Mapping[str, Any], data_start: int,
     layout = header.get("arrays")
     if not isinstance(layout, dict):
         raise _bad("header has no array table")
-    specs = []
+    specs: list[tuple[str, np.dtype, tuple[int, ...], int, int]] = []
     for sha, spec in layout.items():
         if not isinstance(sha, str) or len(sha) != 64 or any(c not in "0123456789abcdef" for c in sha):
             raise _bad(f"array key {printable(str(sha))[:70]!r} is not a SHA-256")
@@ -467,8 +473,7 @@ def _array_specs(header: Mapping[str, Any], data_start: int,
         if not isinstance(shape, list) or len(shape) > 32 or not all(
                 isinstance(d, int) and not isinstance(d, bool) and 0 <= d < 2**63 for d in shape):
             raise _bad(f"array {sha[:12]}: bad shape {str(shape)[:80]}")
-        if not all(isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2**63
-                   for v in (offset, nbytes)):
+        if not (_is_count(offset) and _is_count(nbytes)):
             raise _bad(f"array {sha[:12]}: bad offset/nbytes")
         dtype = np.dtype(dtype_s)
         expected = int(np.prod(shape, dtype=object)) * dtype.itemsize
@@ -562,7 +567,8 @@ def _objects(header: Mapping[str, Any], arrays: Mapping[str, ArrayRef],
             raise _bad("object refers to a missing array") from None
         obj = cls._from_state(meta, data)
         _check_times(obj)
-        root = nodes.get(entry.get("history"))
+        history = entry.get("history")
+        root = nodes.get(history) if isinstance(history, str) else None
         if root is None:
             raise _bad("object refers to a missing history node")
         procinfo = _decode_procinfo(entry.get("procinfo", {}), arrays)
@@ -600,7 +606,7 @@ def _check_times(obj: LTPDAObject) -> None:
 _MIN_JD, _MAX_JD = 0.0, 5_373_484.5  # 4713 BC January 1 .. AD 9999 December 31
 
 
-def _load_stream(fh: BinaryIO, size: int) -> list[LTPDAObject]:
+def _load_stream(fh: BufferedIOBase, size: int) -> list[LTPDAObject]:
     try:
         header, data_start, data_end = _read_header(fh, size)
         arrays = _read_arrays(fh, header, data_start, data_end)

@@ -37,7 +37,7 @@ def _le_contiguous(arr: np.ndarray) -> np.ndarray:
 
 
 def _flat(arr: np.ndarray) -> memoryview:
-    return memoryview(arr.reshape(-1)).cast("B") if arr.size else memoryview(b"")
+    return arr.reshape(-1).data.cast("B") if arr.size else memoryview(b"")
 
 
 # Statements built once (their compiled forms are cached by SQLAlchemy).
@@ -114,8 +114,8 @@ def verify_existing(conn: Connection, arrays: Mapping[str, np.ndarray]) -> None:
     wanted = sorted(arrays)
     rows = {}
     for i in range(0, len(wanted), 500):
-        for row in conn.execute(_SEL_BLOBS, {"shas": wanted[i:i + 500]}):
-            rows[row.sha256] = row
+        for r in conn.execute(_SEL_BLOBS, {"shas": wanted[i:i + 500]}):
+            rows[r.sha256] = r
     postgres = conn.dialect.name == "postgresql"
     for i in range(0, len(wanted), 200 if postgres else 1):
         part = wanted[i:i + (200 if postgres else 1)]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from typing import Any
 
@@ -48,7 +48,7 @@ class ObjectRecord:
     submitter: str  #: the login name the submitting machine claimed (a client claim)
     history: str
     db_user: str | None = None  #: the user the PostgreSQL server authenticated (None on SQLite)
-    start: str | None = None  #: ISO UTC time of the first sample (time series)
+    start: str | None = field(default=None, kw_only=True)  #: ISO UTC time of the first sample (time series)
 
     def __str__(self) -> str:
         extra = []
@@ -314,10 +314,10 @@ def history_nodes(conn: Connection, roots: list[str]) -> list[dict[str, Any]]:
     """Every stored node behind ``roots`` in the file format's JSON form, parents first."""
     from pyltpda.errors import IntegrityError
 
-    params = {"roots": sorted(set(roots))}
-    rows = {r.id: r for r in conn.execute(_SEL_HISTORY_NODES, params)}
+    bind = {"roots": sorted(set(roots))}
+    rows = {r.id: r for r in conn.execute(_SEL_HISTORY_NODES, bind)}
     parents: dict[str, list[tuple[int, str]]] = {}
-    for r in conn.execute(_SEL_HISTORY_EDGES, params):
+    for r in conn.execute(_SEL_HISTORY_EDGES, bind):
         parents.setdefault(r.node_id, []).append((r.position, r.parent_id))
     for root in roots:
         if root not in rows:

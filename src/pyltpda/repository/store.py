@@ -322,10 +322,10 @@ class Repository:
                 raise RepositoryError(f"uuid {entry['uuid']} is already stored with different content: "
                                       "objects are immutable (operations give results new uuids)")
         if all(u in existing for u in unique_uuids):
-            ids = [existing[u].id for u in uuids]
-            found = _find_collection(conn, ids)
+            stored_ids = [existing[u].id for u in uuids]
+            found = _find_collection(conn, stored_ids)
             if found is not None:
-                return SubmitResult(tuple(ids), tuple(uuids), found, tuple(False for _ in ids))
+                return SubmitResult(tuple(stored_ids), tuple(uuids), found, tuple(False for _ in stored_ids))
         insert_blobs(conn, arrays, self._ignore, self._verified, checked)
         self._insert_nodes(conn, node_rows, checked)
         if conn.dialect.name == "postgresql":
@@ -552,7 +552,7 @@ class Repository:
             return int(conn.execute(select(func.count()).select_from(objects)).scalar_one())
 
 
-def decode_rows(conn: Connection, orows: list[Any]) -> list[Any]:
+def decode_rows(conn: Connection, orows: Sequence[Any]) -> list[Any]:
     """The objects of these ``objects`` rows, every payload checked (IntegrityError if altered)."""
     from pyltpda.io.native import decode_objects
 
