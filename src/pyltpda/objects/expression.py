@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import ast
 import operator
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -44,10 +44,12 @@ CONSTANTS: Mapping[str, float | complex] = {"pi": np.pi, "e": np.e, "inf": np.in
 _BINOPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
            ast.Div: operator.truediv, ast.Pow: operator.pow, ast.Mod: operator.mod,
            ast.FloorDiv: operator.floordiv}
-_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+_UNARY: dict[type[ast.unaryop], Callable[[Any], Any]] = {ast.UAdd: operator.pos, ast.USub: operator.neg}
 _COMPARE = {ast.Lt: operator.lt, ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge,
             ast.Eq: operator.eq, ast.NotEq: operator.ne}
 _BOOL = {ast.BitAnd: np.logical_and, ast.BitOr: np.logical_or}
+#: Scalar numbers, Python's or numpy's (the walker's other values are arrays and booleans).
+_NUMBER = (int, float, complex, np.integer, np.floating, np.complexfloating)
 _MAX_LENGTH = 10_000
 _MAX_DEPTH = 100
 
@@ -127,8 +129,8 @@ class _Walker:
             if type(node.op) not in _BINOPS:
                 raise ParameterError(f"expression: operator {type(node.op).__name__} is not allowed")
             left, right = self.visit(node.left, d), self.visit(node.right, d)
-            if isinstance(node.op, ast.Pow) and np.isscalar(right) and abs(right) > 1e4 and \
-                    np.isscalar(left) and abs(left) > 1:
+            if isinstance(node.op, ast.Pow) and isinstance(right, _NUMBER) and np.abs(right) > 1e4 and \
+                    isinstance(left, _NUMBER) and np.abs(left) > 1:
                 raise ParameterError("expression: exponent too large")
             if isinstance(left, int | float | complex) and isinstance(right, int | float | complex):
                 # two Python numbers: compute in numpy (inf/nan, as for arrays), never with
