@@ -8,6 +8,7 @@ import inspect
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import pyltpda as lt
@@ -114,6 +115,13 @@ def test_mypy_sees_methods_and_rejects_wrong_names(tmp_path):
         y = ts.filter(flt) + ts
         model = lt.SSM.from_model(lt.PZModel(gain=1.0, poles=[1.0]))
         z = -(2.0 * ts) / ts
+
+        class Displacement(lt.TimeSeries):
+            def in_pm(self) -> float:
+                return float(self.y[0]) * 1e12
+
+        d: Displacement = Displacement([1e-12], fs=1.0, yunits="m")  # a subclass's own type
+        pm: float = d.in_pm()
     """))
     bad = tmp_path / "bad.py"
     bad.write_text(textwrap.dedent("""
@@ -153,6 +161,34 @@ def test_constructors_respect_subclasses(tmp_path):
     m = _Model(gain=2.0, poles=[1.0])
     assert type(m) is _Model and lt.rebuild(m).equals(m)
     assert type(lt.TimeSeries([1.0], fs=1.0)) is lt.TimeSeries  # no extra step for the base
+
+
+def test_operations_keep_the_subclass():
+    """Results of the same kind as their input stay instances of the user's subclass, through
+    every path that builds them (arithmetic, filters, resampling, segments, joins, rebuilds)."""
+    rng = np.random.default_rng(5)
+    d = _Displacement(rng.standard_normal(400), fs=10.0, yunits="m", name="x1")
+    flt = lt.MIIR.lowpass(order=2, fc=1.0, fs=10.0)
+    results = {
+        "2 * d": 2 * d, "d + d": d + d, "-d": -d, "abs": abs(d),
+        "filter": d.filter(flt), "filtfilt": d.filtfilt(flt), "resample": d.resample(5),
+        "downsample": d.downsample(2), "detrend": d.detrend(), "pad": d.pad(before=2),
+        "delay": d.delay(0.1), "diff": d.diff(), "split": d.split(samples=[0, 99])[0],
+        "join": lt.join([d, d.timeshift(40.0)]),
+    }
+    for what, r in results.items():
+        assert type(r) is _Displacement, what
+    assert type(lt.rebuild(results["join"])) is _Displacement
+    assert type(d.psd(navs=2)) is lt.FrequencySeries  # another kind of object: the base class
+
+
+def test_mypy_checks_every_module():
+    """No module of src/ is exempt from mypy (no ignore_errors override, no ratchet list)."""
+    import tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["mypy"]
+    assert config["files"] == ["src"] and config["check_untyped_defs"] is True
+    assert not any(o.get("ignore_errors") for o in config.get("overrides", [])), config.get("overrides")
 
 
 def test_as_type_refuses_unknown_or_unrelated_types():
