@@ -572,6 +572,16 @@ def _check_options(method: str, kw: dict[str, Any], opname: str) -> None:
         kw["progress"] = as_bool(kw["progress"], "progress", opname=opname)
 
 
+#: The data arguments of sysid and mcmc (and sysid's method): every other parameter is an option.
+_NOT_OPTIONS = frozenset({"model", "experiments", "noise", "params", "x0", "method"})
+
+
+def _options(arguments: dict[str, Any]) -> dict[str, Any]:
+    """The options of a sysid or mcmc call, from its arguments (``locals()`` on entry), so that
+    the operation's signature is the only list of them (mcmc has no tol, nloops or max_nfev)."""
+    return {k: v for k, v in arguments.items() if k not in _NOT_OPTIONS}
+
+
 def _sysid_impl(method: str, model: Any, experiments: Any, noise: Any, params: Any, x0: Any,
                 kw: dict[str, Any], opname: str = "sysid") -> Pest:
     if method not in _METHODS:
@@ -676,16 +686,7 @@ def _sysid(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, f:
           simplex_maxiter: int = 1000, proposal_cov: Any = None, proposal_scale: float = 1.0,
           spread: float = 2.0, prior: Any = None, sampler: str = "mh", walkers: int | None = None,
           workers: int | None = None, progress: bool | None = None) -> Pest:
-    kw = {"f": f, "bounds": bounds, "likelihood": likelihood, "win": win, "navs": navs, "kernel": kernel,
-          "noise_navs": noise_navs,
-              "noise_win": noise_win, "noise_olap": noise_olap, "noise_order": noise_order, "steps": steps,
-              "tol": tol, "nloops": nloops, "max_nfev": max_nfev, "nsamples": nsamples, "chains": chains,
-              "seed": seed, "burnin": burnin, "Tc": Tc, "heat": heat, "jumps": jumps, "search": search,
-              "adaptive": adaptive, "cov_update": cov_update, "adapt_epsilon": adapt_epsilon,
-              "simplex": simplex, "simplex_maxiter": simplex_maxiter, "proposal_cov": proposal_cov,
-              "proposal_scale": proposal_scale, "spread": spread, "prior": prior, "sampler": sampler,
-              "walkers": walkers, "workers": workers, "progress": progress}
-    return _sysid_impl(method, model, experiments, noise, params, x0, kw)
+    return _sysid_impl(method, model, experiments, noise, params, x0, _options(locals()))
 
 
 _sysid.__doc__ = (
@@ -744,16 +745,7 @@ def _mcmc_op(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, 
          simplex_maxiter: int = 1000, proposal_cov: Any = None, proposal_scale: float = 1.0,
          spread: float = 2.0, prior: Any = None, sampler: str = "mh", walkers: int | None = None,
          workers: int | None = None, progress: bool | None = None) -> Pest:
-    kw = {"f": f, "bounds": bounds, "likelihood": likelihood, "win": win, "navs": navs, "kernel": kernel,
-          "noise_navs": noise_navs,
-              "noise_win": noise_win, "noise_olap": noise_olap, "noise_order": noise_order, "steps": steps,
-              "tol": 0.0, "nloops": 0, "max_nfev": None, "nsamples": nsamples, "chains": chains, "seed": seed,
-              "burnin": burnin, "Tc": Tc, "heat": heat, "jumps": jumps, "search": search, "adaptive": adaptive,
-              "cov_update": cov_update, "adapt_epsilon": adapt_epsilon, "simplex": simplex,
-              "simplex_maxiter": simplex_maxiter, "proposal_cov": proposal_cov,
-              "proposal_scale": proposal_scale, "spread": spread, "prior": prior, "sampler": sampler,
-              "walkers": walkers, "workers": workers, "progress": progress}
-    return _sysid_impl("mcmc", model, experiments, noise, params, x0, kw, opname="mcmc")
+    return _sysid_impl("mcmc", model, experiments, noise, params, x0, _options(locals()), opname="mcmc")
 
 
 
