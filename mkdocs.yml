@@ -11,6 +11,9 @@ plugins:
           paths: [src]
           options:
             docstring_style: numpy
+            # the shared parameter texts (pyltpda._docs) are filled in at import, so the reference
+            # reads the imported objects' docstrings rather than the source text
+            force_inspection: true
             docstring_options:
               # classes document their constructor (__new__) parameters, which griffe does not
               # match to a signature; the registry-driven test checks every operation's parameters
