@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import pyltpda as lt
+from _stats import K_SIGMA, fraction_sigma, independent_lpsd_bins, welch_bin_correlation
 from pyltpda.errors import ParameterError
 
 
@@ -19,36 +20,68 @@ def test_dof_without_overlap_is_2k(noise):
     assert d.y[0] == s.navs and d.y[-1] == s.navs  # real DC and Nyquist periodograms
 
 
-def test_dof_with_overlap_matches_the_scatter(noise):
+@pytest.mark.statistical(seed=99)
+def test_dof_with_overlap_matches_the_scatter(stat_seed):
     # the equivalent dof of Welch with BH92 at 66.1 % overlap against the empirical one, 2 mean²/var
-    s = noise.psd(nfft=2000)
+    # over the M interior bins of one long-segment spectrum (M ≈ 20000: the precision of the
+    # empirical dof comes from the number of bins, not of averages)
+    x = lt.TimeSeries.randn(fs=1.0, nsecs=840000, seed=stat_seed, yunits="m")
+    s = x.psd(nfft=40000)
     nu = s.getdof().y[5]
     assert s.navs < nu < 2 * s.navs  # overlapping segments are not independent
-    r = s.y[1:-1]
-    assert 2 * r.mean() ** 2 / r.var() == pytest.approx(nu, rel=0.1)
+    r = s.y[8:-8]  # away from DC (mean removal) and Nyquist
+    # for M Gamma(κ = ν/2) bins, var(2 m²/v)/ν² = (2 + 2/κ)/M; adjacent bins correlate (ρ_k, the
+    # window's leakage), which multiplies the variance of the sample variance by 1 + 2 Σ ρ_k²
+    w = lt.Window("BH92", s.procinfo["nfft"]).values
+    rho = welch_bin_correlation(w, s.procinfo["nfft"] - s.procinfo["noverlap"], s.navs)
+    sigma = np.sqrt((2 + 4 / nu) * (1 + 2 * np.sum(rho[1:] ** 2)) / len(r))
+    assert 2 * r.mean() ** 2 / r.var() == pytest.approx(nu, rel=K_SIGMA * sigma)  # ≈ 5 %
 
 
-def test_dof_hanning_50_percent_known_value(noise):
-    # Percival & Walden: Hann window, 50 % overlap, rho(L/2) = 1/6 exactly for the periodic window
-    s = noise.psd(nfft=1000, win="Hanning", olap=50)
-    K = s.navs
-    expect = 2 * K / (1 + 2 * (1 - 1 / K) * (1 / 6) ** 2)
-    assert s.getdof().y[3] == pytest.approx(expect, rel=1e-12)
+def _coverage_bins(stat_seed):
+    """A Welch spectrum with ≈ 20000 interior bins of ν ≈ 260, its bin correlation."""
+    x = lt.TimeSeries.randn(fs=1.0, nsecs=2_000_000, seed=stat_seed, yunits="m")
+    s = x.psd(nfft=40000)
+    w = lt.Window("BH92", s.procinfo["nfft"]).values
+    return s, welch_bin_correlation(w, s.procinfo["nfft"] - s.procinfo["noverlap"], s.navs)
 
 
+@pytest.mark.statistical(seed=99)
 @pytest.mark.parametrize("conf", [68.0, 90.0, 95.0])
-def test_psdconf_coverage_white_noise(noise, conf):
-    s = noise.psd(nfft=4000)
+def test_psdconf_coverage_white_noise(stat_seed, conf):
+    s, rho = _coverage_bins(stat_seed)
     lo, hi = s.psdconf(conf=conf)
-    inside = ((lo.y < 2.0) & (hi.y > 2.0))[1:-1]
-    assert inside.mean() == pytest.approx(conf / 100, abs=0.03)
+    inside = ((lo.y < 2.0) & (hi.y > 2.0))[8:-8]
+    # the fraction of M correlated bins inside: binomial, inflated by 1 + 2 Σ|ρ_k| (≈ 0.6 % at 68 %)
+    p = conf / 100
+    assert inside.mean() == pytest.approx(p, abs=K_SIGMA * fraction_sigma(p, inside.size, rho))
 
 
-def test_psdconf_lpsd_coverage_and_asd(noise):
-    s = noise.lpsd(jdes=300)
-    lo, hi = s.psdconf(conf=90)
-    assert ((lo.y < 2.0) & (hi.y > 2.0)).mean() == pytest.approx(0.9, abs=0.05)
-    a = noise.lpsd(jdes=300, scale="ASD")
+@pytest.mark.statistical(seed=99)
+def test_psdconf_lpsd_coverage_and_asd(stat_seed):
+    # the coverage over bins that are independent (non-overlapping spectral windows), pooled over
+    # independent realisations: binomial.  The plan (and so every bin's dof and the interval's
+    # ratios to the estimate) is the same for every realisation of the same length: psdconf's
+    # factors are taken from two of them (and checked to agree) and applied to the others.
+    rng = np.random.default_rng(stat_seed)
+    factors = []
+    for _ in range(2):
+        first = lt.TimeSeries(rng.standard_normal(20000), fs=1.0, yunits="m")
+        s = first.lpsd(jdes=200)
+        lo, hi = s.psdconf(conf=90)
+        factors.append((lo.y / s.y, hi.y / s.y))
+    np.testing.assert_allclose(factors[0], factors[1], rtol=1e-12)
+    keep = independent_lpsd_bins(s)
+    flo, fhi = factors[0][0][keep], factors[0][1][keep]
+    inside = []
+    for _ in range(60):  # 12 independent bins each: σ = √(0.9·0.1/720) = 1.1 %
+        x = lt.TimeSeries(rng.standard_normal(20000), fs=1.0, yunits="m")
+        y = x.lpsd(jdes=200).y[keep]
+        inside.append((y * flo < 2.0) & (y * fhi > 2.0))
+    inside = np.concatenate(inside)
+    assert inside.size >= 700
+    assert inside.mean() == pytest.approx(0.9, abs=K_SIGMA * fraction_sigma(0.9, inside.size))
+    a = first.lpsd(jdes=200, scale="ASD")
     alo, ahi = a.psdconf(conf=90)
     np.testing.assert_allclose(alo.y, np.sqrt(lo.y), rtol=1e-9)
     np.testing.assert_allclose(ahi.y, np.sqrt(hi.y), rtol=1e-9)

@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pyltpda as lt
-from _lpsd_reference import check_against, ref_plan, ref_window, spec, wid
+from _lpsd_reference import check_against, ref_bin, ref_plan, ref_window, spec, wid
+from _stats import K_SIGMA, independent_lpsd_bins
 from pyltpda.errors import ParameterError, XAxisError
 
 FS = 10.0
@@ -44,17 +45,29 @@ def white():
     return lt.TimeSeries.randn(fs=FS, nsecs=20000, seed=424242, yunits="m")
 
 
-def test_white_noise_level(white):
-    # reference case 2: BH92, jdes 500, kdes 100, bins with K >= 20 average 2/fs within 3 %
+@pytest.mark.statistical(seed=424242)
+def test_white_noise_level(stat_seed):
+    # reference case 2: BH92, jdes 500, kdes 100, bins with K >= 20 average 2/fs
+    white = lt.TimeSeries.randn(fs=FS, nsecs=20000, seed=stat_seed, yunits="m")
     s = white.lpsd(jdes=500, kdes=100)
-    good = s.navs >= 20
-    assert good.sum() > 100
-    assert s.y[good].mean() == pytest.approx(2 / FS, rel=0.03)
+    good = np.flatnonzero(s.navs >= 20)
+    assert good.size > 100
+    # the dof-weighted mean of independent bins (non-overlapping spectral windows): each bin has
+    # relative variance 2/ν_j, so the weighted mean has 2/Σν_j (σ ≈ 0.55 % here)
+    keep = independent_lpsd_bins(s, good)
+    nu = s.getdof().y[keep]
+    level = np.sum(nu * s.y[keep]) / nu.sum()
+    assert level == pytest.approx(2 / FS, rel=K_SIGMA * np.sqrt(2 / nu.sum()))
     assert isinstance(s.navs, np.ndarray) and isinstance(s.enbw, np.ndarray)
     np.testing.assert_allclose(s.enbw, lt.Window("BH92", 8).nenbw * FS / s.procinfo["L"], rtol=2e-3)
-    # dy: standard deviation of the mean, about estimate/sqrt(K) for well-averaged bins
-    well = s.navs >= 200
-    assert np.median(s.dy[well] / s.y[well] * np.sqrt(s.navs[well])) == pytest.approx(1.0, rel=0.3)
+    # dy: the standard deviation of the mean over the K segments, exactly as the reference
+    # computes it from the segment periodograms, in a few well-averaged bins
+    plan = ref_plan(len(white), FS, kdes=100, jdes=500, kmin=2, lmin=0, olap=lt.Window("BH92", 8).rov)
+    for j in np.flatnonzero(s.navs >= 200)[::40]:
+        f, L, starts = plan[j]
+        p, _, sd, _ = ref_bin(white.y, white.y, FS, f, L, starts, "BH92", 0)
+        assert s.y[j] == pytest.approx(p, rel=1e-9)
+        assert s.dy[j] == pytest.approx(sd, rel=1e-6)
 
 
 def test_sine_peak_at_nearest_bin():
@@ -85,15 +98,20 @@ def test_transfer_coherence_cross(white):
     np.testing.assert_allclose(c.y.real, white.lpsd(jdes=200).y, rtol=1e-12)
 
 
-def test_random_walk_follows_one_over_f_squared():
+@pytest.mark.statistical(seed=77)
+def test_random_walk_follows_one_over_f_squared(stat_seed):
     # reference case 7: integrated white noise; its exact PSD (1/f² at low f) is
     # S(f) = (2 σ²/fs) / (4 sin²(π f/fs)) for y[n] = y[n-1] + x[n]
-    x = lt.TimeSeries.randn(fs=FS, nsecs=40000, seed=77)
+    x = lt.TimeSeries.randn(fs=FS, nsecs=40000, seed=stat_seed)
     walk = lt.TimeSeries(np.cumsum(x.y), fs=FS)
     s = walk.lpsd(jdes=500)
-    band = s.f > 1e-3
-    analytic = (2 / FS) / (4 * np.sin(np.pi * s.f[band] / FS) ** 2)
-    assert np.median(s.y[band] / analytic) == pytest.approx(1.0, abs=0.03)
+    # the dof-weighted mean of the ratio over independent bins (non-overlapping spectral windows)
+    # above 1 mHz: relative variance 2/Σν_j (σ ≈ 0.4 %)
+    keep = independent_lpsd_bins(s, np.flatnonzero(s.f > 1e-3))
+    nu = s.getdof().y[keep]
+    analytic = (2 / FS) / (4 * np.sin(np.pi * s.f[keep] / FS) ** 2)
+    ratio = np.sum(nu * s.y[keep] / analytic) / nu.sum()
+    assert ratio == pytest.approx(1.0, abs=K_SIGMA * np.sqrt(2 / nu.sum()))
 
 
 def test_ltpda_plan_layout(white):

@@ -9,6 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import pyltpda as lt
+from _stats import K_SIGMA, mean_rel_sigma, welch_bin_correlation
 from pyltpda.errors import ParameterError, XAxisError
 
 FS = 10.0
@@ -25,15 +26,27 @@ def _script_rebuild(obj):
     return ns["result"]
 
 
-def test_white_noise_level(noise):
-    # reference case 2 (Welch part): unit-variance white noise -> 2/fs within 1 %
-    s = noise.psd(navs=16)
+@pytest.mark.statistical(seed=20260101)
+def test_white_noise_level(stat_seed):
+    # reference case 2 (Welch part): unit-variance white noise -> 2/fs
+    x = lt.TimeSeries.randn(fs=FS, nsecs=20000, seed=stat_seed, yunits="m")
+    s = x.psd(navs=16)
     assert s.navs == 16
-    assert s.y.mean() == pytest.approx(2 / FS, rel=0.01)
-    assert s.enbw == pytest.approx(lt.Window("BH92", s.procinfo["nfft"]).enbw(FS), rel=1e-15)
-    # dy ~ estimate / sqrt(navs) (more with overlap correlations), never negative
-    assert np.all(s.dy >= 0)
-    assert np.median(s.dy / s.y) == pytest.approx(1 / np.sqrt(16), rel=0.35)
+    nfft, step = s.procinfo["nfft"], s.procinfo["nfft"] - s.procinfo["noverlap"]
+    w = lt.Window("BH92", nfft).values
+    inner = s.y[8:-8]  # away from DC (segment means removed) and Nyquist
+    # the mean of M correlated bins of relative variance 2/ν: ≈ 0.34 % here
+    sigma = mean_rel_sigma(w, step, s.navs, inner.size)
+    assert inner.mean() == pytest.approx(2 / FS, rel=K_SIGMA * sigma)
+    assert s.enbw == pytest.approx(lt.Window("BH92", nfft).enbw(FS), rel=1e-15)
+    # dy is the spread of the segment periodograms over sqrt(navs): exactly, from scipy's
+    # periodograms of the same segments
+    _, _, per = ss.spectrogram(x.y, fs=FS, window=w, nperseg=nfft, noverlap=s.procinfo["noverlap"],
+                               detrend="constant", scaling="density", mode="psd")
+    assert per.shape[1] == s.navs
+    np.testing.assert_allclose(s.dy, per.std(axis=1, ddof=1) / np.sqrt(s.navs), rtol=1e-9,
+                               atol=1e-12 * s.y.max())
+    np.testing.assert_allclose(s.y, per.mean(axis=1), rtol=1e-9, atol=1e-12 * s.y.max())
 
 
 def test_sine_power_spectrum_peak():
@@ -79,12 +92,26 @@ def test_tfe_of_delayed_series_has_phase():
     np.testing.assert_allclose(np.angle(t.y[1:200]), -2 * np.pi * f / FS, atol=0.05)
 
 
-def test_cohere_of_independent_noise_is_small():
-    a = lt.TimeSeries.randn(fs=FS, nsecs=4000, seed=11)
-    b = lt.TimeSeries.randn(fs=FS, nsecs=4000, seed=12)
-    c = a.cohere(b, navs=50)
-    assert c.y.mean() == pytest.approx(1 / c.navs, rel=0.5)
+@pytest.mark.statistical(seed=11)
+def test_cohere_of_independent_noise_is_small(stat_seed):
+    rng = np.random.default_rng(stat_seed)
+    a = lt.TimeSeries(rng.standard_normal(400000), fs=FS)
+    b = lt.TimeSeries(rng.standard_normal(400000), fs=FS)
+    c = a.cohere(b, navs=50, olap=0)
+    nfft = c.procinfo["nfft"]
+    # the same numbers as scipy's coherence of the same segments
+    w = lt.Window("BH92", nfft)
+    _, coh = ss.coherence(a.y, b.y, fs=FS, window=w.values, nperseg=nfft, noverlap=0)
+    np.testing.assert_allclose(c.y, coh, rtol=1e-9, atol=1e-14)
     assert np.all((c.y >= 0) & (c.y <= 1))
+    # K independent segments of independent Gaussian noise: the MS coherence of an interior bin is
+    # Beta(1, K - 1), mean 1/K, standard deviation ≈ 1/K; adjacent bins correlate (leakage) by
+    # at most ρ_k (Lancaster), inflating the variance of the mean of M bins by 1 + 2 Σ|ρ_k|
+    inner = c.y[8:-8]
+    K = c.navs
+    rho = welch_bin_correlation(w.values, nfft, K)
+    sd = np.sqrt((K - 1) / (K**2 * (K + 1)) * (1 + 2 * np.abs(rho[1:]).sum()) / inner.size)
+    assert inner.mean() == pytest.approx(1 / K, abs=K_SIGMA * sd)  # ≈ 13 % of 1/K
 
 
 @pytest.mark.parametrize("win", ["BH92", "Hanning", "HFT95", "Rectangular", "Welch"])
