@@ -86,3 +86,18 @@ def independent_lpsd_bins(s, candidates=None, lobe: float = 4.0) -> np.ndarray:
         if f[j] - f[keep[-1]] >= lobe * (r[j] + r[keep[-1]]):
             keep.append(int(j))
     return np.array(keep)
+
+
+def chi2_ratio_band(nu, nbins: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of ``estimate / expectation`` for every one of ``nbins`` bins of ``nu`` dof.
+
+    Each bin's ratio is ``χ²_ν / ν`` (the equivalent-dof approximation of a Welch or LPSD
+    average); the bounds are its quantiles at the two-sided probability of a ``K_SIGMA`` Gaussian
+    deviation shared among the bins (Bonferroni): the chance that any bin falls outside is at
+    most ``2 Φ(−K_SIGMA)``.
+    """
+    from scipy import stats
+
+    p = 2 * stats.norm.sf(K_SIGMA) / nbins
+    nu = np.asarray(nu, dtype=float)
+    return stats.chi2.ppf(p / 2, nu) / nu, stats.chi2.isf(p / 2, nu) / nu

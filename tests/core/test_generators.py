@@ -48,9 +48,10 @@ def test_zeros_ones_sine():
     np.testing.assert_allclose(s.y, 2 * np.sin(2 * np.pi * 5 * t + 0.3), atol=1e-14)
 
 
-def test_randn_seeded_statistics_and_recorded_seed():
-    a = lt.TimeSeries.randn(fs=100, nsecs=1000, sigma=3.0, seed=42)
-    assert abs(np.std(a.y) - 3.0) < 3.0 * 5 / np.sqrt(2 * 1e5)  # 5 sigma of the std estimate
+@pytest.mark.statistical(seed=42)
+def test_randn_seeded_statistics_and_recorded_seed(stat_seed):
+    a = lt.TimeSeries.randn(fs=100, nsecs=1000, sigma=3.0, seed=stat_seed)
+    assert abs(np.std(a.y) - 3.0) < 3.0 * 5 / np.sqrt(2 * 1e5)  # 5 sigma of the std estimate (σ/√(2n))
     assert abs(np.mean(a.y)) < 5 * 3.0 / np.sqrt(1e5)
     b = lt.TimeSeries.randn(fs=100, nsecs=10)
     seed = b.history.steps()[-1].params["seed"]

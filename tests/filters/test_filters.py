@@ -5,6 +5,7 @@ import pytest
 from scipy import signal
 
 import pyltpda as lt
+from _stats import K_SIGMA, welch_bin_correlation, welch_rel_var
 from pyltpda.errors import ParameterError, UnitsError, XAxisError
 
 
@@ -372,20 +373,27 @@ def test_every_constructor_and_design_writes_a_working_script():
         assert lt.rebuild(obj).equals(obj)
 
 
-def test_filtered_white_noise_has_the_model_spectrum():
+@pytest.mark.statistical(seed=11)
+def test_filtered_white_noise_has_the_model_spectrum(stat_seed):
     """Welch PSD of white noise filtered by a model (discretised by fit) follows |H|²."""
-    fs, sigma = 10.0, 2.0
+    fs, sigma, nperseg = 10.0, 2.0, 1024
     m = lt.PZModel(gain=3.0, poles=[(0.5, 4.0), 2.0], zeros=[1.0], iunits="m", ounits="V")
-    x = lt.TimeSeries.randn(fs=fs, nsecs=20000.0, sigma=sigma, seed=11, yunits="m")
+    x = lt.TimeSeries.randn(fs=fs, nsecs=80000.0, sigma=sigma, seed=stat_seed, yunits="m")
     y = x.filter(m, method="fit", initial="zero")
-    f, pxx = signal.welch(y.y, fs=fs, nperseg=1024, window="hann")
+    f, pxx = signal.welch(y.y, fs=fs, nperseg=nperseg, window="hann")
     band = (f > 0.05) & (f < 1.0)
     expect = 2 * sigma**2 / fs * np.abs(m.resp(f[band]).y) ** 2
     ratio = pxx[band] / expect
-    # ~390 averages per bin: relative scatter ~5%; the bias from the window's leakage at the Q=4
-    # resonance stays below that
-    assert abs(np.mean(ratio) - 1) < 0.02
-    assert np.max(np.abs(ratio - 1)) < 0.3
+    # Hann at 50 % overlap, K segments: each bin has relative variance 2/ν (≈ 2.6 %²), adjacent
+    # bins correlate by ρ_k (the spectrum is smooth on the bin scale); the leakage bias at the
+    # Q = 4 resonance (width 0.5/4 Hz ≈ 13 bins) is of order (bin/width)² ≈ 0.6 %, within 5σ
+    w = signal.get_window("hann", nperseg)
+    K = (len(y) - nperseg) // (nperseg // 2) + 1
+    rel_var = welch_rel_var(w, nperseg // 2, K)
+    rho = welch_bin_correlation(w, nperseg // 2, K)
+    sigma_mean = np.sqrt(rel_var * (1 + 2 * rho[1:].sum()) / ratio.size)
+    assert abs(np.mean(ratio) - 1) < K_SIGMA * sigma_mean  # ≈ 1.9 %
+    assert np.max(np.abs(ratio - 1)) < K_SIGMA * np.sqrt(rel_var)  # every bin, ≈ 13 %
     assert y.yunits == lt.parse_unit("V")
 
 

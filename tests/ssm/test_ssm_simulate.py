@@ -2,9 +2,16 @@
 
 import numpy as np
 import pytest
-from scipy import signal
+from scipy import signal, stats
 
 import pyltpda as lt
+from _stats import (
+    K_SIGMA,
+    chi2_ratio_band,
+    independent_lpsd_bins,
+    welch_bin_correlation,
+    welch_rel_var,
+)
 from pyltpda.errors import ParameterError, UnitsError, XAxisError
 from pyltpda.ssm import _simkernel
 
@@ -86,41 +93,49 @@ def test_noise_is_seeded_recorded_and_rebuilds():
     assert ns["result"].equals(a[POS])
 
 
-def test_noise_covariance_statistics():
+@pytest.mark.statistical(seed=3)
+def test_noise_covariance_statistics(stat_seed):
     # static model: outputs = inputs, so the outputs are the generated noise
     m = lt.SSM(D=np.eye(3), timestep=0.5, inputs=[lt.Block("N", [("a", "V"), ("b", "V"), ("c", "V")])],
                outputs=[lt.Block("O", [("a", "V"), ("b", "V"), ("c", "V")])])
     cov = np.array([[2.0, 0.6, 0.0], [0.6, 1.0, -0.3], [0.0, -0.3, 0.5]])
     n = 200_000
-    out = m.simulate(noise=["N.a", "N.b", "N.c"], noise_cov=cov, nsamples=n, seed=3)
+    out = m.simulate(noise=["N.a", "N.b", "N.c"], noise_cov=cov, nsamples=n, seed=stat_seed)
     Y = np.column_stack([out[k].y for k in ("O.a", "O.b", "O.c")])
     est = np.cov(Y.T)
-    # standard error of a sample covariance: sqrt((C_ii C_jj + C_ij²)/n)
+    # standard error of a sample covariance: sqrt((C_ii C_jj + C_ij²)/n); 6 distinct entries, each
+    # within K_SIGMA·√... after a Bonferroni share (5σ → 5.4σ for six)
     se = np.sqrt((np.outer(np.diag(cov), np.diag(cov)) + cov**2) / n)
-    assert np.all(np.abs(est - cov) < 5 * se)
-    # one-sided PSD S per port → variance S fs / 2
-    out2 = m.simulate(noise_psd={"N.a": 0.25}, nsamples=n, seed=4)
+    k6 = stats.norm.isf(stats.norm.sf(K_SIGMA) / 6)
+    assert np.all(np.abs(est - cov) < k6 * se)
+    # one-sided PSD S per port → variance S fs / 2 = 0.125, standard error 0.125·√(2/n)
+    out2 = m.simulate(noise_psd={"N.a": 0.25}, nsamples=n, seed=stat_seed + 1)
     var = np.var(out2["O.a"].y)
-    assert abs(var - 0.25 * 2.0 / 2) < 5 * 0.25 * np.sqrt(2 / n)
+    assert abs(var - 0.25 * 2.0 / 2) < K_SIGMA * 0.125 * np.sqrt(2 / n)
     np.testing.assert_array_equal(out2["O.b"].y, 0.0)
 
 
-def test_simulated_noise_psd_matches_prediction():
+@pytest.mark.statistical(seed=2024)
+def test_simulated_noise_psd_matches_prediction(stat_seed):
     m = model_d(0.1).select(inputs="COMMAND")
     sigma2 = 0.5
     n = 2**18
-    out = m.simulate(noise={"COMMAND.Force": sigma2}, nsamples=n, seed=2024)
+    out = m.simulate(noise={"COMMAND.Force": sigma2}, nsamples=n, seed=stat_seed)
     nperseg = 2048
     f, pxx = signal.welch(out[POS].y, fs=10.0, window="hann", nperseg=nperseg, detrend=False)
     sel = (f > 5 * 10.0 / nperseg) & (f < 4.5)
     pred = m.psd(noise={"COMMAND.Force": sigma2}, f=f[sel])[POS]
     assert pred.yunits == lt.parse_unit("m^2 Hz^-1")
     ratio = pxx[sel] / pred.y
-    # Welch with 50 % overlapped Hann segments: ~ (2 n / nperseg) * 0.95 equivalent averages
-    k_eff = 0.95 * 2 * n / nperseg
-    assert np.all(np.abs(ratio - 1) < 5 / np.sqrt(k_eff))
-    # the mean over ~900 bins is much tighter (bins are nearly independent)
-    assert abs(np.mean(ratio) - 1) < 5 / np.sqrt(k_eff * sel.sum() / 2)
+    # Welch with 50 % overlapped Hann segments: the exact relative variance 2/ν of a bin and the
+    # correlation of adjacent bins (the spectrum is smooth on the bin scale)
+    w = signal.get_window("hann", nperseg)
+    K = (n - nperseg) // (nperseg // 2) + 1
+    rel_var = welch_rel_var(w, nperseg // 2, K)
+    lo, hi = chi2_ratio_band(2 / rel_var, sel.sum())
+    assert np.all((ratio > lo) & (ratio < hi))
+    rho = welch_bin_correlation(w, nperseg // 2, K)
+    assert abs(np.mean(ratio) - 1) < K_SIGMA * np.sqrt(rel_var * (1 + 2 * rho[1:].sum()) / sel.sum())
 
 
 def test_psd_continuous_and_cross_spectra():
@@ -201,17 +216,27 @@ def test_defective_state_matrix_falls_back_and_is_exact():
     np.testing.assert_allclose(xf, xr, rtol=1e-12, atol=1e-12 * np.max(np.abs(xr)))
 
 
-def test_lpsd_of_simulated_noise_matches_prediction_within_its_error():
+@pytest.mark.statistical(seed=1)
+def test_lpsd_of_simulated_noise_matches_prediction_within_its_error(stat_seed):
     m = model_d(0.1).select(inputs="COMMAND")
-    y = m.simulate(noise={"COMMAND.Force": 0.5}, nsamples=2**17, seed=1)[POS]
+    y = m.simulate(noise={"COMMAND.Force": 0.5}, nsamples=2**17, seed=stat_seed)[POS]
     s = y.lpsd()
     # bins with enough averages for a meaningful error bar, below the internal method's Nyquist zero
     sel = (np.asarray(s.navs) >= 20) & (s.f < 4.0)
     pred = m.psd(noise={"COMMAND.Force": 0.5}, f=s.f[sel])[POS]
-    z = (s.y[sel] - pred.y) / s.dy[sel]
     assert sel.sum() > 300
-    assert np.all(np.abs(z) < 6)
-    assert abs(np.median(s.y[sel] / pred.y) - 1) < 0.05
+    # every bin within the χ²_ν band of its own dof (family-wise 5σ); dy itself is compared
+    # exactly with the segment spread in tests/spectral/test_spec_lpsd.py
+    nu = s.getdof().y[sel]
+    lo, hi = chi2_ratio_band(nu, sel.sum())
+    ratio = s.y[sel] / pred.y
+    assert np.all((ratio > lo) & (ratio < hi))
+    assert np.all(s.dy[sel] > 0)
+    # the dof-weighted mean of independent bins: relative variance 2/Σν_j
+    keep = independent_lpsd_bins(s, np.flatnonzero(sel))
+    idx = np.searchsorted(np.flatnonzero(sel), keep)
+    level = np.sum(nu[idx] * ratio[idx]) / nu[idx].sum()
+    assert level == pytest.approx(1.0, abs=K_SIGMA * np.sqrt(2 / nu[idx].sum()))
 
 
 def test_psd_with_coloured_noise_spectrum():
