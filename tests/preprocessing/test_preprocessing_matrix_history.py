@@ -9,6 +9,7 @@ error) whose message names the operation and why the object is refused.
 
 from __future__ import annotations
 
+import inspect
 from typing import Any
 
 import astropy.units as u
@@ -18,7 +19,7 @@ import pytest
 import pyltpda as lt
 from pyltpda.errors import PyltpdaError
 from pyltpda.io.native import read_bytes, write_bytes
-from pyltpda.testing import assert_replays
+from pyltpda.testing import assert_equal, assert_replays
 
 T0 = "2017-09-14T09:50:45"
 
@@ -47,37 +48,51 @@ def _x(obj: Any) -> np.ndarray:
     """The x axis, or a stand-in for objects that have none (the call must then refuse them)."""
     return np.asarray(getattr(obj, "x", [0.0, 1.0]), dtype=float)
 
+def _call(func: Any, *args: Any, index: int | None = None, **kwargs: Any) -> Any:
+    """``call(obj, **changes)``: ``func(obj, *args, **kwargs)`` with ``changes`` applied to the
+    bound parameters (arguments that are callables are computed from ``obj``)."""
+    def call(obj: Any, **changes: Any) -> Any:
+        bound = inspect.signature(func).bind(obj, *(a(obj) if callable(a) else a for a in args),
+                                             **{k: v(obj) if callable(v) else v for k, v in kwargs.items()})
+        bound.arguments.update(changes)
+        out = func(*bound.args, **bound.kwargs)
+        return out if index is None else out[index]
+    return call
+
+
 # operation: (call, parameter change for rebuild or None); a change must alter the result of every
-# kind the operation applies to, except the kinds listed in UNCHANGEABLE.
+# kind the operation applies to, except the kinds listed in UNCHANGEABLE, and the rebuild with the
+# change must equal a direct call with the changed parameters.
 OPS: dict[str, tuple[Any, Any]] = {
-    "detrend": (lambda o: lt.detrend(o, order=2), {"order": 1}),
-    "diff": (lambda o: lt.diff(o, method="3point"), {"method": "2point"}),
-    "integrate": (lambda o: lt.integrate(o, method="cumulative"), {"initial": 1.0}),
-    "smoother": (lambda o: lt.smoother(o, width=5), {"width": 3}),
-    "spikecleaning": (lambda o: lt.spikecleaning(o, seed=1), {"kspike": 1.0}),
-    "gapfilling": (lambda o: lt.gapfilling(o), {"gaps": [[2.0, 3.0]], "method": "spline"}),
-    "timeaverage": (lambda o: lt.timeaverage(o, start=_x(o)[0], duration=2.0, repetitions=3), {"repetitions": 2}),
-    "bin_data": (lambda o: lt.bin_data(o, resolution=2.0, scale="lin"), {"resolution": 4.0}),
-    "offset": (lambda o: lt.offset(o, 1.5), {"value": 2.5}),
-    "scale": (lambda o: lt.scale(o, 2.0), {"factor": -1.0}),
-    "interp": (lambda o: lt.interp(o, x=np.linspace(_x(o)[0], _x(o)[-1], 17)), {"method": "spline"}),
-    "interpmissing": (lambda o: lt.interpmissing(o), {"method": "pchip"}),
-    "resample": (lambda o: lt.resample(o, 2.0), {"fs": 8.0}),
-    "downsample": (lambda o: lt.downsample(o, 2), {"factor": 4}),
-    "pre_dsmean": (lambda o: lt.dsmean(o, 4), {"factor": 2}),
-    "upsample": (lambda o: lt.upsample(o, 2), {"method": "hold"}),
-    "fixfs": (lambda o: lt.fixfs(o, 2.0), {"fs": 1.0}),
-    "heterodyne": (lambda o: lt.heterodyne(o, 0.5, bandwidth=0.1), {"bandwidth": 0.2}),
-    "delay": (lambda o: lt.delay(o, 0.3), {"method": "lagrange"}),
-    "split": (lambda o: lt.split(o, chunks=3)[1], {"chunks": 2}),
-    "select": (lambda o: lt.select(o, [0, 3, 4, 9]), {"indices": [1, 2]}),
-    "pad": (lambda o: lt.pad(o, before=2, after=3), {"mode": "edge"}),
-    "zeropad": (lambda o: lt.zeropad(o), {"factor": 3.0}),
-    "removeval": (lambda o: lt.removeval(o, values=[float(np.reshape(o.y, -1)[-1].real)]),
+    "detrend": (_call(lt.detrend, order=2), {"order": 1}),
+    "diff": (_call(lt.diff, method="3point"), {"method": "2point"}),
+    "integrate": (_call(lt.integrate, method="cumulative"), {"initial": 1.0}),
+    "smoother": (_call(lt.smoother, width=5), {"width": 3}),
+    "spikecleaning": (_call(lt.spikecleaning, seed=1), {"kspike": 1.0}),
+    "gapfilling": (_call(lt.gapfilling), {"gaps": [[2.0, 3.0]], "method": "spline"}),
+    "timeaverage": (_call(lt.timeaverage, start=lambda o: _x(o)[0], duration=2.0, repetitions=3),
+                    {"repetitions": 2}),
+    "bin_data": (_call(lt.bin_data, resolution=2.0, scale="lin"), {"resolution": 4.0}),
+    "offset": (_call(lt.offset, 1.5), {"value": 2.5}),
+    "scale": (_call(lt.scale, 2.0), {"factor": -1.0}),
+    "interp": (_call(lt.interp, x=lambda o: np.linspace(_x(o)[0], _x(o)[-1], 17)), {"method": "spline"}),
+    "interpmissing": (_call(lt.interpmissing), {"method": "pchip"}),
+    "resample": (_call(lt.resample, 2.0), {"fs": 8.0}),
+    "downsample": (_call(lt.downsample, 2), {"factor": 4}),
+    "pre_dsmean": (_call(lt.dsmean, 4), {"factor": 2}),
+    "upsample": (_call(lt.upsample, 2), {"method": "hold"}),
+    "fixfs": (_call(lt.fixfs, 2.0), {"fs": 1.0}),
+    "heterodyne": (_call(lt.heterodyne, 0.5, bandwidth=0.1), {"bandwidth": 0.2}),
+    "delay": (_call(lt.delay, 0.3), {"method": "lagrange"}),
+    "split": (_call(lt.split, chunks=3, index=1), {"chunks": 2}),
+    "select": (_call(lt.select, [0, 3, 4, 9]), {"indices": [1, 2]}),
+    "pad": (_call(lt.pad, before=2, after=3), {"mode": "edge"}),
+    "zeropad": (_call(lt.zeropad), {"factor": 3.0}),
+    "removeval": (_call(lt.removeval, values=lambda o: [float(np.reshape(o.y, -1)[-1].real)]),
                   lambda o: {"values": [float(np.reshape(o.y, -1)[0].real)]}),
-    "find": (lambda o: lt.find(o, "abs(y) >= 0.5"), {"condition": "n < 5"}),
-    "sort": (lambda o: lt.sort(o), None),
-    "timeshift": (lambda o: lt.timeshift(o, 5.0), {"offset": -1.0}),
+    "find": (_call(lt.find, "abs(y) >= 0.5"), {"condition": "n < 5"}),
+    "sort": (_call(lt.sort), None),
+    "timeshift": (_call(lt.timeshift, 5.0), {"offset": -1.0}),
     "join": (lambda o: lt.join(lt.split(o, chunks=2)[::-1]), None),
     "consolidate": (lambda o: lt.consolidate([o, lt.resample(o, 2.0)])[1], None),
 }
@@ -123,15 +138,18 @@ UNCHANGEABLE = {
 }
 
 
-def _refusal_reason(op: str, obj: Any) -> str:
-    """A regular expression for why ``op`` refuses ``obj`` (the message must say it)."""
+def _refusal_reason(op: str, obj: Any, param: str) -> str:
+    """A regular expression for why ``op`` refuses ``obj`` (the message must say it, naming the
+    refused parameter ``param`` and the object)."""
     if obj.name == "nan":
-        return r"contains nan at index 20"
+        return rf"{param}='nan' contains nan at index 20"
     if op == "spikecleaning" and obj.name == "complex":
-        return r"real data"
+        return rf"{param}='complex'.*real data"
     if op == "removeval":
-        return rf"no sample of {obj.name!r} is left"
-    return rf"got {type(obj).__name__}|evenly sampled"
+        return rf"no sample of {param}={obj.name!r} is left"
+    if obj.name == "uneven":
+        return rf"{param}='uneven' is unevenly sampled"
+    return rf"{param}= needs a .*, got {type(obj).__name__}"
 
 
 def test_every_preprocessing_operation_is_in_the_matrix():
@@ -155,7 +173,8 @@ def test_operation_on_kind(op, kind, tmp_path):
     if kind not in APPLIES[op]:
         # join and consolidate call split/resample first: the refusal comes from there
         called = {"join": "split", "consolidate": "resample", "pre_dsmean": "dsmean"}.get(op, op)
-        with pytest.raises(PyltpdaError, match=rf"^{called}: .*({_refusal_reason(op, obj)})"):
+        param = next(iter(inspect.signature(getattr(lt, called)).parameters))
+        with pytest.raises(PyltpdaError, match=rf"^{called}: .*{_refusal_reason(op, obj, param)}"):
             call(obj)
         return
     out = call(obj)
@@ -173,6 +192,9 @@ def test_operation_on_kind(op, kind, tmp_path):
     # rebuild, file and in-process script round trips; a changed parameter matters
     assert_replays(out, tmp_path, script="in-process", repository=False,
                    changes=None if change is None else {op: change})
+    if change is not None:
+        # ... and is used as given: the rebuild with it is the direct call with it, bit for bit
+        assert_equal(lt.rebuild(out, changes={op: change}), call(obj, **change))
 
 
 @pytest.mark.parametrize("op", sorted(set(OPS) - {"join", "consolidate"}))

@@ -94,7 +94,7 @@ def raise_nonfinite(obj: DataObject, i: int, opname: str) -> None:
         where += f", t = {x:g} s from t0 ({(obj.t0 + x * u.s).isot} UTC)"
     elif isinstance(obj, Series):
         where += f", x = {float(obj.x[i]):g} [{obj.xunits}]"
-    raise ParameterError(f"{opname}: the data {obj.name!r} contains {y[i].item()!r} at {where}; "
+    raise ParameterError(f"{opname}: the data {_first_param(opname)}={obj.name!r} contains {y[i].item()!r} at {where}; "
                          "remove or fill it first (removeval, interpmissing, gapfilling)")
 
 

@@ -257,7 +257,7 @@ def spikecleaning(ts: TimeSeries, *, kspike: float = 3.3, fc: float | None = Non
     check_even(ts, "spikecleaning")
     check_finite(ts, "spikecleaning")
     if ts.is_complex:
-        raise ParameterError("spikecleaning: needs real data")
+        raise ParameterError(f"spikecleaning: ts={ts.name!r} is complex; spikecleaning needs real data")
     method = one_of(method, "method", _SPIKE_METHODS, opname="spikecleaning")
     kspike = as_float(kspike, "kspike", minimum=0, low="exclusive", opname="spikecleaning")
     order = as_int(order, "order", minimum=1, maximum=MAX_SPIKE_ORDER, opname="spikecleaning")

@@ -19,6 +19,7 @@ from pyltpda.objects.frequencyseries import FrequencySeries
 from pyltpda.objects.timeseries import TimeSeries
 from pyltpda.objects.xydata import XYData
 from pyltpda.preprocessing._common import (
+    _first_param,
     check_even,
     check_series,
     like,
@@ -458,7 +459,7 @@ def _keep(obj: Any, mask: np.ndarray, opname: str) -> Any:
     if mask.all():
         return obj._replace()
     if not mask.any():
-        raise ParameterError(f"{opname}: no sample of {obj.name!r} is left")
+        raise ParameterError(f"{opname}: no sample of {_first_param(opname)}={obj.name!r} is left")
     if isinstance(obj, CData):
         y = obj.y.reshape(-1)[mask]
         dy = None if obj.dy is None else obj.dy.reshape(-1)[mask]
