@@ -101,3 +101,31 @@ def chi2_ratio_band(nu, nbins: int) -> tuple[np.ndarray, np.ndarray]:
     p = 2 * stats.norm.sf(K_SIGMA) / nbins
     nu = np.asarray(nu, dtype=float)
     return stats.chi2.ppf(p / 2, nu) / nu, stats.chi2.isf(p / 2, nu) / nu
+
+
+def lpsd_linear_sigma(s, idx, coeffs, sig, lobe: float = 4.0) -> float:
+    """Bound on the standard deviation of ``Σ c_j X_j`` over the LPSD bins ``idx``.
+
+    ``X_j`` has standard deviation ``sig_j``; bins whose spectral windows overlap (``lobe``
+    resolution bins each side, see :func:`independent_lpsd_bins`) are bounded by
+    Cauchy–Schwarz, ``|cov| ≤ σ_j σ_l``, the others are uncorrelated.  For a mean,
+    ``coeffs = 1/m``.
+    """
+    idx = np.asarray(idx)
+    f, r = s.f[idx], s.procinfo["r"][idx]
+    a = np.abs(np.broadcast_to(np.asarray(coeffs, dtype=float), idx.shape)) * np.asarray(sig)
+    near = np.abs(f[:, None] - f[None, :]) < lobe * (r[:, None] + r[None, :])
+    return float(np.sqrt(np.sum(near * np.outer(a, a))))
+
+
+def f_ratio_band(nu, nbins: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of the ratio of two independent estimates of ``nu`` dof each, for every bin.
+
+    The ratio is F(ν, ν) distributed; quantiles at a family-wise ``K_SIGMA`` probability as in
+    :func:`chi2_ratio_band`.
+    """
+    from scipy import stats
+
+    p = 2 * stats.norm.sf(K_SIGMA) / nbins
+    nu = np.asarray(nu, dtype=float)
+    return stats.f.ppf(p / 2, nu, nu), stats.f.isf(p / 2, nu, nu)

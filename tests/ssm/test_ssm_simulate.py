@@ -108,10 +108,11 @@ def test_noise_covariance_statistics(stat_seed):
     se = np.sqrt((np.outer(np.diag(cov), np.diag(cov)) + cov**2) / n)
     k6 = stats.norm.isf(stats.norm.sf(K_SIGMA) / 6)
     assert np.all(np.abs(est - cov) < k6 * se)
-    # one-sided PSD S per port → variance S fs / 2 = 0.125, standard error 0.125·√(2/n)
+    # one-sided PSD S per port → variance S fs / 2 = 0.25 (fs = 2 Hz), standard error var·√(2/n)
     out2 = m.simulate(noise_psd={"N.a": 0.25}, nsamples=n, seed=stat_seed + 1)
     var = np.var(out2["O.a"].y)
-    assert abs(var - 0.25 * 2.0 / 2) < K_SIGMA * 0.125 * np.sqrt(2 / n)
+    expect = 0.25 * 2.0 / 2
+    assert abs(var - expect) < K_SIGMA * expect * np.sqrt(2 / n)
     np.testing.assert_array_equal(out2["O.b"].y, 0.0)
 
 
