@@ -6,6 +6,7 @@ import pytest
 from scipy import optimize
 
 import pyltpda as lt
+from _stats import K_SIGMA
 from pyltpda.errors import ParameterError, ParameterTypeError, XAxisError
 from pyltpda.fitting import _linear
 
@@ -82,67 +83,74 @@ def test_cov_modes():
 
 # -- pulls over realisations --------------------------------------------------------------------
 
-# The issue sets the tolerances: |mean pull| ≤ 0.1 and |std − 1| ≤ 0.08 over 500 realisations
-# (for N(0,1) pulls the standard errors are 0.045 and 0.032, so these are ~2.2σ and 2.5σ bands;
-# the seeds are fixed, so the outcome is deterministic).
+# Pulls (estimate − truth)/σ over K realisations: for N(0,1) pulls the sample mean has standard
+# error 1/√K and the sample std √((2 + κ)/(4K)) (κ the excess kurtosis: 0, or 6/(ν − 4) for t_ν
+# pulls of a scaled covariance).  K = 2700 makes the K_SIGMA = 5 bands (0.096 and 0.068) no wider
+# than the fitting issue's tolerances (|mean| ≤ 0.1, |std − 1| ≤ 0.08).
 
-def _pull_stats(pulls):
-    return np.abs(pulls.mean(axis=-1)), np.abs(pulls.std(axis=-1) - 1.0)
+K_REAL = 2700
 
 
-def test_polyfit_pulls_weighted_and_scaled():
-    rng = np.random.default_rng(11)
-    n, K = 50, 500
+def _check_pulls(pulls, dof=None):
+    """Mean and std of each row of ``pulls`` against N(0, 1) (or Student's t with ``dof``)."""
+    k = pulls.shape[-1]
+    std, kurt = (1.0, 0.0) if dof is None else (np.sqrt(dof / (dof - 2)), 6.0 / (dof - 4))
+    m_tol = K_SIGMA * std / np.sqrt(k)
+    s_tol = K_SIGMA * std * np.sqrt((2 + kurt) / (4 * k))
+    assert m_tol <= 0.1 and s_tol <= 0.08
+    m, s = np.abs(pulls.mean(axis=-1)), np.abs(pulls.std(axis=-1) - std)
+    assert np.all(m < m_tol) and np.all(s < s_tol), (m, m_tol, s, s_tol)
+
+
+@pytest.mark.statistical(seed=11)
+def test_polyfit_pulls_weighted_and_scaled(stat_seed):
+    rng = np.random.default_rng(stat_seed)
+    n, K = 50, K_REAL
     x = np.linspace(0, 10, n)
     truth = np.array([1.0, -0.5, 0.05])
     dy = rng.uniform(0.2, 1.0, n)
     Y = (_linear.polyvander(x, 2) @ truth)[:, None] + rng.normal(size=(n, K)) * dy[:, None]
     fit = _linear.wls(_linear.polyvander(x, 2), Y, 1 / dy)           # all realisations at once
     sig = np.sqrt(np.diag(fit.cov))
-    pulls = (fit.coef - truth[:, None]) / sig[:, None]
-    m, s = _pull_stats(pulls)
-    assert np.all(m < 0.1) and np.all(s < 0.08), (m, s)
+    _check_pulls((fit.coef - truth[:, None]) / sig[:, None])
     # the recorded operation computes the same numbers as the kernel
     p = lt.XYData(Y[:, 0], x=x, dy=dy).polyfit(2)
     assert _rel(p.values, fit.coef[:, 0]) < 1e-12
-    # unweighted (homoscedastic noise), covariance scaled by chi2/dof (pulls are t-distributed
-    # with 47 dof: std 1.02)
+    # unweighted (homoscedastic noise), covariance scaled by chi2/dof: pulls are t-distributed
+    # with 47 dof (std 1.022)
     Y = (_linear.polyvander(x, 2) @ truth)[:, None] + rng.normal(0, 0.4, size=(n, K))
     fit = _linear.wls(_linear.polyvander(x, 2), Y)
     sig = np.sqrt(np.diag(fit.cov)[:, None] * fit.chi2[None, :] / fit.dof)
-    pulls = (fit.coef - truth[:, None]) / sig
-    m, s = _pull_stats(pulls)
-    assert np.all(m < 0.1) and np.all(s < 0.08), (m, s)
+    _check_pulls((fit.coef - truth[:, None]) / sig, dof=fit.dof)
 
 
-def test_lscov_pulls():
-    rng = np.random.default_rng(12)
-    n, K = 80, 500
+@pytest.mark.statistical(seed=12)
+def test_lscov_pulls(stat_seed):
+    rng = np.random.default_rng(stat_seed)
+    n, K = 80, K_REAL
     X = np.column_stack([np.sin(np.arange(n) / 5), np.cos(np.arange(n) / 3), np.ones(n)])
     truth = np.array([2.0, -1.0, 0.3])
     dy = np.full(n, 0.5)
     Y = (X @ truth)[:, None] + rng.normal(0, 0.5, (n, K))
     fit = _linear.wls(X, Y, 1 / dy)
-    pulls = (fit.coef - truth[:, None]) / np.sqrt(np.diag(fit.cov))[:, None]
-    m, s = _pull_stats(pulls)
-    assert np.all(m < 0.1) and np.all(s < 0.08), (m, s)
+    _check_pulls((fit.coef - truth[:, None]) / np.sqrt(np.diag(fit.cov))[:, None])
 
 
-def test_linfit_with_errors_in_x_is_york_and_has_unit_pulls():
-    rng = np.random.default_rng(13)
+@pytest.mark.statistical(seed=13)
+def test_linfit_with_errors_in_x_is_york_and_has_unit_pulls(stat_seed):
+    rng = np.random.default_rng(stat_seed)
     n = 30
     xt = np.linspace(0, 10, n)
     sx, sy = np.full(n, 0.3), np.full(n, 0.5)
     a0, b0 = 1.0, 2.0
     pulls = []
-    for _ in range(500):
+    for _ in range(K_REAL):
         x = xt + rng.normal(0, 0.3, n)
         y = a0 + b0 * xt + rng.normal(0, 0.5, n)
         coef, cov, _chi2 = _linear.york(x, y, sx, sy)
         pulls.append((coef - [a0, b0]) / np.sqrt(np.diag(cov)))
-    pulls = np.array(pulls).T
-    m, s = _pull_stats(pulls)
-    assert np.all(m < 0.1) and np.all(s < 0.08), (m, s)
+    # York's estimate is first-order Gaussian with the covariance it reports
+    _check_pulls(np.array(pulls).T)
     # York's line minimises Σ (y − a − b x)² / (σy² + b² σx²): an independent minimisation
     x = xt + rng.normal(0, 0.3, n)
     y = a0 + b0 * xt + rng.normal(0, 0.5, n)
