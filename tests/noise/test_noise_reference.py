@@ -85,12 +85,14 @@ CASE1 = lt.PZModel(gain=1e-12, poles=[1e-3, (0.1, 2.0)], zeros=[1e-2], ounits="m
 
 
 def case1_sampled_psd(f):
-    """The PSD of the sampled process: |H|² folded at the sampling rate (aliasing)."""
+    """The PSD of the sampled process: |H|² plus its images folded at the sampling rate
+    (aliasing).  The folded part is smooth below Nyquist: evaluated on a grid and interpolated."""
     f = np.asarray(f, dtype=float)
-    total = np.abs(CASE1.resp(f).y) ** 2
+    grid = np.linspace(0.0, FS / 2, 4001)
+    fold = np.zeros_like(grid)
     for k in range(1, 200):
-        total = total + np.abs(CASE1.resp(k * FS + f).y) ** 2 + np.abs(CASE1.resp(k * FS - f[::-1]).y[::-1]) ** 2
-    return total
+        fold += np.abs(CASE1.resp(k * FS + grid).y) ** 2 + np.abs(CASE1.resp(k * FS - grid[::-1]).y[::-1]) ** 2
+    return np.abs(CASE1.resp(f).y) ** 2 + np.interp(f, grid, fold)
 
 
 @pytest.mark.statistical(seed=11)
