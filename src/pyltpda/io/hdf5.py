@@ -32,7 +32,7 @@ _MAX_HEADER = 512 * 2**20
 def _h5py() -> Any:
     try:
         import h5py
-    except ImportError as exc:  # pragma: no cover - the hdf5 extra is installed in tests
+    except ImportError as exc:
         raise ImportError("HDF5 support needs h5py: pip install 'pyltpda[hdf5]'") from exc
     return h5py
 
@@ -144,6 +144,8 @@ def import_hdf5(path: str | os.PathLike[str]) -> list[LTPDAObject]:
             arrays = {}
             for sha in sorted(_referenced(header)):
                 ds = _hard(group, sha, h5py)
+                if not isinstance(ds, h5py.Dataset):
+                    raise InvalidObjectError(f"array {sha[:12]} is not a dataset")
                 if ds.dtype.kind not in "biufc":
                     raise InvalidObjectError(f"array {sha[:12]}: dtype {ds.dtype} is not plain numeric")
                 arrays[sha] = take(ds, f"array {sha[:12]}")
