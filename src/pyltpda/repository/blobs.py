@@ -166,7 +166,10 @@ def _poisoned(sha: str, why: str) -> IntegrityError:
 def _spec(row: Any) -> tuple[np.dtype, tuple[int, ...]]:
     if row.dtype not in _ALLOWED:
         raise IntegrityError(f"blob {row.sha256[:12]}: stored dtype {row.dtype!r} is not allowed")
-    shape = json.loads(row.shape)
+    try:
+        shape = json.loads(row.shape)
+    except ValueError:
+        shape = None
     if not isinstance(shape, list) or not all(isinstance(d, int) and d >= 0 for d in shape):
         raise IntegrityError(f"blob {row.sha256[:12]}: stored shape {row.shape!r} is malformed")
     dtype = np.dtype(row.dtype)

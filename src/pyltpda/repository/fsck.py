@@ -98,6 +98,12 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
     rep.schema = check_schema_objects(conn)
     if any("missing table" in p for p in rep.schema):
         return rep  # the remaining checks read every table
+    if conn.dialect.name == "sqlite":
+        # SQLite keeps any bytes in a TEXT column; rows the driver cannot decode would stop every
+        # read below, so they are reported alone (PostgreSQL checks the encoding on input)
+        rep.corrupt.extend(_undecodable_rows(conn))
+        if rep.corrupt:
+            return rep
     # blobs: re-hash every stored array, chunk by chunk
     blob_rows = conn.execute(select(blobs)).all()
     blob_ids = {r.sha256 for r in blob_rows}
@@ -227,6 +233,30 @@ def fsck(conn: Connection, *, progress: bool = False) -> FsckReport:
                   "parameter sets": len(params_rows),
                   "arrays": len(blob_rows)}
     return rep
+
+
+def _undecodable_rows(conn: Connection) -> list[str]:
+    """Each SQLite row with a text column that is not valid UTF-8, named by its primary key."""
+    from sqlalchemy import String, text
+
+    from pyltpda.repository.schema import metadata
+
+    out = []
+    for table in metadata.sorted_tables:
+        keys = ", ".join(f'CAST("{c.name}" AS BLOB)' for c in table.primary_key.columns)
+        for col in table.columns:
+            if not isinstance(col.type, String):
+                continue
+            rows = conn.execute(text(f'SELECT {keys}, CAST("{col.name}" AS BLOB) FROM "{table.name}" '
+                                     f"WHERE typeof(\"{col.name}\") = 'text'"))
+            for *key, raw in rows:
+                try:
+                    bytes(raw).decode("utf-8")
+                except UnicodeDecodeError:
+                    shown = ", ".join(bytes(k).decode("utf-8", "replace")[:64] for k in key)
+                    out.append(f"{table.name} row ({shown}): the text of column {col.name!r} is not "
+                               "valid UTF-8")
+    return out
 
 
 # -- columns recomputed from the verified payload; seals of the rows that are not content-addressed

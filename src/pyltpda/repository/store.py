@@ -8,9 +8,11 @@ import json
 import os
 import platform
 import random
+import re
 import socket
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
@@ -115,6 +117,33 @@ def _is_transient(exc: DBAPIError) -> bool:
     msg = str(getattr(exc, "orig", exc)).lower()
     return ("locked" in msg or "deadlock" in msg or "could not serialize" in msg or "busy" in msg
             or (isinstance(exc, SAIntegrityError) and ("unique" in msg or "duplicate" in msg)))
+
+
+def undecodable_text(exc: BaseException) -> str | None:
+    """The column named by SQLite's "Could not decode to UTF-8" error, or None for other errors.
+
+    SQLite stores whatever bytes it is given in a TEXT column (a writer with access to the file
+    can put any there); reading them back fails in the driver, before pyltpda sees the row.
+    """
+    msg = str(getattr(exc, "orig", exc))
+    if "could not decode to utf-8" not in msg.lower():
+        return None
+    found = re.search(r"column '([^']{1,64})'", msg)
+    return found.group(1) if found else "?"
+
+
+@contextmanager
+def _stored_text(what: str) -> Iterator[None]:
+    """Turn the driver's failure to decode stored text into an IntegrityError naming ``what``."""
+    try:
+        yield
+    except OperationalError as exc:
+        column = undecodable_text(exc)
+        if column is None:
+            raise
+        raise IntegrityError(f"{what}: the stored text of column {column!r} is not valid UTF-8 "
+                             "(the repository content was altered or damaged; `pyltpda repo fsck` "
+                             "lists the rows)") from None
 
 
 class Repository:
@@ -228,6 +257,11 @@ class Repository:
                         conn.begin():
                     return func(conn)
             except (OperationalError, SAIntegrityError) as exc:
+                column = undecodable_text(exc)
+                if column is not None:  # a stored row compared with the submitted one
+                    raise IntegrityError(f"{self.url}: the stored text of column {column!r} is not "
+                                         "valid UTF-8 (the repository content was altered or "
+                                         "damaged; `pyltpda repo fsck` lists the rows)") from None
                 if attempt + 1 < _RETRIES and _is_transient(exc):
                     time.sleep(random.uniform(0.005, 0.05) * (attempt + 1))
                     continue
@@ -415,6 +449,12 @@ class Repository:
         given = [k for k in (key, id, uuid, collection) if k is not None]
         if len(given) != 1:
             raise ParameterError("retrieve: give exactly one of an id, a uuid or collection=")
+        what = f"collection {collection!r}" if collection is not None else f"object {given[0]!r}"
+        with _stored_text(what):
+            return self._retrieve(key, id, uuid, collection)
+
+    def _retrieve(self, key: int | str | None, id: int | None, uuid: str | None,
+                  collection: int | None) -> Any:
         if collection is not None:
             if isinstance(collection, bool) or not isinstance(collection, int):
                 raise ParameterError(f"collection={collection!r} must be an integer id")
@@ -445,7 +485,8 @@ class Repository:
         strs = [k for k in keys if isinstance(k, str)]
         if len(ints) + len(strs) != len(keys):
             raise ParameterError("retrieve_many: keys must be integer ids or uuid strings")
-        with self._read() as conn:
+        shown = ", ".join(map(repr, keys[:3])) + (" ..." if len(keys) > 3 else "")
+        with _stored_text(f"objects {shown}"), self._read() as conn:
             objs = self._load(conn, objects.c.id.in_(ints) | objects.c.uuid.in_(strs), allow_partial=True)
         by = {}
         for o, oid in objs:
@@ -492,7 +533,7 @@ class Repository:
         Only parameterised SQL is run: no user text ever becomes SQL.
         """
         try:
-            with self._read() as conn:
+            with _stored_text("query"), self._read() as conn:
                 return _query.run_query(conn, type=type, name=name, keywords=keywords, text=text,
                                         submitted_after=submitted_after, submitted_before=submitted_before,
                                         overlaps=overlaps, submitter=submitter, limit=limit)
@@ -501,17 +542,17 @@ class Repository:
 
     def record(self, key: int | str) -> _query.ObjectRecord:
         """The searchable record of one stored object (by id or uuid)."""
-        with self._read() as conn:
+        with _stored_text(f"object {key!r}"), self._read() as conn:
             return _query.record(conn, key, self.url)
 
     def collection(self, collection_id: int) -> _query.CollectionRecord:
         """The provenance and descriptive fields of one submission."""
-        with self._read() as conn:
+        with _stored_text(f"collection {collection_id!r}"), self._read() as conn:
             return _query.collection_record(conn, collection_id, self.url)
 
     def lineage(self, key: int | str) -> _query.Lineage:
         """Stored ancestors and descendants of an object (through their history nodes)."""
-        with self._read() as conn:
+        with _stored_text(f"lineage of {key!r}"), self._read() as conn:
             return _query.lineage(conn, key, self.url)
 
     def copy_to(self, target: Repository, keys: Iterable[int | str]) -> list[SubmitResult]:
@@ -522,7 +563,7 @@ class Repository:
         """
         keys = list(keys)
         objs = self.retrieve_many(keys)
-        with self._read() as conn:
+        with _stored_text("the collections of the objects copied"), self._read() as conn:
             groups = _query.first_collections(conn, [o.uuid for o in objs])
         out = []
         for coll_id, uuids in groups:
@@ -573,7 +614,11 @@ def decode_rows(conn: Connection, orows: list[Any]) -> list[Any]:
             raise IntegrityError(f"object {o.uuid}: stored metadata or array list does not match "
                                  "its checksum (the repository content was altered)")
         entries.append(entry)
-    node_rows = _query.history_nodes(conn, [o.history for o in orows])
+    names = ", ".join(o.uuid for o in orows[:3]) + (" ..." if len(orows) > 3 else "")
+    try:
+        node_rows = _query.history_nodes(conn, [o.history for o in orows])
+    except IntegrityError as exc:
+        raise IntegrityError(f"object {names}: {exc}") from None
     shas = {s for e in entries for s in e["arrays"].values()}
     for e in entries:  # arrays among the side outputs (procinfo)
         shas.update(_array_tags(e["procinfo"]))
@@ -582,7 +627,6 @@ def decode_rows(conn: Connection, orows: list[Any]) -> list[Any]:
         if "params" in n and id(n["params"]) not in seen_params:  # shared by a call's outputs
             seen_params.add(id(n["params"]))
             shas.update(_array_tags(n["params"]))
-    names = ", ".join(o.uuid for o in orows[:3]) + (" ..." if len(orows) > 3 else "")
     try:
         arrays = read_blobs(conn, shas)
         header = {"format": "pyltpda", "format_version": 1, "objects": entries, "nodes": node_rows}
