@@ -1,9 +1,11 @@
 """The reproducibility guarantee, across processes (docs/design.md, "Reproducibility").
 
 On one machine and build a rebuild is bit-identical whatever the thread count and the state of
-numba's on-disk cache: one process compiles every kernel from a cold cache with one thread and
-saves one object per compiled code path; another, with the cache warm and two threads, rebuilds
-each and must get the same bits.  Across compile targets (``NUMBA_CPU_NAME=generic``: no AVX, no
+numba's on-disk cache: one process compiles every kernel from a cold (empty) cache with one
+thread and saves one object per compiled code path (and the raw outputs of the kernel paths no
+operation takes); another, with the cache warm and two threads, rebuilds each and must get the
+same bits.  Every compiled kernel of the package, found in its source, must be compiled by the
+first process and loaded from the cache by the second.  Across compile targets (``NUMBA_CPU_NAME=generic``: no AVX, no
 FMA) the rebuild agrees within the stated cross-machine tolerance.
 """
 
@@ -30,29 +32,70 @@ def _run(mode, folder, cache, **env):
     out = subprocess.run([sys.executable, str(WORKER), mode, str(folder)], env=environ,
                          capture_output=True, text=True, check=False, timeout=1800)
     assert out.returncode == 0, out.stderr[-3000:]
-    return json.loads(out.stdout) if mode == "check" else None
+    return json.loads(out.stdout)
 
 
 @pytest.fixture(scope="module")
 def produced(tmp_path_factory):
     base = tmp_path_factory.mktemp("repro")
     cache = base / "numba-cache"           # empty: the producer compiles every kernel
-    _run("produce", base / "objects", cache, NUMBA_NUM_THREADS="1")
-    return base, cache
+    assert not cache.exists()
+    report = _run("produce", base / "objects", cache, NUMBA_NUM_THREADS="1")
+    return base, cache, report["kernels"]
+
+
+def _kernels_in_source():
+    """``module.name`` of every function compiled with numba in the package, found in its source."""
+    import ast
+
+    root = Path(lt.__file__).parent
+    found = set()
+    for path in root.rglob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef) and any(
+                    "njit" in ast.unparse(d) or "numba.jit" in ast.unparse(d) for d in node.decorator_list):
+                module = ".".join(("pyltpda", *path.relative_to(root).with_suffix("").parts))
+                found.add(f"{module}.{node.name}")
+    return found
+
+
+def test_every_compiled_kernel_is_compiled_cold_by_the_producer(produced):
+    """The producer's cases reach every kernel: each was compiled (a cache miss) from the empty cache.
+
+    Kernels declared ``inline="always"`` have no code of their own: numba inlines them into their
+    callers (the LPSD bin kernel), so they are reached through those.
+    """
+    _base, _cache, kernels = produced
+    assert set(kernels) == _kernels_in_source()
+    inline = {k for k, v in kernels.items() if v["inline"]}
+    assert inline == {"pyltpda.spectral._lpsd._seg", "pyltpda.spectral._lpsd._seg2"}
+    not_compiled = {k for k, v in kernels.items() if k not in inline and not v["misses"]}
+    assert not not_compiled, f"no case of _repro_worker.py reaches {sorted(not_compiled)}"
+    assert all(v["hits"] == 0 for v in kernels.values()), "the producer's cache was not empty"
 
 
 def test_bit_identical_across_processes_threads_and_cache_state(produced):
-    base, cache = produced
-    report = _run("check", base / "objects", cache, NUMBA_NUM_THREADS="2", OPENBLAS_NUM_THREADS="2")
-    assert len(report) == 14
+    base, cache, _ = produced
+    out = _run("check", base / "objects", cache, NUMBA_NUM_THREADS="2", OPENBLAS_NUM_THREADS="2")
+    report, kernels = out["cases"], out["kernels"]
+    assert len(report) == 22
     differing = {k: v for k, v in report.items() if not v["identical"]}
     assert not differing, f"not bit-identical after a cold → warm, 1 → 2 thread rebuild: {differing}"
+    # the checker really ran warm: every kernel it called was loaded from the cache, none compiled
+    # (kernels called only from other kernels are linked into their callers' cached code, and
+    # inlined ones have none of their own)
+    assert all(v["misses"] == 0 for v in kernels.values()), kernels
+    entry = {k for k, v in kernels.items() if v["signatures"]}
+    callees = {f"pyltpda.spectral._lpsd.{k}" for k in ("_i0", "_starts", "_bin", "_seg", "_seg2")}
+    assert entry == set(kernels) - callees, kernels
+    assert all(kernels[k]["hits"] for k in entry), kernels
 
 
 def test_within_tolerance_for_another_compile_target(produced):
-    base, _ = produced
+    base, _, _ = produced
     report = _run("check", base / "objects", base / "generic-cache", NUMBA_CPU_NAME="generic",
-                  NUMBA_NUM_THREADS="2")
+                  NUMBA_NUM_THREADS="2")["cases"]
     worst = max(v["max_rel"] for v in report.values())
     from pyltpda.history.rebuild import CROSS_MACHINE_RTOL
 

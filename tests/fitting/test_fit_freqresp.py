@@ -1,4 +1,4 @@
-"""The compiled Hessenberg frequency-response kernel against an independent dense solve."""
+"""The compiled frequency-response kernels (dense LU and Hessenberg) against an independent dense solve."""
 
 import numpy as np
 import pytest
@@ -18,8 +18,8 @@ def _dense(A, B, C, D, s):
 
 @settings(max_examples=40, deadline=None)
 @given(n=st.integers(1, 24), p=st.integers(1, 3), m=st.integers(1, 3), seed=st.integers(0, 2**31),
-       dt=st.sampled_from([0.0, 0.1]), nf=st.integers(1, 70))
-def test_kernel_equals_dense_solve(n, p, m, seed, dt, nf):
+       dt=st.sampled_from([0.0, 0.1]), nf=st.integers(1, 70), method=st.sampled_from(["lu", "hessenberg"]))
+def test_kernel_equals_dense_solve(n, p, m, seed, dt, nf, method):
     rng = np.random.default_rng(seed)
     A = rng.standard_normal((n, n))
     A -= (np.max(np.linalg.eigvals(A).real) + 0.5) * np.eye(n)   # stable, well away from the axis
@@ -27,7 +27,7 @@ def test_kernel_equals_dense_solve(n, p, m, seed, dt, nf):
         A = A / (np.max(np.abs(np.linalg.eigvals(A))) * 1.2)        # a stable discrete matrix
     B, C, D = rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m))
     f = np.sort(rng.uniform(0, 4.9, nf))
-    got = _freqresp.freqresp(A, B, C, D, f, dt)
+    got = _freqresp.freqresp(A, B, C, D, f, dt, method=method)
     ref = _dense(A, B, C, D, _freqresp.points(f, dt))
     # the pivoted Hessenberg elimination is backward stable: errors at rounding level times the
     # condition of sI − A (at most ~1e3 here)
