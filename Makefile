@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 STAMP_TEST := $(VENV)/.installed-test
 STAMP_BENCH := $(VENV)/.installed-bench
 
-.PHONY: demo test lint bench docs catalogue stubs clean
+.PHONY: demo test lint coverage bench docs catalogue stubs clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV) || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
@@ -38,6 +38,28 @@ test: lint
 	scripts/ensure-postgres.sh
 	MPLBACKEND=Agg $(VENV)/bin/pytest -n 2 --dist loadgroup tests
 
+# Line coverage of the package (the full suite: the lead's queue only).  Targeted, e.g.
+#   make coverage COV_TESTS="tests/io tests/repository" COV_JOBS=0
+# The numba kernels cannot be measured compiled: a second pass runs the tests that compare each
+# kernel with its plain-Python/numpy reference with NUMBA_DISABLE_JIT=1 (the kernels then run as
+# Python) and is appended to the first.
+COV_TESTS ?= tests
+COV_JOBS ?= 2
+KERNEL_TESTS ?= tests/ssm/test_ssm_simulate.py::test_kernel_equals_plain_numpy_loop \
+	"tests/spectral/test_spec_lpsd.py::test_matches_plain_reference" \
+	"tests/spectral/test_spec_lpsd.py::test_block_path_equals_whole_table_path" \
+	tests/ssm/test_ssm_properties.py tests/noise/test_noise_validation.py::test_the_valid_call_works
+
+coverage: $(STAMP_TEST)
+	scripts/ensure-postgres.sh
+	rm -f .coverage .coverage.*
+	MPLBACKEND=Agg $(VENV)/bin/pytest -n $(COV_JOBS) --dist loadgroup -p no:cacheprovider \
+		--cov --cov-report= $(COV_TESTS)
+	MPLBACKEND=Agg NUMBA_DISABLE_JIT=1 $(VENV)/bin/pytest -n 0 -p no:cacheprovider \
+		--cov --cov-append --cov-report= $(KERNEL_TESTS)
+	$(VENV)/bin/coverage report --skip-covered
+	$(VENV)/bin/coverage report --format=total > .coverage-total && echo "total line coverage: $$(cat .coverage-total) %"
+
 bench: $(STAMP_BENCH)
 	MPLBACKEND=Agg $(PY) benchmarks/run_all.py
 
@@ -52,4 +74,4 @@ docs: $(STAMP_TEST) catalogue
 	$(VENV)/bin/mkdocs build --strict --site-dir site
 
 clean:
-	rm -rf $(VENV) site demo-output .pytest_cache .ruff_cache
+	rm -rf $(VENV) site demo-output .pytest_cache .ruff_cache .coverage .coverage.* .coverage-total

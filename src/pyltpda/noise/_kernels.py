@@ -23,7 +23,7 @@ __all__ = ["run", "run_dense", "run_tridiag"]
 
 
 @numba.njit(cache=True)
-def run_dense(A, B, C, D, s, w, y):  # pragma: no cover - compiled
+def run_dense(A, B, C, D, s, w, y):
     n = A.shape[0]
     m = B.shape[1]
     p = C.shape[0]
@@ -48,7 +48,7 @@ def run_dense(A, B, C, D, s, w, y):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def run_tridiag(lower, diag, upper, B, C, D, s, w, y):  # pragma: no cover - compiled
+def run_tridiag(lower, diag, upper, B, C, D, s, w, y):
     # A[i, i−1] = lower[i], A[i, i] = diag[i], A[i, i+1] = upper[i]
     n = diag.shape[0]
     m = B.shape[1]
@@ -98,7 +98,7 @@ def run(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, s: np.ndarra
 
 
 @numba.njit(cache=True)
-def kalman_whiten(A, B, C, D, P, x, out, tol):  # pragma: no cover - compiled
+def kalman_whiten(A, B, C, D, P, x, out, tol):
     """Normalised innovations of x (N, p) under the model (A, B, C, D) started from N(0, P).
 
     Runs the time-varying Kalman predictor until the innovation covariance

@@ -161,7 +161,7 @@ def segment_starts(K: int, shift: float) -> np.ndarray:
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _i0(v: float) -> float:  # pragma: no cover - compiled
+def _i0(v: float) -> float:
     # power series of the modified Bessel function I0: all terms positive, exact to rounding
     q = 0.25 * v * v
     term = 1.0
@@ -175,7 +175,7 @@ def _i0(v: float) -> float:  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def _starts(K, shift):  # pragma: no cover - compiled, deliberately without fast-math
+def _starts(K, shift):  # deliberately without fast-math
     """Segment starts as LTPDA's core: ``start += shift`` (in order), ``round`` half up.
 
     Only ever called from functions compiled without fast-math: numba compiles a callee
@@ -190,7 +190,7 @@ def _starts(K, shift):  # pragma: no cover - compiled, deliberately without fast
 
 
 @numba.njit(cache=True, fastmath=_FAST, inline="always")
-def _seg(data, nb, cr, ci, pt, nq, order, mu, mom_row):  # pragma: no cover - compiled
+def _seg(data, nb, cr, ci, pt, nq, order, mu, mom_row):
     """Σ c·d over one stretch of a segment (d = data − mu), adding the moments Σ P_q d to mom_row."""
     sr = 0.0
     si = 0.0
@@ -216,7 +216,7 @@ def _seg(data, nb, cr, ci, pt, nq, order, mu, mom_row):  # pragma: no cover - co
 
 
 @numba.njit(cache=True, fastmath=_FAST, inline="always")
-def _seg2(xs, ys, nb, cr, ci):  # pragma: no cover - compiled
+def _seg2(xs, ys, nb, cr, ci):
     """Both (centred) series at once, order 0: one pass over c."""
     sr = 0.0
     si = 0.0
@@ -234,7 +234,7 @@ def _seg2(xs, ys, nb, cr, ci):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, fastmath=_FAST)
 def _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, starts, kind, coeffs, alpha, order, full_max,
-         out):  # pragma: no cover
+         out):
     B = _BLOCK
     nq = order + 1
     nq1 = max(nq, 1)
@@ -472,7 +472,7 @@ def _bin(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, starts, kind, coeffs, a
 
 @numba.njit(cache=True, parallel=True)
 def _run_dynamic(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, order_idx,
-                 out):  # pragma: no cover
+                 out):
     # bins longest first, handed to whichever thread is free (chunk size 1, set by the caller)
     for i in numba.prange(order_idx.size):
         j = order_idx[i]
@@ -483,7 +483,7 @@ def _run_dynamic(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, shift, kind, co
 
 @numba.njit(cache=True, parallel=True)
 def _run(x, y, two, cs_x, cs_y, mean_x, mean_y, L, m, K, shift, kind, coeffs, alpha, order, full_max, assign, counts,
-         out):  # pragma: no cover
+         out):
     nthreads = counts.size
     for t in numba.prange(nthreads):
         for i in range(counts[t]):

@@ -98,7 +98,7 @@ def is_stable(A: np.ndarray, dt: float, margin: float = 0.0) -> bool:
 
 
 @numba.njit(cache=True, error_model="numpy")  # no fast-math: results reproducible bit for bit
-def _kernel(H, Gr, Gi, Cq, sr, si, out):  # pragma: no cover - compiled
+def _kernel(H, Gr, Gi, Cq, sr, si, out):
     # right-hand sides G[:, c, k] (complex, per frequency); out[k, a, c] = (Cq X)[a, c]
     n = H.shape[0]
     m = Gr.shape[1]
@@ -232,7 +232,7 @@ def _kernel(H, Gr, Gi, Cq, sr, si, out):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, error_model="numpy")  # no fast-math: results reproducible bit for bit
-def _lu_kernel(A, Gr, Gi, Cq, sr, si, out, blk):  # pragma: no cover - compiled
+def _lu_kernel(A, Gr, Gi, Cq, sr, si, out, blk):
     # dense LU with partial pivoting of (s I − A) for blocks of frequencies: the eliminations
     # run over the frequencies of a block (vectorised), the row exchanges frequency by frequency
     n = A.shape[0]

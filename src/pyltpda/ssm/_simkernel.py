@@ -36,7 +36,7 @@ _FAST = set(FASTMATH)  # see pyltpda._numba: nothing else keeps cold and warm pr
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _dense_kernel(A, B, C, D, U, x0, state_idx, Y, X):  # pragma: no cover - compiled
+def _dense_kernel(A, B, C, D, U, x0, state_idx, Y, X):
     n = A.shape[0]
     m = B.shape[1]
     p = C.shape[0]
@@ -65,7 +65,7 @@ def _dense_kernel(A, B, C, D, U, x0, state_idx, Y, X):  # pragma: no cover - com
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _csr_kernel(Ap, Ai, Ax, Bp, Bi, Bx, Cp, Ci, Cx, Dp, Di, Dx, U, x0, state_idx, Y, X):  # pragma: no cover
+def _csr_kernel(Ap, Ai, Ax, Bp, Bi, Bx, Cp, Ci, Cx, Dp, Di, Dx, U, x0, state_idx, Y, X):
     n = x0.shape[0]
     p = Y.shape[1]
     ns = state_idx.shape[0]
@@ -93,7 +93,7 @@ def _csr_kernel(Ap, Ai, Ax, Bp, Bi, Bx, Cp, Ci, Cx, Dp, Di, Dx, U, x0, state_idx
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _modal_kernel(d, sup, sub, W, z0, Z):  # pragma: no cover - compiled
+def _modal_kernel(d, sup, sub, W, z0, Z):
     """z[k+1] = Λ z[k] + w[k] with Λ tridiagonal (diag d, super sup, sub sub); Z[k] = z[k]."""
     n = d.shape[0]
     z = z0.copy()
