@@ -149,8 +149,11 @@ def _resolve_changes(nodes: list[Node], ops: Mapping[str, Operation],
             raise HistoryError(f"changes[{key!r}] must be a dict of parameter values")
         for node in targets:
             op = ops[node.id]
+            # an operation taking **kwargs records them flat (set_parameters: K=..., M=...): their
+            # names are changed as they were recorded, never through the **kwargs name itself
+            varkw = {n for n, p in op.signature.parameters.items() if p.kind is p.VAR_KEYWORD}
             for pname in params:
-                if pname not in op.signature.parameters:
+                if (pname not in op.signature.parameters and not varkw) or pname in varkw:
                     raise HistoryError(f"changes: operation {node.op!r} has no parameter {pname!r} "
                                        f"(declared: {', '.join(op.signature.parameters)})")
             encoded, parents = encode(params)
