@@ -129,7 +129,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--output", default="demo-output", help="folder for the demo's files and figures "
                                                             "(default demo-output)")
     p.add_argument("--parts", nargs="*", choices=PARTS, metavar="PART",
-                   help=f"run only these parts, in the order given (default all: {' '.join(PARTS)})")
+                   help=f"run only these parts, in the order given, each after the parts whose results it "
+                        f"uses (default all: {' '.join(PARTS)})")
     p.set_defaults(func=_demo)
     p = _command(sub, "catalogue", "write the method catalogue (Markdown) from the registry")
     p.add_argument("-o", "--output", help="write it to this file instead of printing it")

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["PARTS", "DemoContext", "run_demo"]
+__all__ = ["PARTS", "REQUIRES", "DemoContext", "plan", "run_demo"]
 
 #: Part modules in the order they run.
 PARTS = [
@@ -27,6 +27,26 @@ PARTS = [
     "fitting",
     "repository",
 ]
+
+
+#: Parts whose analysis starts from another part's results: asked for alone, they run it first.
+REQUIRES: dict[str, tuple[str, ...]] = {
+    "preprocessing": ("core",),
+    "spectral": ("core",),
+    "filters": ("core",),
+}
+
+
+def plan(parts: list[str] | None = None) -> list[str]:
+    """The parts to run, in order: those asked for (all by default), each after the ones it needs."""
+    order: list[str] = []
+    for part in parts or PARTS:
+        for need in REQUIRES.get(part, ()):
+            if need not in order:
+                order.append(need)
+        if part not in order:
+            order.append(part)
+    return order
 
 
 @dataclass
@@ -58,8 +78,11 @@ def run_demo(output: Path, parts: list[str] | None = None) -> DemoContext:
                              f"(parts: {', '.join(PARTS)})")
     output.mkdir(parents=True, exist_ok=True)
     ctx = DemoContext(output=output)
-    for part in parts or PARTS:
+    asked = set(parts or PARTS)
+    for part in plan(parts):
         module = importlib.import_module(f"pyltpda.demos.{part}")
-        ctx.say(f"== {part} ==")
+        users = [p for p in asked if part in REQUIRES.get(p, ())]
+        ctx.say(f"== {part} ==" if part in asked else
+                f"== {part} == (needed by {', '.join(sorted(users))})")
         module.run(ctx)
     return ctx
