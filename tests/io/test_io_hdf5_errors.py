@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 import h5py
@@ -47,7 +48,8 @@ def _external(f):
     sha = _first_sha(f)
     data = f["arrays"][sha][()]
     del f["arrays"][sha]
-    f["arrays"].create_dataset(sha, data=data, external=[("elsewhere.bin", 0, data.nbytes)])
+    beside = os.path.join(os.path.dirname(f.filename), "elsewhere.bin")   # not in the working directory
+    f["arrays"].create_dataset(sha, data=data, external=[(beside, 0, data.nbytes)])
 
 
 def _array_group(f):
