@@ -12,6 +12,7 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.history.registry import registry
+from pyltpda.testing import assert_rebuilds
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -176,4 +177,4 @@ def test_progress_is_a_display_option_not_recorded():
     shown, hidden = ts.psd(navs=4, progress=True), ts.psd(navs=4, progress=False)
     assert "progress" not in shown.history.node.params
     assert shown.history.node.id == hidden.history.node.id
-    assert lt.rebuild(shown).equals(shown)
+    assert_rebuilds(shown)

@@ -20,6 +20,7 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError, XAxisError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 DIMLESS = u.dimensionless_unscaled
 OPS = {"+": operator.add, "-": operator.sub, "*": operator.mul, "/": operator.truediv, "**": operator.pow}
@@ -370,7 +371,7 @@ def test_rebuild_with_a_changed_number(sym):
     name = OPNAMES[sym]
     changed = lt.rebuild(r, changes={name: {"b": 3.0}})
     np.testing.assert_allclose(changed.y, OPS[sym](a.y, 3.0), rtol=1e-15)
-    assert lt.rebuild(r).equals(r)
+    assert_rebuilds(r)
 
 
 @pytest.mark.parametrize("sym", list(OPS))
@@ -378,9 +379,7 @@ def test_scripts_of_operators_rebuild(sym):
     a = lt.TimeSeries.from_expression("1 + t", fs=1, nsecs=5, yunits="m")
     b = lt.TimeSeries.from_expression("2 + t^2", fs=1, nsecs=5, yunits="m" if sym in "+-" else "")
     r = OPS[sym](OPS[sym](a, b), 1.5) if sym != "**" else OPS[sym](a, 2.0)
-    ns: dict = {}
-    exec(compile(r.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(r)
+    assert_script_replays(r)
 
 
 def test_quantities_take_a_cdatas_units():
@@ -406,7 +405,7 @@ def test_special_numbers_compute_record_and_script(number, sym):
         r = OPS[sym](a, number)
         ref = OPS[sym](a.y, np.asarray(number, dtype=np.complex128 if isinstance(number, complex) else float))
     np.testing.assert_array_equal(r.y, ref)
-    assert lt.rebuild(r).equals(r)
+    assert_rebuilds(r)
     ns: dict = {}
     with np.errstate(all="ignore"):
         exec(compile(r.history.to_script(), "<script>", "exec"), ns)

@@ -9,6 +9,7 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.errors import InvalidObjectError, ParameterError, PyltpdaError, UnitsError
+from pyltpda.testing import assert_rebuilds
 
 
 def build(kind: str, y, **kw):
@@ -43,7 +44,7 @@ def test_values_become_read_only_float64_or_complex128_copies(kind, value):
         if value.flags.writeable:
             value[...] = value[::-1]  # the caller's array stays theirs
             np.testing.assert_array_equal(obj.y, value_before.astype(obj.y.dtype))
-    assert lt.rebuild(obj).equals(obj)
+    assert_rebuilds(obj)
 
 
 @pytest.mark.parametrize("kind", KINDS)

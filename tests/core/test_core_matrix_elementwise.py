@@ -19,6 +19,7 @@ import pytest
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError
 from pyltpda.objects.arithmetic import ELEMENTWISE
+from pyltpda.testing import assert_rebuilds
 
 # name: (numpy function, input rule, "all reals" domain?)
 FUNCS = {
@@ -202,7 +203,7 @@ def test_elementwise_records_history_and_rebuilds(fname):
     out = getattr(src, fname)()
     steps = out.history.steps()
     assert [s.op for s in steps] == ["from_expression", fname]
-    assert lt.rebuild(out).equals(out)
+    assert_rebuilds(out)
     script = out.history.to_script()
     ns: dict = {}
     exec(compile(script, "<script>", "exec"), ns)  # the script the user would run

@@ -11,6 +11,7 @@ from scipy import signal
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError
 from pyltpda.objects.expression import CONSTANTS, FUNCTIONS, evaluate, validate
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 # -- reductions -----------------------------------------------------------------------------------
 
@@ -59,7 +60,7 @@ def test_reductions_against_numpy(rname, kind, axis, with_dy, complex_):
     elif not with_dy:
         assert out.dy is None
     assert out.history.node.op == rname
-    assert lt.rebuild(out).equals(out)
+    assert_rebuilds(out)
 
 
 @pytest.mark.parametrize("rname", sorted(REDUCTIONS))
@@ -114,7 +115,7 @@ def test_randn_without_seed_records_one_and_rebuilds():
     seed = a.history.steps()[0].params["seed"]
     assert isinstance(seed, int)
     np.testing.assert_array_equal(a.y, np.random.default_rng(seed).standard_normal(100))
-    assert lt.rebuild(a).equals(a)
+    assert_rebuilds(a)
 
 
 @pytest.mark.parametrize(("fs", "nsecs"), [(100.0, 2.0), (10.0, 10.0), (1000.0, 0.5)])
@@ -174,10 +175,8 @@ def test_generators_quote_bad_parameters(call, match):
 def test_generators_record_history_rebuild_and_script(gen):
     ts = GENERATORS[gen](fs=4.0, nsecs=5.0, t0="2020-02-02T02:02:02", yunits="m")
     assert ts.history.steps()[0].op == gen
-    assert lt.rebuild(ts).equals(ts)
-    ns: dict = {}
-    exec(compile(ts.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(ts)
+    assert_rebuilds(ts)
+    assert_script_replays(ts)
     changed = lt.rebuild(ts, changes={gen: {"nsecs": 2.5}})
     assert len(changed) == 10 and changed.fs == 4.0
 

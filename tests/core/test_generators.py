@@ -3,13 +3,14 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError
+from pyltpda.testing import assert_rebuilds
 
 
 def test_from_expression_matches_numpy():
     ts = lt.TimeSeries.from_expression("1e-9*sin(2*pi*0.01*t)", fs=10, nsecs=1000, yunits="m")
     t = np.arange(10000) / 10.0
     np.testing.assert_allclose(ts.y, 1e-9 * np.sin(2 * np.pi * 0.01 * t), rtol=0, atol=1e-24)
-    assert lt.rebuild(ts).equals(ts)
+    assert_rebuilds(ts)
 
 
 def test_expression_power_caret_and_functions():
@@ -57,7 +58,7 @@ def test_randn_seeded_statistics_and_recorded_seed():
     assert isinstance(seed, int)
     c = lt.TimeSeries.randn(fs=100, nsecs=10, seed=seed)
     np.testing.assert_array_equal(b.y, c.y)
-    assert lt.rebuild(b).equals(b)
+    assert_rebuilds(b)
 
 
 def test_chirp_and_square():
@@ -85,7 +86,7 @@ def test_from_text_csv_and_rebuild_without_file(tmp_path):
     np.testing.assert_array_equal(b.y, [10, 20, 30])
     assert a.fs == 1.0
     p.unlink()
-    assert lt.rebuild(b).equals(b)
+    assert_rebuilds(b)
 
 
 def test_from_text_even_with_fs(tmp_path):

@@ -6,6 +6,7 @@ from scipy import signal
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError, XAxisError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 
 def direct_form_iir(b, a, x):
@@ -234,7 +235,7 @@ def test_filterbank_response_and_state_layout(tmp_path):
         bank.save(tmp_path / "bank.lt")
         back = lt.load(tmp_path / "bank.lt")
         assert back.equals(bank) and back.mode == mode
-        assert lt.rebuild(bank).equals(bank)
+        assert_rebuilds(bank)
 
 
 def test_filter_history_rebuilds(tmp_path):
@@ -246,10 +247,8 @@ def test_filter_history_rebuilds(tmp_path):
     out3 = data.filter(lt.FilterBank([flt, lt.MIIR.highpass(order=1, fc=0.01, fs=10.0, iunits="m",
                                                                 ounits="m")], mode="series"))
     for obj in (out, out2, out3, flt):
-        assert lt.rebuild(obj).equals(obj)
-        ns: dict = {}
-        exec(compile(obj.history.to_script(), "<script>", "exec"), ns)
-        assert ns["result"].equals(obj)
+        assert_rebuilds(obj)
+        assert_script_replays(obj)
     out.save(tmp_path / "f.lt")
     assert lt.load(tmp_path / "f.lt").equals(out)
     assert "pend" in out.history.to_script() or "PZModel" in out.history.to_script()
@@ -332,7 +331,7 @@ def test_from_model_fit_method_is_accurate(poles):
     assert np.allclose(zp, np.sort_complex(np.exp(m.poles_s / 10.0)), rtol=1e-9)
     x = lt.TimeSeries.randn(fs=10.0, nsecs=30.0, seed=1)
     y = x.filter(lt.MIIR.from_model(m, fs=10.0, method="fit"))
-    assert lt.rebuild(y).equals(y)
+    assert_rebuilds(y)
     with pytest.raises(ParameterError, match="method="):
         lt.MIIR.from_model(m, fs=10.0, method="tustin")
     with pytest.raises(ParameterError, match="fmax="):
@@ -366,10 +365,8 @@ def test_every_constructor_and_design_writes_a_working_script():
         lt.FilterBank([lt.MFIR([1.0], fs=fs), lt.MIIR(b=[1.0], fs=fs)], mode="parallel", name="b"),
     ]
     for obj in objs:
-        ns: dict = {}
-        exec(compile(obj.history.to_script(), "<script>", "exec"), ns)
-        assert ns["result"].equals(obj), repr(obj)
-        assert lt.rebuild(obj).equals(obj)
+        assert_script_replays(obj)
+        assert_rebuilds(obj)
 
 
 def test_filtered_white_noise_has_the_model_spectrum():
@@ -397,6 +394,6 @@ def test_filter_operators_make_banks():
     ff = np.array([0.1, 2.0])
     assert np.allclose(s.resp(ff).y, a.resp(ff).y * b.resp(ff).y, rtol=1e-14)
     assert np.allclose(p.resp(ff).y, a.resp(ff).y + b.resp(ff).y, rtol=1e-14)
-    assert lt.rebuild(s).equals(s)
+    assert_rebuilds(s)
     with pytest.raises(TypeError):
         a * "x"

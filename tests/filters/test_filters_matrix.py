@@ -9,6 +9,7 @@ from scipy import signal
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 FS = 20.0
 KINDS = {"lowpass": ("lowpass", 2.0), "highpass": ("highpass", 2.0),
@@ -519,10 +520,8 @@ def _objects():
 @pytest.mark.parametrize("which", list(_objects()))
 def test_filter_objects_rebuild_script_save_load(which, tmp_path):
     obj = _objects()[which]
-    assert lt.rebuild(obj).equals(obj)
-    ns: dict = {}
-    exec(compile(obj.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(obj)
+    assert_rebuilds(obj)
+    assert_script_replays(obj)
     obj.save(tmp_path / "o.lt")
     back = lt.load(tmp_path / "o.lt")
     assert back.equals(obj) and not back.differences(obj)

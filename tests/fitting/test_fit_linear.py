@@ -8,6 +8,7 @@ from scipy import optimize
 import pyltpda as lt
 from pyltpda.errors import ParameterError, ParameterTypeError, XAxisError
 from pyltpda.fitting import _linear
+from pyltpda.testing import assert_rebuilds
 
 RTOL = 1e-10
 
@@ -161,14 +162,14 @@ def test_linfit_with_errors_in_x_is_york_and_has_unit_pulls():
 def test_results_rebuild_and_to_model(tmp_path):
     ts = lt.TimeSeries([1.0, 2.9, 5.2, 7.1, 8.8], fs=0.5, yunits="m", name="d")
     p = ts.polyfit(1)
-    assert lt.rebuild(p).equals(p)
+    assert_rebuilds(p)
     path = tmp_path / "p.lt"
     p.save(path)
     assert lt.load(path).equals(p)
     m = p.to_model()
     assert isinstance(m, lt.TimeSeries) and m.fs == 0.5
     assert np.allclose(m.y, p.values[0] + p.values[1] * ts.x)
-    assert lt.rebuild(m).equals(m)
+    assert_rebuilds(m)
     fig = p.plot()
     assert len(fig.axes) == 2
     script = p.history.to_script()

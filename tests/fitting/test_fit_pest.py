@@ -6,6 +6,7 @@ import pytest
 import pyltpda as lt
 from pyltpda.errors import InvalidObjectError, ParameterError, ParameterTypeError
 from pyltpda.fitting.pest import Pest
+from pyltpda.testing import assert_rebuilds
 
 
 def test_construction_and_access():
@@ -17,7 +18,7 @@ def test_construction_and_access():
     assert p.chi2 == 1.1 and p.dof == 8 and len(p) == 2
     assert p.as_dict() == {"a": 1.0, "b": -2.0}
     assert "chi2/dof = 1.1" in p.table()
-    assert lt.rebuild(p).equals(p)
+    assert_rebuilds(p)
     with pytest.raises(ParameterError, match="no parameter 'A'.*closest: a"):
         p["A"]
     with pytest.raises(ParameterError, match="unique"):

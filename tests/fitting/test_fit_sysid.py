@@ -8,6 +8,7 @@ import pytest
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError, XAxisError
 from pyltpda.fitting import _mcmc
+from pyltpda.testing import assert_rebuilds
 
 FS, SIGMA = 10.0, 0.1
 OUT = "HARMONIC_OSC_1D.position"
@@ -133,7 +134,7 @@ def test_emcee_sampler(case4):
                 walkers=6, seed=5, sampler="emcee")
     assert p.chains.shape == (6, 200, 2) and p.info["sampler"] == "emcee"
     assert np.all(np.abs(p.values - [0.1, 0.1]) < 4 * p.std)
-    assert lt.rebuild(p).equals(p)
+    assert_rebuilds(p)
 
 
 def test_marginal_likelihood(case4):

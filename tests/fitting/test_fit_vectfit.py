@@ -5,6 +5,7 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 
 def random_stable_model(seed, npairs=3, nreal=2, nzeros=7):
@@ -65,7 +66,7 @@ def test_zdomain_recovers_digital_filter_and_is_a_filterbank():
     # applying the bank equals applying the target filter
     x = lt.TimeSeries.randn(fs=50.0, nsecs=20.0, seed=3)
     assert np.allclose(x.filter(bank).y, x.filter(target).y, atol=1e-7 * np.max(np.abs(x.filter(target).y)))
-    assert lt.rebuild(bank).equals(bank)
+    assert_rebuilds(bank)
 
 
 def test_zdomain_noisy_chi2_and_weights():
@@ -87,10 +88,8 @@ def test_sdomain_rebuild_and_script():
     m = lt.PZModel(gain=1.0, poles=[(1.0, 3.0), 0.2])
     meas = m.resp(f1=0.01, f2=10, nf=100)
     fit = lt.sdomain_fit(meas, min_order=2, max_order=5)
-    assert lt.rebuild(fit).equals(fit)
-    ns: dict = {}
-    exec(compile(fit.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(fit)
+    assert_rebuilds(fit)
+    assert_script_replays(fit)
     assert fit.procinfo["order"] == 3
 
 

@@ -10,6 +10,7 @@ from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.fitting import _nonlinear as nl
 from pyltpda.fitting._models import ExpressionModel
 from pyltpda.fitting.xfit import fit_curve, fit_spectrum
+from pyltpda.testing import assert_rebuilds
 
 DAMPED = "A*exp(-t/tau)*sin(2*pi*f0*t + phi)"
 TRUTH = {"A": 1.5, "tau": 6.0, "f0": 0.7, "phi": 0.3}
@@ -53,7 +54,7 @@ def test_xfit_damped_sine_monte_carlo():
     assert np.allclose(p.values, theta, rtol=1e-12, atol=0)
     assert p.names == tuple(TRUTH) and p.units[2] == lt.parse_unit("Hz")
     assert p.info["converged"] and p.info["cov"] == "unscaled"
-    assert lt.rebuild(p).equals(p)
+    assert_rebuilds(p)
     fit = p.to_model()
     assert isinstance(fit, lt.TimeSeries) and fit.yunits == lt.parse_unit("V")
     assert len(p.plot().axes) == 2
@@ -88,7 +89,7 @@ def test_registered_fit_function_history_stores_the_name():
     assert p.model["kind"] == "function" and p.model["name"] == "tests.expdecay"
     script = p.history.to_script()
     assert "'tests.expdecay'" in script and "def expdecay" not in script
-    assert lt.rebuild(p).equals(p)
+    assert_rebuilds(p)
     with pytest.raises(ParameterError, match="closest: tests.expdecay"):
         lt.xfit(d, "tests.expdecy", p0={"A": 1.0, "tau": 1.0})
     with pytest.raises(ParameterError, match="dotted"):
@@ -110,7 +111,7 @@ def test_xfit_transfer_function_of_a_state_space_model():
     assert p.units == (lt.parse_unit("kg s^-2"), lt.parse_unit("kg s^-1"))
     fitted = p.to_model()
     assert isinstance(fitted, lt.SSM) and fitted.parameters["K"].value == pytest.approx(p.values[0])
-    assert lt.rebuild(p).equals(p)
+    assert_rebuilds(p)
     # a complex-valued expression in s gives the same estimates
     q = lt.xfit(noisy, "1/(s**2 + VBETA*s + K)", p0={"K": 0.5, "VBETA": 0.2})
     assert np.allclose(q.values, p.values, rtol=1e-6)
@@ -191,7 +192,7 @@ def test_fit_psd_is_unbiased_and_least_squares_on_log_is_not():
     theta, F, _S, _ = fit_spectrum(cm, f[band], P[0, band], nu, x0, lo, hi)
     assert np.allclose(p.values, theta, rtol=1e-8)
     assert np.allclose(p.cov, np.linalg.inv(F), rtol=1e-6)
-    assert lt.rebuild(p).equals(p)
+    assert_rebuilds(p)
     assert np.allclose(p.to_model().y, cm(f[band], p.values))
 
 

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 S_MODELS = {
     "real1": lt.PZModel(gain=2.0, poles=[0.5]),
@@ -267,10 +268,8 @@ def _fits():
 @pytest.mark.parametrize("which", list(_fits()))
 def test_fit_rebuild_script_save_load(which, tmp_path):
     obj = _fits()[which]
-    assert lt.rebuild(obj).equals(obj)
-    ns: dict = {}
-    exec(compile(obj.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(obj)
+    assert_rebuilds(obj)
+    assert_script_replays(obj)
     obj.save(tmp_path / "fit.lt")
     back = lt.load(tmp_path / "fit.lt")
     assert back.equals(obj) and not back.differences(obj)

@@ -10,6 +10,7 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.cli.main import main
+from pyltpda.testing import assert_rebuilds
 
 
 def _segments():
@@ -160,7 +161,7 @@ def test_simulate_shows_progress_that_is_not_recorded(capsys):
     assert "progress" not in y.history.steps()[-1].params
     quiet = m.simulate(constants={"COMMAND.Force": 1.0}, nsamples=3000)
     assert quiet["HARMONIC_OSC_1D.position"].equals(y)
-    assert lt.rebuild(y).equals(y)
+    assert_rebuilds(y)
 
 
 def test_a_model_whose_roots_change_does_not_keep_the_old_specification():

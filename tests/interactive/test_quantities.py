@@ -24,6 +24,7 @@ import pytest
 import pyltpda as lt
 from pyltpda.errors import PyltpdaError
 from pyltpda.history.registry import registry
+from pyltpda.testing import assert_rebuilds
 
 
 def _matrix() -> Any:
@@ -164,7 +165,7 @@ def test_a_quantity_in_another_unit_gives_the_plain_result(opname, pname, form):
         else:
             assert x == y
     for obj in _objects(got):
-        assert lt.rebuild(obj).equals(obj)
+        assert_rebuilds(obj)
 
 
 @pytest.mark.parametrize(("opname", "pname", "form"), [c for c in CASES if c.values[2] in ("scalar", "array")])

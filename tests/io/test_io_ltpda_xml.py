@@ -14,6 +14,7 @@ from astropy.time import Time
 import pyltpda as lt
 from pyltpda.cli.main import main
 from pyltpda.errors import InvalidObjectError
+from pyltpda.testing import assert_rebuilds
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "ltpda-xml"
 A5 = DATA / "a5.xml"
@@ -199,7 +200,7 @@ def test_even_tsdata_long_vector_t0_toffset_prefixed_units(tmp_path):
     first = Time(t0_ms // 1000, (t0_ms % 1000) / 1000, format="unix", scale="utc")
     assert abs((ts.t0 + ts.toffset * lt.parse_unit("s") - first).to_value("s")) < 1e-6
     assert abs((ts.t0 - Time(1_234_567_888.75, format="unix", scale="utc")).to_value("s")) < 1e-6
-    assert lt.rebuild(ts).equals(ts)
+    assert_rebuilds(ts)
 
 
 def test_uneven_tsdata_xydata_cdata_complex_and_old_prefixes(tmp_path):
@@ -224,7 +225,7 @@ def test_uneven_tsdata_xydata_cdata_complex_and_old_prefixes(tmp_path):
     assert isinstance(cc, lt.CData) and cc.yunits == lt.parse_unit("rad")
     np.testing.assert_array_equal(cc.y, c)
     for o in (a, b, cc):
-        assert lt.rebuild(o).equals(o)
+        assert_rebuilds(o)
 
 
 def test_models_pzmodel_rational_parfrac_miir_ssm(tmp_path):
@@ -270,7 +271,7 @@ def test_models_pzmodel_rational_parfrac_miir_ssm(tmp_path):
     assert s.input_names == ("F.f",) and s.output_names == ("POS.x",) and s.nstates == 2
     np.testing.assert_array_equal(s.A, [[0.0, 1.0], [-4.0, -0.4]])
     for o in objs:
-        assert lt.rebuild(o).equals(o)
+        assert_rebuilds(o)
 
 
 # -- hostile and broken files --------------------------------------------------------------------

@@ -8,6 +8,7 @@ from scipy import signal
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 
 def ltpda_reference(f, gain, poles, zeros, delay=0.0):
@@ -244,10 +245,8 @@ def test_history_rebuild_script_and_files(tmp_path):
     n = (m * lt.PZModel(poles=[20.0], iunits="m", ounits="m")).to_parfrac().simplify()
     r = n.resp(f1=0.01, f2=10, nf=50)
     for obj in (m, n, r, m.to_rational().inverse()):
-        assert lt.rebuild(obj).equals(obj)
-        ns: dict = {}
-        exec(compile(obj.history.to_script(), "<script>", "exec"), ns)
-        assert ns["result"].equals(obj)
+        assert_rebuilds(obj)
+        assert_script_replays(obj)
         obj.save(tmp_path / "o.lt")
         assert lt.load(tmp_path / "o.lt").equals(obj)
     assert "PZModel" in repr(m) and "ParFrac" in repr(n)

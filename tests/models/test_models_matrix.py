@@ -9,6 +9,7 @@ from scipy import signal
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 F0S = [1e-3, 0.05, 1.0, 37.0]
 QS = [0.1, 0.3, 0.5, 0.7071, 2.0, 50.0]
@@ -412,10 +413,8 @@ def _models():
 @pytest.mark.parametrize("which", list(_models()))
 def test_rebuild_script_and_save_load(which, tmp_path):
     obj = _models()[which]
-    assert lt.rebuild(obj).equals(obj)
-    ns: dict = {}
-    exec(compile(obj.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(obj)
+    assert_rebuilds(obj)
+    assert_script_replays(obj)
     path = tmp_path / f"{which}.lt"
     obj.save(path)
     back = lt.load(path)

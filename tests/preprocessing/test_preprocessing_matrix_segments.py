@@ -17,6 +17,7 @@ from astropy.time import Time
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, ParameterTypeError, UnitsError, XAxisError
+from pyltpda.testing import assert_rebuilds
 
 T0 = "2018-07-01T00:00:00"
 RNG = np.random.default_rng(99)
@@ -645,4 +646,4 @@ def test_spikecleaning_finds_the_spikes(method, where):
     assert np.abs(out.y[where]).max() < 5.0
     others = np.setdiff1d(np.arange(1000), out.procinfo["spikes"])
     np.testing.assert_array_equal(out.y[others], y[others])
-    assert lt.rebuild(out).equals(out)
+    assert_rebuilds(out)

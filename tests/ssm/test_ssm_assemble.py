@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 F = np.logspace(-3, 1, 100)
 S = 2j * np.pi * F
@@ -50,10 +51,8 @@ def test_closed_loop_equals_feedback_formula():
     # order of the models does not matter for the response
     loop2 = lt.assemble(controller(), plant())
     np.testing.assert_allclose(tf(loop2, "DIST.f", "SENS.x"), P / (1 + P * C), rtol=1e-10)
-    assert lt.rebuild(loop).equals(loop)
-    ns = {}
-    exec(compile(loop.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(loop)
+    assert_rebuilds(loop)
+    assert_script_replays(loop)
 
 
 def test_algebraic_loop_closed_through_feedthrough():
@@ -166,7 +165,7 @@ def test_set_parameters_through_assembled_loop():
     np.testing.assert_array_equal(changed.C, direct.C)
     assert changed.parameters["K"].value == 3.0 and loop.parameters["K"].value == 1.0
     assert changed.set_parameters(K=1.0).equals(loop.set_parameters(K=1.0))
-    assert lt.rebuild(changed).equals(changed)
+    assert_rebuilds(changed)
 
 
 def test_chain_against_python_control():
@@ -272,4 +271,4 @@ def test_numerical_minreal_removes_a_duplicated_subsystem():
     np.testing.assert_allclose(np.sort_complex(red.poles()), np.sort_complex(p.poles()), rtol=1e-10)
     with pytest.raises(ParameterError, match="method='kalman'"):
         twice.minreal(method="kalman")
-    assert lt.rebuild(red).equals(red)
+    assert_rebuilds(red)

@@ -5,6 +5,7 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError, ParameterTypeError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 F = np.logspace(-2, 1, 100)
 
@@ -16,10 +17,8 @@ def test_from_pzmodel_matches_its_response():
     h = m.bode(f=F)["DRIVE.v->POS.x"]
     np.testing.assert_allclose(h.y, pz.resp(F).y, rtol=1e-10)
     assert h.yunits == pz.resp(F).yunits
-    assert lt.rebuild(m).equals(m)
-    ns = {}
-    exec(compile(m.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(m)
+    assert_rebuilds(m)
+    assert_script_replays(m)
 
 
 def test_from_rational_with_feedthrough():
@@ -54,7 +53,7 @@ def test_closed_loop_to_pzmodel_and_rational():
     rat = loop.to_rational("DIST.f", "SENS.x")
     np.testing.assert_allclose(rat.resp(F).y, ref, rtol=1e-9)
     assert rat.order == 3
-    assert lt.rebuild(pz).equals(pz)
+    assert_rebuilds(pz)
 
 
 def test_roundtrip_cancels_uncontrollable_modes():

@@ -7,6 +7,7 @@ from scipy.signal import cont2discrete
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError
+from pyltpda.testing import assert_rebuilds
 
 KEY = "COMMAND.Force->HARMONIC_OSC_1D.position"
 
@@ -92,4 +93,4 @@ def test_discretize_bad_input():
         osc().discretize(-1)
     with pytest.raises(ParameterError, match="Nyquist"):
         d.bode(f=[6.0])
-    assert lt.rebuild(d).equals(d)
+    assert_rebuilds(d)

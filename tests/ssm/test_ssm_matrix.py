@@ -10,6 +10,7 @@ from scipy.signal import cont2discrete
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 G = 9.8
 F = np.logspace(-3, 0.5, 40)
@@ -106,7 +107,7 @@ def test_set_parameters_equals_direct_build(name, param, value, dt):
         np.testing.assert_array_equal(got, want)
     assert changed.parameters[param].value == value
     assert base.parameters[param].value != value  # original untouched
-    assert lt.rebuild(changed).equals(changed)
+    assert_rebuilds(changed)
 
 
 @pytest.mark.parametrize(("name", "settable"), [("HARMONIC_OSC_1D", "K, M, VBETA"),
@@ -405,10 +406,8 @@ def test_roundtrips(tmp_path, label, kind, make):
     back = lt.load(path)
     assert back.equals(m), back.differences(m)
     assert back.describe_ports() == m.describe_ports()
-    assert lt.rebuild(m).equals(m)
-    ns = {}
-    exec(compile(m.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(m)
+    assert_rebuilds(m)
+    assert_script_replays(m)
     # a changed copy is not equal
     if m.settable_parameters:
         p = m.settable_parameters[0]

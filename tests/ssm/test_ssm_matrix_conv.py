@@ -11,6 +11,7 @@ from scipy import signal
 
 import pyltpda as lt
 from pyltpda.errors import ParameterError
+from pyltpda.testing import assert_rebuilds
 
 G = 9.8
 F = np.logspace(-3, 0.3, 25)
@@ -58,7 +59,7 @@ def test_to_pzmodel_and_rational_match_closed_form(name, params, inp, out, H):
     # and back: the SSM of the PZModel has the same response
     back = lt.SSM.from_model(pz)
     np.testing.assert_allclose(_h(back, "INPUT.in", "OUTPUT.out"), want, rtol=1e-8)
-    assert lt.rebuild(pz).equals(pz)
+    assert_rebuilds(pz)
 
 
 @pytest.mark.parametrize(("name", "params", "inp", "out", "H"), PATHS, ids=PATH_IDS)
@@ -103,7 +104,7 @@ def test_from_pzmodel_matches_ltpda_convention(case):
     np.testing.assert_allclose(_h(m, "ACT.f", "SENS.x"), _pz_ref(F, **case), rtol=1e-9)
     npoles = sum(2 if isinstance(p, tuple) else 1 for p in case["poles"])
     assert m.nstates == npoles
-    assert lt.rebuild(m).equals(m)
+    assert_rebuilds(m)
 
 
 # -- predicted PSDs ----------------------------------------------------------------------------------

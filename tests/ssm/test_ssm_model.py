@@ -5,6 +5,7 @@ import pytest
 
 import pyltpda as lt
 from pyltpda.errors import InvalidObjectError, ParameterError
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 TWO_PI = 2 * np.pi
 
@@ -108,10 +109,8 @@ def test_set_parameters_reevaluates_and_records():
     # chained set_parameters start from the new values
     m3 = m2.set_parameters(VBETA=4.0)
     np.testing.assert_array_equal(m3.A, [[0, 1], [-2, -2]])
-    assert lt.rebuild(m3).equals(m3)
-    ns = {}
-    exec(compile(m3.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(m3)
+    assert_rebuilds(m3)
+    assert_script_replays(m3)
 
 
 def test_set_parameters_errors():
@@ -194,7 +193,7 @@ def test_save_load_and_rebuild_keep_everything(tmp_path):
     assert back.parameters["K"].units == lt.parse_unit("kg s^-2")
     # the recipe survives: set_parameters works on the loaded model
     np.testing.assert_array_equal(back.set_parameters(K=2.0).A, m.set_parameters(K=2.0).A)
-    assert lt.rebuild(m).equals(m)
+    assert_rebuilds(m)
     assert lt.rebuild(back).equals(m)
 
 
@@ -204,10 +203,8 @@ def test_constructor_rebuild_and_script():
                states=[lt.Block("TM", [("x", "m"), ("v", "m s^-1")])],
                outputs=[lt.Block("POS", [("x", "m")])], parameters={"k": (2.0, "N m^-1", "stiffness")},
                name="tm", description="a test mass")
-    assert lt.rebuild(m).equals(m)
-    ns = {}
-    exec(compile(m.history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(m)
+    assert_rebuilds(m)
+    assert_script_replays(m)
     assert m.parameters["k"].description == "stiffness"
     assert "TM[2]" in m._summary()["states"]
     assert "2 states" in repr(m)

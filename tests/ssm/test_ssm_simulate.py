@@ -7,6 +7,7 @@ from scipy import signal
 import pyltpda as lt
 from pyltpda.errors import ParameterError, UnitsError, XAxisError
 from pyltpda.ssm import _simkernel
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 POS = "HARMONIC_OSC_1D.position"
 
@@ -80,10 +81,8 @@ def test_noise_is_seeded_recorded_and_rebuilds():
     c = m.simulate(noise={"COMMAND.Force": 2.0}, nsamples=1000)
     assert np.array_equal(a[POS].y, b[POS].y)
     assert not np.array_equal(a[POS].y, c[POS].y)
-    assert lt.rebuild(c[POS]).equals(c[POS])
-    ns = {}
-    exec(compile(a[POS].history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(a[POS])
+    assert_rebuilds(c[POS])
+    assert_script_replays(a[POS])
 
 
 def test_noise_covariance_statistics():
