@@ -48,7 +48,8 @@ COV_JOBS ?= 2
 KERNEL_TESTS ?= tests/ssm/test_ssm_simulate.py::test_kernel_equals_plain_numpy_loop \
 	"tests/spectral/test_spec_lpsd.py::test_matches_plain_reference" \
 	"tests/spectral/test_spec_lpsd.py::test_block_path_equals_whole_table_path" \
-	tests/ssm/test_ssm_properties.py tests/noise/test_noise_validation.py::test_the_valid_call_works
+	tests/fitting/test_fit_freqresp.py::test_kernel_equals_dense_solve \
+	tests/noise/test_noise_validation.py::test_the_valid_call_works
 
 coverage: $(STAMP_TEST)
 	scripts/ensure-postgres.sh
