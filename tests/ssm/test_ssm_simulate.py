@@ -14,6 +14,7 @@ from _stats import (
 )
 from pyltpda.errors import ParameterError, UnitsError, XAxisError
 from pyltpda.ssm import _simkernel
+from pyltpda.testing import assert_rebuilds, assert_script_replays
 
 POS = "HARMONIC_OSC_1D.position"
 
@@ -87,10 +88,8 @@ def test_noise_is_seeded_recorded_and_rebuilds():
     c = m.simulate(noise={"COMMAND.Force": 2.0}, nsamples=1000)
     assert np.array_equal(a[POS].y, b[POS].y)
     assert not np.array_equal(a[POS].y, c[POS].y)
-    assert lt.rebuild(c[POS]).equals(c[POS])
-    ns = {}
-    exec(compile(a[POS].history.to_script(), "<script>", "exec"), ns)
-    assert ns["result"].equals(a[POS])
+    assert_rebuilds(c[POS])
+    assert_script_replays(a[POS])
 
 
 @pytest.mark.statistical(seed=3)

@@ -39,7 +39,7 @@ _FAST = set(FASTMATH)  # see pyltpda._numba: nothing else keeps cold and warm pr
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _dense_states(A, W, x0, X):  # pragma: no cover - compiled
+def _dense_states(A, W, x0, X):
     """X[k] = x[k]; x[k+1] = A x[k] + W[k] (W = U Bᵀ); A padded with zeros to a multiple of 4
     states (whole vectors).  Two rows at a time: two independent sums share each x[j] load."""
     n = A.shape[0]
@@ -62,7 +62,7 @@ def _dense_states(A, W, x0, X):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _csr_kernel(Ap, Ai, Ax, Bp, Bi, Bx, Cp, Ci, Cx, Dp, Di, Dx, U, x0, state_idx, Y, X):  # pragma: no cover
+def _csr_kernel(Ap, Ai, Ax, Bp, Bi, Bx, Cp, Ci, Cx, Dp, Di, Dx, U, x0, state_idx, Y, X):
     n = x0.shape[0]
     p = Y.shape[1]
     ns = state_idx.shape[0]
@@ -90,7 +90,7 @@ def _csr_kernel(Ap, Ai, Ax, Bp, Bi, Bx, Cp, Ci, Cx, Dp, Di, Dx, U, x0, state_idx
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def _modal_kernel(d, sup, sub, W, z0, Z):  # pragma: no cover - compiled
+def _modal_kernel(d, sup, sub, W, z0, Z):
     """z[k+1] = Λ z[k] + w[k] with Λ tridiagonal (diag d, super sup, sub sub); Z[k] = z[k]."""
     n = d.shape[0]
     z = z0.copy()
