@@ -96,8 +96,8 @@ def cases():
     coloured = lt.noisegen1d(_psd(), fs=10.0, nsecs=2000.0, seed=17)
     out["noisegen1d"] = coloured
     out["whiten1d"] = coloured.whiten1d(_psd())
-    # frequency-response kernels: the dense LU one (bode) and the Hessenberg one (a CRB with
-    # kernel="hessenberg")
+    # frequency-response kernels: the dense LU one (bode), the Hessenberg and the real-Schur ones
+    # (CRBs with kernel="hessenberg" and "schur")
     out["bode_lu"] = next(iter(osc.bode("COMMAND.Force", "HARMONIC_OSC_1D.position",
                                         f=np.linspace(0.01, 1.0, 200)).values()))
     sine = lt.TimeSeries.sine(fs=10.0, nsecs=300.0, f=0.2, amplitude=1.0, yunits="N", name="force")
@@ -106,6 +106,8 @@ def cases():
                                                           sim["HARMONIC_OSC_1D.position"]}}
     out["crb_hessenberg"] = lt.crb(osc, exp, {"HARMONIC_OSC_1D.position": 0.002}, ["K", "VBETA"],
                                    [0.3, 0.05], f=(0.01, 1.0), kernel="hessenberg")
+    out["crb_schur"] = lt.crb(osc, exp, {"HARMONIC_OSC_1D.position": 0.002}, ["K", "VBETA"],
+                              [0.3, 0.05], f=(0.01, 1.0), kernel="schur")
     return out
 
 
@@ -128,6 +130,7 @@ def raw_cases() -> dict[str, np.ndarray]:
                                        dynamic=False),
         "freqresp_hessenberg": _freqresp.freqresp(A, B, C, np.zeros((1, 1)), f, method="hessenberg"),
         "freqresp_lu": _freqresp.freqresp(A, B, C, np.zeros((1, 1)), f, method="lu"),
+        "freqresp_schur": _freqresp.freqresp(A, B, C, np.zeros((1, 1)), f, method="schur"),
     }
 
 

@@ -79,7 +79,7 @@ def test_bit_identical_across_processes_threads_and_cache_state(produced):
     base, cache, _ = produced
     out = _run("check", base / "objects", cache, NUMBA_NUM_THREADS="2", OPENBLAS_NUM_THREADS="2")
     report, kernels = out["cases"], out["kernels"]
-    assert len(report) == 22
+    assert len(report) == 24  # every case of _repro_worker.py, the raw kernel outputs included
     differing = {k: v for k, v in report.items() if not v["identical"]}
     assert not differing, f"not bit-identical after a cold → warm, 1 → 2 thread rebuild: {differing}"
     # the checker really ran warm: every kernel it called was loaded from the cache, none compiled
