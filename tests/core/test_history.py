@@ -120,6 +120,55 @@ def test_rebuild_with_changes():
         lt.rebuild(b, changes={7: {"b": 1.0}})
 
 
+def test_rebuild_with_replaced_inputs():
+    """The same analysis on another input: every step after the replaced one runs on the new
+    object, the steps that made the old one do not, and the result's history is the one a direct
+    run on the new input records (same node id)."""
+    quick = lt.TimeSeries.randn(fs=10, nsecs=20, seed=1).set_name("quick")
+    full = lt.TimeSeries.randn(fs=10, nsecs=20, seed=2).set_name("full")
+    other = lt.TimeSeries.sine(fs=10, nsecs=20, f=0.5)
+
+    def analysis(x):
+        return ((x * 2.0 + other).abs() + 1.0).log()
+
+    first = analysis(quick)
+    again = lt.rebuild(first, inputs={quick: full})
+    direct = analysis(full)
+    assert again.y.tobytes() == direct.y.tobytes()
+    assert again.history.node.id == direct.history.node.id
+    assert full.history.node.id in {n.id for n in again.history.nodes()}
+    assert quick.history.node.id not in {n.id for n in again.history.nodes()}
+    # by node id (prefix), with a change of parameter in the same rebuild
+    mul = next(n for n in first.history.nodes() if n.op == "mul" and n.parents[0].id == quick.history.node.id)
+    by_id = lt.rebuild(first, inputs={quick.history.node.id[:14]: full}, changes={mul.id[:16]: {"b": 3.0}})
+    np.testing.assert_array_equal(by_id.y, ((full * 3.0 + other).abs() + 1.0).log().y)
+    # an intermediate result can be replaced too: the steps before it are not needed
+    mid = quick * 2.0 + other
+    swapped = lt.rebuild(first, inputs={mid: full})
+    np.testing.assert_array_equal(swapped.y, (full.abs() + 1.0).log().y)
+    # the rebuilt object rebuilds itself from its own (new) history
+    assert lt.verify(again).identical
+
+
+def test_rebuild_refuses_inputs_not_in_the_history():
+    a = lt.TimeSeries.sine(fs=10, nsecs=10, f=1.0)
+    b = a * 2.0
+    stranger = lt.TimeSeries.zeros(fs=10, nsecs=10)
+    with pytest.raises(HistoryError, match="not in this history"):
+        lt.rebuild(b, inputs={stranger: a})
+    with pytest.raises(HistoryError, match="not in this history"):
+        lt.rebuild(b, inputs={"0" * 20: a})
+    with pytest.raises(HistoryError, match="12"):
+        lt.rebuild(b, inputs={"abc": a})
+    with pytest.raises(HistoryError, match="not a pyltpda object"):
+        lt.rebuild(b, inputs={a: np.zeros(100)})
+    with pytest.raises(HistoryError, match="must be a dict"):
+        lt.rebuild(b, inputs=[(a, stranger)])
+    # a change aimed at a step before the replaced input has nothing to change
+    with pytest.raises(HistoryError, match="no step 'sine'"):
+        lt.rebuild(b, inputs={a: stranger}, changes={"sine": {"f": 2.0}})
+
+
 def _tamper(obj, op=None, params=None):
     node = obj.history.node
     fake = Node(op or node.op, node.version, params if params is not None else node.params,

@@ -28,7 +28,7 @@ def _progress(total: int, enabled: bool | None) -> Any:
 
 
 def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
-            progress: bool | None = None) -> Any:
+            inputs: Mapping[Any, Any] | None = None, progress: bool | None = None) -> Any:
     """Re-run every recorded step that made ``obj`` and return the new result.
 
     Parameters
@@ -40,7 +40,15 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
         operation name (every step of that operation), a step index as shown
         by ``history.steps()``, or a node id (or its first 12+ characters).
         Use it to ask "what if": another window, another detrend order.
-    progress : bool, optional
+    inputs : dict, optional
+        Objects to put in place of objects the history was made from,
+        ``{old: new}``: ``old`` is an object of the history (or its history
+        node id, or the first 12+ characters of it), ``new`` the object that
+        replaces it.  The steps that made ``old`` are not run; every step
+        after it runs on ``new``, so the same analysis is applied to new data
+        (a later, complete delivery) without writing it again.  The result's
+        history records ``new`` (with its own history) where ``old`` was: it is
+        the history a direct run on ``new`` would record.
         Show a progress bar (default: only on a terminal for long histories).
 
     Returns
@@ -63,11 +71,18 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
     >>> b = lt.rebuild(a, changes={"mul": {"b": 4.0}})
     >>> bool(abs(b.y[0] - 2 * a.y[0]) < 1e-12)
     True
+    >>> x = lt.TimeSeries([1.0, 2.0], fs=1)
+    >>> y = (x * 3.0).sqrt()
+    >>> z = lt.rebuild(y, inputs={x: lt.TimeSeries([3.0, 12.0], fs=1)})
+    >>> z.y, z.history.node.id == (lt.TimeSeries([3.0, 12.0], fs=1) * 3.0).sqrt().history.node.id
+    (array([3., 6.]), True)
     """
     root = obj if isinstance(obj, Node) else obj.history.node
-    nodes = topological([root])
-    ops: dict[str, Operation] = {n.id: check_node(n) for n in nodes}
-    overrides = _resolve_changes(nodes, ops, changes or {})
+    every = topological([root])
+    replaced = _resolve_inputs(every, inputs or {})
+    nodes = _needed(root, every, replaced) if replaced else every
+    ops: dict[str, Operation] = {n.id: check_node(n) for n in nodes if n.id not in replaced}
+    overrides = _resolve_changes([n for n in nodes if n.id not in replaced], ops, changes or {})
 
     results: dict[str, Any] = {}
     calls: dict[str, Any] = {}
@@ -78,6 +93,10 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
     gc.disable()
     try:
         for node in nodes:
+            if node.id in replaced:
+                results[node.id] = replaced[node.id]
+                bar.update(1)
+                continue
             op = ops[node.id]
             params = dict(node.params)
             params.update(overrides.get(node.id, {}))
@@ -96,6 +115,49 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
         if gc_was_enabled:
             gc.enable()
     return results[root.id]
+
+
+def _resolve_inputs(nodes: list[Node], inputs: Mapping[Any, Any]) -> dict[str, Any]:
+    """``{node id: new object}`` of the inputs to replace (each key found in the history)."""
+    if not isinstance(inputs, Mapping):
+        raise HistoryError(f"inputs={inputs!r} must be a dict {{old object: new object}}")
+    out: dict[str, Any] = {}
+    for key, new in inputs.items():
+        if is_pyltpda_object(key):
+            nid = key.history.node.id
+            found = [n for n in nodes if n.id == nid]
+            what = f"object {getattr(key, 'name', '')!r} (history node {nid[:12]})"
+        elif isinstance(key, Node):
+            found = [n for n in nodes if n.id == key.id]
+            what = f"node {key.id[:12]}"
+        elif isinstance(key, str) and len(key) >= 12:
+            found = [n for n in nodes if n.id.startswith(key)]
+            what = f"node {key!r}"
+        else:
+            raise HistoryError(f"inputs key {key!r} must be an object of the history or a node id "
+                               "(12+ characters)")
+        if not found:
+            raise HistoryError(f"inputs: {what} is not in this history")
+        if len(found) > 1:
+            raise HistoryError(f"inputs: {what} matches {len(found)} steps; give more characters")
+        if not is_pyltpda_object(new):
+            raise HistoryError(f"inputs[{what}] is a {type(new).__name__}, not a pyltpda object")
+        out[found[0].id] = new
+    return out
+
+
+def _needed(root: Node, nodes: list[Node], replaced: Mapping[str, Any]) -> list[Node]:
+    """The steps to run: ``nodes`` without the ancestors reached only through replaced inputs."""
+    keep: set[str] = set()
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        if node.id in keep:
+            continue
+        keep.add(node.id)
+        if node.id not in replaced:
+            stack.extend(p for p in node.parents if p.id not in keep)
+    return [n for n in nodes if n.id in keep]
 
 
 def _array_of(ref: Any) -> Any:
