@@ -98,6 +98,11 @@ def _lineage(args: argparse.Namespace) -> int:
     print(f"descendants ({len(lin.descendants)}):")
     for rec in lin.descendants:
         print(f"  {rec}")
+    for what, recs in (("supersedes", lin.supersedes), ("superseded by", lin.superseded_by)):
+        if recs:
+            print(f"{what} ({len(recs)}):")
+            for rec in recs:
+                print(f"  {rec}")
     return 0
 
 

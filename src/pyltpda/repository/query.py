@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
-from sqlalchemy import Connection, and_, bindparam, exists, select
+from sqlalchemy import Connection, and_, bindparam, exists, literal, select
 
 from pyltpda.errors import ParameterError, RepositoryError
 from pyltpda.repository.metadata import fold
@@ -23,7 +23,7 @@ from pyltpda.repository.schema import (
 )
 from pyltpda.repository.seals import node_seal
 
-__all__ = ["CollectionRecord", "Lineage", "ObjectRecord", "run_query"]
+__all__ = ["CollectionRecord", "Lineage", "ObjectRecord", "run_query", "supersession_ref"]
 
 
 @dataclass(frozen=True)
@@ -99,6 +99,21 @@ class Lineage:
     ancestors: tuple[ObjectRecord, ...]
     descendants: tuple[ObjectRecord, ...]
     steps: int  #: history nodes behind the object (its own included)
+    supersedes: tuple[ObjectRecord, ...] = ()  #: stored objects this one replaces
+    superseded_by: tuple[ObjectRecord, ...] = ()  #: stored objects that replace this one
+
+
+_SUPERSEDES = " supersedes "
+
+
+def supersession_ref(new: str, old: str) -> str:
+    """The reference id recording that object ``new`` supersedes object ``old`` (uuids)."""
+    return f"{new}{_SUPERSEDES}{old}"
+
+
+def _parse_supersession(ref: str) -> tuple[str, str] | None:
+    new, sep, old = ref.partition(_SUPERSEDES)
+    return (new, old) if sep and new and old and " " not in new + old else None
 
 
 _RECORD_COLS = [objects.c.id, objects.c.uuid, objects.c.type, objects.c.name, objects.c.description,
@@ -182,7 +197,7 @@ def _check_type(tname: str) -> None:
 def run_query(conn: Connection, *, type: Any = None, name: Any = None,
               keywords: Any = None, text: Any = None, submitted_after: Any = None,
               submitted_before: Any = None, overlaps: Any = None, submitter: Any = None,
-              limit: Any = 1000) -> list[ObjectRecord]:
+              superseded: Any = None, limit: Any = 1000) -> list[ObjectRecord]:
     conds = []
     impossible = False  # a criterion that no stored row can meet (text with NUL)
     if type is not None:
@@ -227,6 +242,13 @@ def run_query(conn: Connection, *, type: Any = None, name: Any = None,
         if b < a:
             raise ParameterError(f"overlaps={overlaps!r}: the end is before the start")
         conds.append(and_(objects.c.t_start.is_not(None), objects.c.t_start <= b, objects.c.t_end >= a))
+    if superseded is not None:
+        if not isinstance(superseded, bool):
+            raise ParameterError(f"superseded={superseded!r} must be True, False or None")
+        # the reference id '"<new> supersedes <uuid>"' in some submission's JSON list
+        pattern = literal('%"%' + _SUPERSEDES) + objects.c.uuid + literal('"%')
+        replaced = exists(select(collections.c.id).where(collections.c.reference_ids.like(pattern)))
+        conds.append(replaced if superseded else ~replaced)
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
         raise ParameterError(f"limit={limit!r} must be a positive integer or None")
     if limit is not None and limit > _MAX_LIMIT:
@@ -378,8 +400,36 @@ def lineage(conn: Connection, key: Any, url: str) -> Lineage:
         objects.c.history.in_(select(anc.c.id)), objects.c.history != row.history).order_by(objects.c.id)).all()
     descendants = conn.execute(select(*_RECORD_COLS).where(
         objects.c.history.in_(select(desc.c.id)), objects.c.history != row.history).order_by(objects.c.id)).all()
+    older, newer = _supersessions(conn, row.uuid)
     return Lineage(uuid=row.uuid, ancestors=tuple(_record(r) for r in ancestors),
-                   descendants=tuple(_record(r) for r in descendants), steps=steps)
+                   descendants=tuple(_record(r) for r in descendants), steps=steps,
+                   supersedes=older, superseded_by=newer)
+
+
+def _supersessions(conn: Connection, uuid: str) -> tuple[tuple[ObjectRecord, ...], tuple[ObjectRecord, ...]]:
+    """(records ``uuid`` supersedes, records superseding ``uuid``), in id order."""
+    pattern = f"%{_escape_like(uuid)}%"
+    older: set[str] = set()
+    newer: set[str] = set()
+    for (text,) in conn.execute(select(collections.c.reference_ids).where(
+            collections.c.reference_ids.like(pattern, escape="\\"))):
+        for ref in json.loads(text):
+            pair = _parse_supersession(str(ref))
+            if pair is None:
+                continue
+            if pair[0] == uuid:
+                older.add(pair[1])
+            elif pair[1] == uuid:
+                newer.add(pair[0])
+
+    def records(uuids: set[str]) -> tuple[ObjectRecord, ...]:
+        if not uuids:
+            return ()
+        rows = conn.execute(select(*_RECORD_COLS).where(objects.c.uuid.in_(sorted(uuids)))
+                            .order_by(objects.c.id)).all()
+        return tuple(_record(r) for r in rows)
+
+    return records(older), records(newer)
 
 
 def iter_records(rows: Iterable[Any]) -> list[ObjectRecord]:

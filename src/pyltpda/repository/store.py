@@ -10,7 +10,7 @@ import platform
 import random
 import socket
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
@@ -241,13 +241,21 @@ class Repository:
                experiment_description: str, analysis_description: str, quantity: str | None = None,
                keywords: Iterable[str] | str = (), reference_ids: Iterable[str | int] = (),
                additional_authors: str | None = None,
-               additional_comments: str | None = None) -> SubmitResult:
+               additional_comments: str | None = None,
+               supersedes: Mapping[Any, str | int] | None = None) -> SubmitResult:
         """Store ``objs`` (with their full histories) in one transaction.
 
         LTPDA's rules apply: ``experiment_title`` has at least 5 characters,
         the two descriptions at least 10.  Resubmitting an object already
         stored is idempotent; a different object under a stored uuid is refused.
         Returns the objects' ids and uuids and the collection id.
+
+        ``supersedes={new: old}`` records that a submitted object (``new``: the
+        object or its uuid) replaces a stored one (``old``: its id or uuid), e.g. a
+        result recomputed on a later, complete delivery of the data.  The links
+        are reference ids of the submission (``"<new uuid> supersedes <old
+        uuid>"``, sealed with it); :meth:`lineage` lists them both ways and
+        ``query(superseded=False)`` leaves the replaced objects out.
         """
         from pyltpda.io.native import encode_objects
 
@@ -271,6 +279,7 @@ class Repository:
                 raise ParameterError(f"keywords: {k[:40]!r}... has {len(k)} characters, more than "
                                      f"{_MAX_KEYWORD} (a keyword is a word or a short phrase)")
         refs = _strings("reference_ids", reference_ids)
+        refs += self._supersession_refs(items, supersedes)
         for o in items:
             _check_arrays(o)
         header, arrays = encode_objects(items)
@@ -308,6 +317,27 @@ class Repository:
             self._verified.clear()
         self._verified |= checked  # only what a committed transaction stored or compared
         return result
+
+    def _supersession_refs(self, items: list[LTPDAObject], supersedes: Any) -> list[str]:
+        """The reference ids recording ``supersedes={new: old}`` (old checked to be stored)."""
+        if supersedes is None:
+            return []
+        if not isinstance(supersedes, Mapping):
+            raise ParameterError(f"supersedes={supersedes!r} must be a dict {{new object or uuid: "
+                                 "old id or uuid}")
+        mine = {o.uuid for o in items}
+        out = []
+        for new, old in supersedes.items():
+            new_uuid = new.uuid if isinstance(new, LTPDAObject) else new
+            if not isinstance(new_uuid, str) or new_uuid not in mine:
+                raise ParameterError(f"supersedes: {new!r} is not one of the objects submitted")
+            if isinstance(old, bool) or not isinstance(old, int | str):
+                raise ParameterError(f"supersedes[{new_uuid!r}]={old!r} must be a stored object's id or uuid")
+            old_uuid = self.record(old).uuid  # RepositoryError when it is not stored
+            if old_uuid == new_uuid:
+                raise ParameterError(f"supersedes: {new_uuid} cannot supersede itself")
+            out.append(_query.supersession_ref(new_uuid, old_uuid))
+        return out
 
     def _submit_tx(self, conn: Connection, rows: list[Any], node_rows: list[dict[str, Any]],
                    arrays: dict[str, np.ndarray], coll: dict[str, Any], kws: list[str],
@@ -481,21 +511,25 @@ class Repository:
     def query(self, *, type: Any = None, name: str | None = None,
               keywords: Iterable[str] | str | None = None, text: str | None = None,
               submitted_after: Any = None, submitted_before: Any = None, overlaps: Any = None,
-              submitter: str | None = None, limit: int | None = 1000) -> list[_query.ObjectRecord]:
+              submitter: str | None = None, superseded: bool | None = None,
+              limit: int | None = 1000) -> list[_query.ObjectRecord]:
         """Records of the stored objects matching every given criterion (newest id last).
 
         ``type`` a type name or class; ``name`` exact; ``keywords`` all present
         (case-insensitive); ``text`` a case-insensitive substring of the names,
         descriptions and submission texts (``%`` and ``_`` are literal);
         ``submitted_after/before`` datetimes or ISO strings (UTC);
-        ``overlaps=(t_start, t_end)`` time series whose span overlaps the interval.
+        ``overlaps=(t_start, t_end)`` time series whose span overlaps the interval;
+        ``superseded`` False: only objects no later submission supersedes, True:
+        only superseded ones (see ``submit(supersedes=...)``).
         Only parameterised SQL is run: no user text ever becomes SQL.
         """
         try:
             with self._read() as conn:
                 return _query.run_query(conn, type=type, name=name, keywords=keywords, text=text,
                                         submitted_after=submitted_after, submitted_before=submitted_before,
-                                        overlaps=overlaps, submitter=submitter, limit=limit)
+                                        overlaps=overlaps, submitter=submitter,
+                                        superseded=superseded, limit=limit)
         except DBAPIError as exc:  # the server's message, never the SQL
             raise RepositoryError(f"{self.url}: query failed: {getattr(exc, 'orig', exc)}") from None
 
@@ -510,7 +544,8 @@ class Repository:
             return _query.collection_record(conn, collection_id, self.url)
 
     def lineage(self, key: int | str) -> _query.Lineage:
-        """Stored ancestors and descendants of an object (through their history nodes)."""
+        """Stored ancestors and descendants of an object (through their history nodes), and the
+        objects it supersedes or is superseded by (``submit(supersedes=...)``)."""
         with self._read() as conn:
             return _query.lineage(conn, key, self.url)
 
