@@ -120,7 +120,7 @@ def test_rebuild_with_changes():
         lt.rebuild(b, changes={7: {"b": 1.0}})
 
 
-def test_rebuild_with_replaced_inputs():
+def test_rebuild_with_replaced_inputs(monkeypatch):
     """The same analysis on another input: every step after the replaced one runs on the new
     object, the steps that made the old one do not, and the result's history is the one a direct
     run on the new input records (same node id)."""
@@ -148,6 +148,17 @@ def test_rebuild_with_replaced_inputs():
     np.testing.assert_array_equal(swapped.y, (full.abs() + 1.0).log().y)
     # the rebuilt object rebuilds itself from its own (new) history
     assert lt.verify(again).identical
+    # several results in one pass: the shared steps run once
+    calls = []
+    rb = sys.modules["pyltpda.history.rebuild"]
+    real = rb._call
+    monkeypatch.setattr(rb, "_call", lambda op, kw: calls.append(op.name) or real(op, kw))
+    both = lt.rebuild([first, first.sqrt()], inputs={quick: full})
+    monkeypatch.undo()
+    assert both[0].equals(direct) and both[1].equals(direct.sqrt())
+    assert calls.count("mul") == 1 and calls.count("log") == 1 and "randn" not in calls
+    checks = lt.verify([again, direct.sqrt()])
+    assert [c.identical for c in checks] == [True, True]
 
 
 def test_rebuild_refuses_inputs_not_in_the_history():

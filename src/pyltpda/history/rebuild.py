@@ -5,7 +5,7 @@ from __future__ import annotations
 import gc
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, overload
 
 from pyltpda.errors import HistoryError
 from pyltpda.history.encoding import decode, is_pyltpda_object
@@ -33,8 +33,9 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
 
     Parameters
     ----------
-    obj : pyltpda object
-        Any object (or a history node).
+    obj : pyltpda object, or a list of them
+        Any object (or a history node).  A list is rebuilt in one pass: the
+        steps its members' histories share run once; a list is returned.
     changes : dict, optional
         Parameters to change, ``{step: {param: value}}``, where ``step`` is an
         operation name (every step of that operation), a step index as shown
@@ -53,8 +54,8 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
 
     Returns
     -------
-    pyltpda object
-        Equal to ``obj`` (data bit for bit) when ``changes`` is None.
+    pyltpda object (a list for a list)
+        Equal to ``obj`` (data bit for bit) when ``changes`` and ``inputs`` are None.
 
     Raises
     ------
@@ -77,10 +78,11 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
     >>> z.y, z.history.node.id == (lt.TimeSeries([3.0, 12.0], fs=1) * 3.0).sqrt().history.node.id
     (array([3., 6.]), True)
     """
-    root = obj if isinstance(obj, Node) else obj.history.node
-    every = topological([root])
+    several = isinstance(obj, list | tuple)
+    roots = [o if isinstance(o, Node) else o.history.node for o in (obj if several else [obj])]
+    every = topological(roots)
     replaced = _resolve_inputs(every, inputs or {})
-    nodes = _needed(root, every, replaced) if replaced else every
+    nodes = _needed(roots, every, replaced) if replaced else every
     ops: dict[str, Operation] = {n.id: check_node(n) for n in nodes if n.id not in replaced}
     overrides = _resolve_changes([n for n in nodes if n.id not in replaced], ops, changes or {})
 
@@ -114,7 +116,7 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
         bar.close()
         if gc_was_enabled:
             gc.enable()
-    return results[root.id]
+    return [results[r.id] for r in roots] if several else results[roots[0].id]
 
 
 def _resolve_inputs(nodes: list[Node], inputs: Mapping[Any, Any]) -> dict[str, Any]:
@@ -146,10 +148,10 @@ def _resolve_inputs(nodes: list[Node], inputs: Mapping[Any, Any]) -> dict[str, A
     return out
 
 
-def _needed(root: Node, nodes: list[Node], replaced: Mapping[str, Any]) -> list[Node]:
+def _needed(roots: list[Node], nodes: list[Node], replaced: Mapping[str, Any]) -> list[Node]:
     """The steps to run: ``nodes`` without the ancestors reached only through replaced inputs."""
     keep: set[str] = set()
-    stack = [root]
+    stack = list(roots)
     while stack:
         node = stack.pop()
         if node.id in keep:
@@ -264,7 +266,11 @@ class Verification:
         return "DIFFERS: " + "; ".join(self.differences)
 
 
-def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> Verification:
+@overload
+def verify(obj: list[Any] | tuple[Any, ...], *, rtol: float = ..., atol: float = ...) -> list[Verification]: ...
+@overload
+def verify(obj: Any, *, rtol: float = ..., atol: float = ...) -> Verification: ...
+def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> Any:
     """Rebuild ``obj`` from its history and report which reproducibility guarantee held.
 
     On the machine and build that made ``obj`` the rebuild is bit-identical whatever the thread
@@ -273,8 +279,9 @@ def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> 
 
     Parameters
     ----------
-    obj : pyltpda object
-        The object to verify (it carries its history).
+    obj : pyltpda object, or a list of them
+        The object to verify (it carries its history); a list is rebuilt in one pass (shared
+        steps run once) and gives a list of Verification.
     rtol : float
         Relative tolerance of the cross-machine guarantee (default :data:`CROSS_MACHINE_RTOL`).
     atol : float
@@ -293,7 +300,12 @@ def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> 
     >>> print(lt.verify(x))
     bit-identical
     """
-    rebuilt = rebuild(obj)
+    if isinstance(obj, list | tuple):
+        return [_compare(o, r, rtol, atol) for o, r in zip(obj, rebuild(list(obj)), strict=True)]
+    return _compare(obj, rebuild(obj), rtol, atol)
+
+
+def _compare(obj: Any, rebuilt: Any, rtol: float, atol: float) -> Verification:
     diffs = tuple(rebuilt.differences(obj))
     if not diffs:
         return Verification(rebuilt, True, True, 0.0, 0.0, rtol, atol, ())
