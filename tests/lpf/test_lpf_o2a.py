@@ -221,3 +221,27 @@ def test_requirements():
     assert lt.rebuild(lisa).equals(lisa)
     with pytest.raises(ParameterError, match="which"):
         lt.lpf.requirement("GRACE", f)
+
+
+def test_ifo2acc_takes_the_fitted_parameters_from_a_pest():
+    """``pest=``: the fit's values replace the defaults (explicit keywords still win), and the
+    fit is an input of the result's history, so a rebuild with another fit follows it."""
+    rng = np.random.default_rng(4)
+    n = 3000
+    out = {k: lt.TimeSeries(rng.standard_normal(n) * (1e-9 if k.startswith("DELAY") else 1e-12), fs=FS,
+                            yunits="m" if k.startswith("DELAY") else "N", name=k) for k in OUTS}
+    fit = lt.Pest(names=["EOM_TM2_STIFF_XX", "CAPACT_TM2_XX"], values=[2.3e-6, 1.04])
+    by_pest = _o2a(out, pest=fit)[1]
+    by_kw = _o2a(out, EOM_TM2_STIFF_XX=2.3e-6, CAPACT_TM2_XX=1.04)[1]
+    assert by_pest.y.tobytes() == by_kw.y.tobytes()
+    assert not np.array_equal(by_pest.y, _o2a(out)[1].y)
+    mixed = _o2a(out, pest=fit, CAPACT_TM2_XX=1.0)[1]
+    assert mixed.y.tobytes() == _o2a(out, EOM_TM2_STIFF_XX=2.3e-6)[1].y.tobytes()
+    assert fit.history.node.id in {nd.id for nd in by_pest.history.nodes()}
+    other = lt.Pest(names=["EOM_TM2_STIFF_XX", "CAPACT_TM2_XX"], values=[1.9e-6, 0.97])
+    again = lt.rebuild(by_pest, inputs={fit: other})
+    assert again.y.tobytes() == _o2a(out, pest=other)[1].y.tobytes()
+    with pytest.raises(ParameterError, match="unknown parameter 'NOT_A_PARAMETER'"):
+        _o2a(out, pest=lt.Pest(names=["NOT_A_PARAMETER"], values=[1.0]))
+    with pytest.raises(lt.errors.ParameterTypeError, match="pest is a dict"):
+        _o2a(out, pest={"CAPACT_TM2_XX": 1.0})

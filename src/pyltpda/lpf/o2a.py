@@ -156,7 +156,7 @@ def _model_matrices(model: Any, fs: float, which: str) -> tuple:
 @operation("lpf_ifo2acc", category="lpf", script="function:lt.lpf.ifo2acc")
 def ifo2acc(o1: TimeSeries, o12: TimeSeries, *, f_sc: TimeSeries | None = None,
             f_x2: TimeSeries | None = None, controllers: Any = None, m: float = 2.0 / 7.0,
-            **params: float) -> tuple[TimeSeries, TimeSeries]:
+            pest: Any = None, **params: float) -> tuple[TimeSeries, TimeSeries]:
     """Interferometer readouts → accelerations (a1, a12) in m s⁻² (LTPDA's ``ltp_ifo2acc``).
 
     Parameters
@@ -175,6 +175,10 @@ def ifo2acc(o1: TimeSeries, o12: TimeSeries, *, f_sc: TimeSeries | None = None,
         or 0 to skip that force.  Default: the stand-in controllers with ``params``.
     m : float
         Coefficient of the FPS second-derivative estimator (2/7: parabolic fit).
+    pest : Pest, optional
+        Fitted parameters pushed into the conversion (a system identification's result): its
+        values, by their LTPDA names, replace the defaults; ``params`` given as well win.  Being
+        an input, the fit is in the result's history (a rebuild with a new fit follows it).
     **params : float
         Model parameters by their LTPDA names (defaults as in ``lt.lpf.parameters()``):
         masses, stiffnesses (positive = destabilising, ω² = −k), drags, the IFO sensing
@@ -206,6 +210,12 @@ def ifo2acc(o1: TimeSeries, o12: TimeSeries, *, f_sc: TimeSeries | None = None,
     >>> a12.yunits, bool(np.allclose(a12.y, -(2 * np.pi * 0.05) ** 2 * x, rtol=2e-3, atol=1e-14))
     (Unit("m / s2"), True)
     """
+    if pest is not None:
+        from pyltpda.fitting.pest import Pest
+
+        if not isinstance(pest, Pest):
+            raise ParameterTypeError(f"ifo2acc: pest is a {type(pest).__name__}, not a Pest")
+        params = {**{k: float(x) for k, x in pest.as_dict().items()}, **params}
     v = _values(params, _O2A_PARAMS + _CONTROLLER_PARAMS, "ifo2acc")
     m = as_float(m, "m", opname="ifo2acc")
     for k in ("DELAY_X1", "DELAY_X12", "FEEPS_TAU_X"):
