@@ -1,4 +1,5 @@
-"""The operational exercise: blind recovery, σ against the CRB, Δg, blindness, rebuild, report.
+"""The operational exercise: blind recovery, σ against the CRB, Δg, blindness, rebuild, report,
+the two deliveries (quick-look analysis rebuilt on the full telemetry, superseded in the lineage).
 
 A shortened exercise (``duration=0.5``: a 20 000 s noise day and a 50 000 s long run; the
 injection days keep their full sine trains) is run once per module; three other seeds are
@@ -18,6 +19,7 @@ import pyltpda as lt
 from pyltpda.errors import RepositoryError
 from pyltpda.exercise import FIT_PARAMETERS, PRIOR, default_schedule, draw_truth, read_truth
 from pyltpda.exercise.analysis import Telemetry, analyse_telemetry, find_telemetry
+from pyltpda.exercise.deliveries import superseded
 from pyltpda.exercise.generation import simulate_exercise
 from pyltpda.exercise.run import run_exercise
 
@@ -99,7 +101,7 @@ def test_report_and_summary(default_run):
 def test_results_are_in_the_repository_with_history(default_run):
     repo = lt.Repository(default_run.repository)
     try:
-        recs = repo.query(keywords=["pyltpda-exercise", "exercise-seed1", "result"])
+        recs = repo.query(keywords=["pyltpda-exercise", "exercise-seed1", "result"], superseded=False)
         assert {r.name for r in recs} >= {"sysid linear", "crb", "sysid mcmc", "delta_g ASD"}
         mcmc = repo.retrieve(next(r.uuid for r in recs if r.name == "sysid mcmc"))
         assert mcmc.equals(default_run.analysis.mcmc)
@@ -108,6 +110,52 @@ def test_results_are_in_the_repository_with_history(default_run):
         assert {"x1", "x12", "GUIDANCE.ifo_x1", "GUIDANCE.ifo_x12"} <= {r.name for r in lin.ancestors}
     finally:
         repo.close()
+
+
+def test_two_deliveries_quick_look_rebuilt_on_the_full_telemetry(default_run):
+    """The analysis ran on the quick stream (1 Hz, gaps) and was rebuilt — not rerun — with the
+    full telemetry in place of it: the first results differ, the rebuilt ones are those a direct
+    analysis of the full data gives (bit for bit, and the same history node ids), and the
+    repository's lineage names the superseded results."""
+    s = default_run.summary
+    d = s["deliveries"]
+    assert [x["delivery"] for x in d["quick"]["days"]] == ["quick"] * 4
+    assert [x["delivery"] for x in s["days"]] == ["full"] * 4
+    # the quick look is a different (biased) result: measured 30σ in CAPACT_TM2_XX for this seed,
+    # from the gaps and the 1 Hz stream; > 5σ cannot be noise between two fits of one realisation
+    shifts = {n: (q["estimate"] - s["parameters"][n]["estimate"]) / s["parameters"][n]["sigma"]
+              for n, q in d["quick"]["parameters"].items()}
+    assert max(abs(v) for v in shifts.values()) > 5, shifts
+
+    repo = lt.Repository(default_run.repository)
+    try:
+        full = find_telemetry(repo, "seed1", delivery="full")
+        quick = find_telemetry(repo, "seed1", delivery="quick")
+        links = superseded(repo, "seed1")
+        current = {r.name: r.uuid for r in repo.query(keywords=["exercise-seed1", "result"], superseded=False)}
+        old = {r.name: r.uuid for r in repo.query(keywords=["exercise-seed1", "result"], superseded=True)}
+        lin = repo.lineage(current["sysid mcmc"])
+    finally:
+        repo.close()
+    # lineage: every quick-look result superseded by the rebuilt one of the same name
+    assert links == d["superseded"] and len(links) == len(current) == len(old) == 7
+    assert {old[n]: current[n] for n in current} == links
+    assert [r.uuid for r in lin.supersedes] == [old["sysid mcmc"]]
+    fitted_from = {day.series[k].uuid for day in full if day.kind != "long" for k in day.series
+                   if k in ("x1", "x12", "guidance")}
+    assert {r.uuid for r in lin.ancestors} == fitted_from
+    assert not {r.uuid for r in lin.ancestors} & {o.uuid for day in quick for o in day.series.values()}
+
+    # a direct analysis of the full delivery: the same linearised fit and CRB, bit for bit
+    a = default_run.analysis
+    direct = analyse_telemetry(full, "seed1", mcmc=False, seed=1, progress=False)
+    assert direct.linear.values.tobytes() == a.linear.values.tobytes()
+    assert direct.crb.std.tobytes() == a.crb.std.tobytes()
+    assert a.linear.history.node.parents[0].id == direct.linear.history.node.id  # set_name on top
+    # the rebuilt MCMC started from that linearised fit, on the full telemetry only
+    mc_nodes = {n.id for n in a.mcmc.history.nodes()}
+    assert direct.linear.history.node.id in mc_nodes
+    assert all(o.history.node.id not in mc_nodes for day in quick for o in day.series.values())
 
 
 def test_the_telemetry_does_not_reveal_the_truth(default_run):

@@ -46,7 +46,7 @@ def test_generator_and_analyst_roles(pg_server, tmp_path):
         recs = repo.query(keywords=["exercise-pg-week", "result"])
         assert {r.name for r in recs} >= {"sysid linear", "crb", "delta_g ASD"}
         tele = repo.query(keywords=["exercise-pg-week", "telemetry"])
-        assert {r.submitter for r in tele} and len(tele) == 4 * 4 + 2
+        assert {r.submitter for r in tele} and len(tele) == 2 * (4 * 4 + 2)  # quick and full
     finally:
         repo.close()
 

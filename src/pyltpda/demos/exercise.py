@@ -1,8 +1,10 @@
 """Demo part (the main job): the operational exercise, generated and analysed blind.
 
 A four-day mission (noise only, x1 injection, x12 injection, long noise run) simulated with
-sealed parameters, delivered into an SQLite repository, found there by the analysis, fitted
-(linearised fit, CRB, MCMC), converted to Δg, rebuilt in a second process and unblinded:
+sealed parameters, delivered into an SQLite repository twice a day (the quick-look stream, then
+the full telemetry), found there by the analysis, fitted (linearised fit, CRB, MCMC) on the quick
+stream, converted to Δg, rebuilt on the full telemetry (superseding the quick-look results),
+verified in a second process and unblinded:
 ``report.html``, ``summary.json``, ``repository.db`` and ``sealed/truth.db`` in the output
 folder (docs/exercise.md).
 """
@@ -32,5 +34,11 @@ def run(ctx: DemoContext) -> None:
     ctx.check(dg["max_deviation"] < 0.1,
               f"Δg = injected force noise over 1–30 mHz within 10 % ({dg['max_deviation']:.1%}); "
               f"level {dg['level'] * 1e15:.2f} fm s^-2 Hz^-1/2")
-    ctx.check(bool(s["rebuild"]["agree"]), "every submitted result rebuilt in a second process agrees")
+    d = s["deliveries"]
+    moved = max(abs(q["estimate"] - s["parameters"][n]["estimate"]) / s["parameters"][n]["sigma"]
+                for n, q in d["quick"]["parameters"].items())
+    ctx.check(len(d["superseded"]) == len(s["submitted"]),
+              f"the {len(d['superseded'])} quick-look results rebuilt on the full telemetry and "
+              f"superseded in the repository (largest change {moved:.1f} σ)")
+    ctx.check(bool(s["rebuild"]["agree"]), "every current result rebuilt in a second process agrees")
     ctx.say(f"  wrote {res.report} and {res.report.parent / 'summary.json'}")

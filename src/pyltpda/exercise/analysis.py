@@ -1,7 +1,9 @@
 """The analysis role: find the telemetry by repository query, identify the system blind, Δg.
 
 Nothing is handed over by the generator but the exercise's name: the analysis queries the
-repository for the exercise's telemetry by keyword, splits the injection days into their
+repository for the exercise's telemetry by keyword, brings every series to the model's 10 Hz
+grid (:func:`prepare`: gaps filled, the quick stream resampled — both identities on the full
+telemetry, so one analysis serves both deliveries), splits the injection days into their
 noise-only lead-in and the injection stretch, estimates the noise cross-spectra from the
 noise-only day, fits the closed-loop LTP model (linearised fit from the nominal parameters,
 then MCMC started there, with the Cramér–Rao bound), pushes the fitted parameters into
@@ -36,12 +38,14 @@ _COMMIT = re.compile(r"sha256:([0-9a-f]{64})")
 
 @dataclass
 class Telemetry:
-    """One delivered day as the analysis found it."""
+    """One delivered day as the analysis found it (``series``) and as it analyses it
+    (``prepared``: see :func:`prepare`; made by :func:`analyse_telemetry`)."""
 
     kind: str
     t0: str
     series: dict[str, lt.TimeSeries]
     delivery: str = "full"
+    prepared: dict[str, lt.TimeSeries] = field(default_factory=dict)
 
     @property
     def label(self) -> str:
@@ -130,9 +134,41 @@ def _commitment(days: Sequence[Telemetry]) -> str | None:
     return None
 
 
+#: The injection stretch starts on this grid (s), at least 5 s before the first injected sample.
+CUT_GRID = 100.0
+
+
 def _injection_start(guidance: lt.TimeSeries) -> float:
+    """Where the injection stretch starts: before the first injected sample, on a 100 s grid.
+
+    On the grid, so that both deliveries (the quick guidance sampled at 1 Hz, the full at 10 Hz)
+    give the same cut: the analysis of the first, rebuilt on the second, equals an analysis of
+    the second.  The deterministic response is still zero in the few seconds of noise added.
+    """
     nz = np.flatnonzero(guidance.y)
-    return float(nz[0] / guidance.fs) if nz.size else 0.0
+    first = float(guidance.x[nz[0]]) if nz.size else 0.0
+    return max(0.0, float(np.floor((first - 5.0) / CUT_GRID) * CUT_GRID))
+
+
+def prepare(ts: lt.TimeSeries, fs: float = 10.0) -> lt.TimeSeries:
+    """A delivered series on the model's grid: gaps filled (``interpmissing``), resampled to ``fs``.
+
+    The quick stream (1 Hz, samples missing) becomes a 10 Hz series; on the full telemetry both
+    steps are identities (bit for bit), so the same recorded analysis runs on either delivery.
+
+    Examples
+    --------
+    >>> import numpy as np, pyltpda as lt
+    >>> full = lt.TimeSeries(np.sin(np.arange(1000) / 50.0), fs=10)
+    >>> prepare(full).y.tobytes() == full.y.tobytes()
+    True
+    >>> x = np.delete(np.arange(100.0), np.s_[40:50])
+    >>> quick = lt.TimeSeries(np.sin(x / 20.0), x=x)
+    >>> p = prepare(quick)
+    >>> p.fs, len(p)
+    (10.0, 1000)
+    """
+    return ts.interpmissing().resample(fs)
 
 
 def analysis_model() -> Any:
@@ -168,14 +204,21 @@ def _difference(ts: lt.TimeSeries) -> lt.TimeSeries:
     return ts.filter(d1)
 
 
+def prepare_days(days: Sequence[Telemetry]) -> list[Telemetry]:
+    """Each day with its ``prepared`` series (see :func:`prepare`)."""
+    return [d if d.prepared else Telemetry(kind=d.kind, t0=d.t0, series=d.series, delivery=d.delivery,
+                                           prepared={k: prepare(v) for k, v in d.series.items()})
+            for d in days]
+
+
 def build_experiments(days: Sequence[Telemetry]) -> tuple[list[dict[str, Any]], dict[str, lt.TimeSeries]]:
     """Experiments (injection stretches) and the noise-only series for the likelihood."""
     experiments = []
     noise: dict[str, lt.TimeSeries] = {}
-    for d in days:
+    for d in prepare_days(days):
         if d.kind in ("x1", "x12"):
-            s = d.series
-            start = _injection_start(s["guidance"])
+            s = d.prepared
+            start = _injection_start(d.series["guidance"])
             cut = [start, float(s["x1"].nsecs)]
             experiments.append({
                 "inputs": {f"GUIDANCE.ifo_{d.kind}": lt.split(s["guidance"], times=cut)[0]},
@@ -183,7 +226,7 @@ def build_experiments(days: Sequence[Telemetry]) -> tuple[list[dict[str, Any]], 
                             OUTPUTS[1]: lt.split(_difference(s["x12"]), times=cut)[0]},
             })
         elif d.kind == "noise" and not noise:
-            noise = {OUTPUTS[0]: d.series["x1"], OUTPUTS[1]: _difference(d.series["x12"])}
+            noise = {OUTPUTS[0]: d.prepared["x1"], OUTPUTS[1]: _difference(d.prepared["x12"])}
     if not experiments or not noise:
         raise RepositoryError("exercise: the analysis needs a noise-only day and at least one "
                               f"injection day; found {[d.kind for d in days]}")
@@ -244,38 +287,41 @@ def analyse_telemetry(days: Sequence[Telemetry], exercise: str, *, nsamples: int
                       mcmc: bool = True, workers: int | None = None, progress: bool | None = None
                       ) -> Analysis:
     """The analysis of telemetry already in hand (see :func:`analyse`); nothing is submitted."""
-    days = list(days)
+    days = prepare_days(days)
     experiments, noise = build_experiments(days)
     names = list(FIT_PARAMETERS)
     x0 = [PRIOR[n][0] for n in names]
     model = analysis_model()
     steps = 4 + (1 if mcmc else 0)
     with _progress(total=steps, desc="exercise: analyse", enabled=progress) as bar:
-        linear = lt.sysid(model, experiments, noise, names, x0, f=band, method="linear")
+        # seeded (sysid records a seed even when its method draws nothing): the same analysis of
+        # the same data records the same history, whoever runs it
+        linear = lt.sysid(model, experiments, noise, names, x0, f=band, method="linear", seed=seed)
         bar.update(1)
-        bound = lt.crb(model, experiments, noise, names, list(linear.values), f=band)
+        # the fits start from the linearised fit as an input (not its numbers copied): rebuilt on
+        # another delivery, they follow the new linearised fit
+        bound = lt.crb(model, experiments, noise, names, linear, f=band)
         bar.update(1)
         chain = None
         if mcmc:
-            chain = lt.mcmc(model, experiments, noise, names, list(linear.values), f=band,
+            chain = lt.mcmc(model, experiments, noise, names, linear, f=band,
                             nsamples=nsamples, chains=chains, seed=seed, workers=workers,
                             progress=progress)
             bar.update(1)
         final = chain if chain is not None else linear
-        fitted = {n: float(v) for n, v in zip(names, final.values, strict=True)}
         spectra = {}
         for d in days:
             if d.kind == "noise":
                 for ch in ("x1", "x12"):
-                    spectra[ch] = d.series[ch].psd(navs=10, win="BH92")
+                    spectra[ch] = d.prepared[ch].psd(navs=10, win="BH92")
                 break
         bar.update(1)
         dg = []
         power = []
         for d in days:
             if d.kind == "long":
-                _a1, a12 = lt.lpf.ifo2acc(d.series["x1"], d.series["x12"], f_sc=d.series["sc_x"],
-                                          f_x2=d.series["tm2_x"], **fitted)
+                p = d.prepared
+                _a1, a12 = lt.lpf.ifo2acc(p["x1"], p["x12"], f_sc=p["sc_x"], f_x2=p["tm2_x"], pest=final)
                 dg.append(a12)
                 power.append(lt.lpf.dg_asd(a12))
         if not dg:
@@ -289,10 +335,11 @@ def analyse_telemetry(days: Sequence[Telemetry], exercise: str, *, nsamples: int
 
 
 def _combine(asds: Sequence[lt.FrequencySeries]) -> lt.FrequencySeries:
-    n = min(len(a.f) for a in asds)
-    y = np.sqrt(np.mean([np.asarray(a.y[:n]) ** 2 for a in asds], axis=0))
-    return lt.FrequencySeries(y, f=np.asarray(asds[0].f[:n]), yunits=asds[0].yunits,
-                              name="dg_asd(mean of long runs)")
+    """The root mean square of the long runs' ASDs, by recorded operations (so it rebuilds)."""
+    total = asds[0] ** 2
+    for a in asds[1:]:
+        total = total + a ** 2
+    return ((total / float(len(asds))) ** 0.5).set_name("dg_asd(mean of long runs)")
 
 
 def submit_results(a: Analysis, repository: Any) -> dict[str, str]:

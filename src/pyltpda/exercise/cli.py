@@ -1,5 +1,5 @@
-"""``pyltpda exercise``: both roles in one command, or ``generate`` / ``analyse`` / ``verify`` /
-``montecarlo`` separately."""
+"""``pyltpda exercise``: both roles in one command, or ``generate`` / ``analyse`` / ``update`` /
+``verify`` / ``montecarlo`` separately."""
 
 from __future__ import annotations
 
@@ -19,7 +19,8 @@ def _gen_options(p: argparse.ArgumentParser) -> None:
                    help="scale of the noise-only days (1: 40 000 s noise day, 100 000 s long run)")
     p.add_argument("--noise", default="2016", help="LPF noise configuration: 2016 or 2018")
     p.add_argument("--realistic", action="store_true",
-                   help="add model mismatch the analysis lacks (S12 cross-talk, longer delays)")
+                   help="add model mismatch the analysis lacks (S12 cross-talk, longer delays, "
+                        "a weak actuation nonlinearity)")
     p.add_argument("--exercise", help="the exercise's name (default seed<SEED>)")
 
 
@@ -57,7 +58,8 @@ def _run(args: argparse.Namespace) -> int:
     res = run_exercise(args.output, seed=args.seed, days=args.days, duration=args.duration,
                        noise=args.noise, realistic=args.realistic, repository=args.repository,
                        truth_store=args.truth, exercise=args.exercise, nsamples=args.nsamples,
-                       chains=args.chains, mcmc=not args.no_mcmc, progress=_progress(args))
+                       chains=args.chains, mcmc=not args.no_mcmc,
+                       deliveries="full" if args.full_only else "both", progress=_progress(args))
     _print_summary(res.summary)
     print(f"report: {res.report}  ({time.perf_counter() - t:.0f} s)")
     rb = res.summary.get("rebuild")
@@ -69,9 +71,21 @@ def _generate(args: argparse.Namespace) -> int:
 
     g = generate(args.repository, args.truth, seed=args.seed, exercise=args.exercise, days=args.days,
                  duration=args.duration, noise=args.noise, realistic=args.realistic,
-                 progress=_progress(args))
-    print(f"exercise {g.exercise}: {len(g.deliveries)} days delivered; truth sealed "
+                 delivery=args.delivery, progress=_progress(args))
+    print(f"exercise {g.exercise}: {len(g.deliveries)} day deliveries ({args.delivery}); truth sealed "
           f"(sha256:{g.commitment})")
+    return 0
+
+
+def _update(args: argparse.Namespace) -> int:
+    from pyltpda.exercise.deliveries import update
+
+    up = update(args.repository, args.exercise, results_repository=args.results_repository,
+                progress=_progress(args))
+    print(f"exercise {args.exercise}: {len(up.superseded)} results rebuilt on the full telemetry "
+          f"({len(up.replaced_inputs)} quick-stream inputs replaced); superseded:")
+    for old, new in up.superseded.items():
+        print(f"  {old} -> {new}")
     return 0
 
 
@@ -100,7 +114,7 @@ def _analyse(args: argparse.Namespace) -> int:
 def _verify(args: argparse.Namespace) -> int:
     from pyltpda.exercise.run import verify_results
 
-    res = verify_results(args.repository, args.exercise)
+    res = verify_results(args.repository, args.exercise, superseded=args.all)
     text = json.dumps(res, indent=2)
     if args.json:
         Path(args.json).write_text(text)
@@ -128,6 +142,8 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--repository", help="repository URL (default: a new SQLite file in --output)")
     p.add_argument("--truth", help="where to seal the truth (default <output>/sealed/truth.db)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--full-only", action="store_true", help="deliver only the full telemetry (no "
+                   "quick-look stream analysed first and rebuilt)")
     _gen_options(p)
     _ana_options(p)
     p.set_defaults(func=_run)
@@ -137,6 +153,9 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--repository", required=True, help="repository URL (writer)")
     g.add_argument("--truth", required=True, help="sealed store: a file path or a PostgreSQL URL")
     g.add_argument("--quiet", action="store_true", help="no progress bars")
+    g.add_argument("--delivery", choices=("both", "quick", "full"), default="both",
+                   help="which deliveries of every day: the quick-look stream, the full telemetry, "
+                        "or both (default)")
     _gen_options(g)
     g.set_defaults(func=_generate)
 
@@ -154,10 +173,19 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     _ana_options(a)
     a.set_defaults(func=_analyse)
 
-    v = roles.add_parser("verify", help="rebuild every submitted result of an exercise from its history")
+    u = roles.add_parser("update", help="rebuild the current results on the full telemetry (the "
+                         "same histories, new inputs); submit them as superseding the quick-look ones")
+    u.add_argument("--repository", required=True, help="repository URL with both deliveries and the results")
+    u.add_argument("--results-repository", help="URL to submit the results with (default --repository)")
+    u.add_argument("--exercise", required=True, help="the exercise's name")
+    u.add_argument("--quiet", action="store_true", help="no progress bars")
+    u.set_defaults(func=_update)
+
+    v = roles.add_parser("verify", help="rebuild every current result of an exercise from its history")
     v.add_argument("--repository", required=True, help="repository URL holding the submitted results")
     v.add_argument("--exercise", required=True, help="the exercise's name")
     v.add_argument("--json", help="write the result as JSON here")
+    v.add_argument("--all", action="store_true", help="also the results the full data superseded")
     v.set_defaults(func=_verify)
 
     m = roles.add_parser("montecarlo", help="repeat generate + analyse with independent seeds on Dask")

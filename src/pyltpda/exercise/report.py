@@ -107,12 +107,14 @@ def _fig_telemetry(a: Analysis) -> Figure:
     fig = Figure(figsize=(10, 2.2 * len(a.days)))
     axes = fig.subplots(len(a.days), 1, squeeze=False)[:, 0]
     for ax, d in zip(axes, a.days, strict=True):
-        t = np.arange(len(d.series["x1"])) / float(d.series["x1"].fs or 10.0)
+        t = np.asarray(d.series["x1"].x)
         step = max(1, t.size // 4000)
         ax.plot(t[::step] / 3600, d.series["x1"].y[::step] * 1e9, lw=0.6, label="x1")
         ax.plot(t[::step] / 3600, d.series["x12"].y[::step] * 1e9, lw=0.6, label="x12")
         if "guidance" in d.series:
-            ax.plot(t[::step] / 3600, -d.series["guidance"].y[::step] * 1e9, lw=0.6, ls=":",
+            g = d.series["guidance"]
+            gs = max(1, len(g) // 4000)
+            ax.plot(np.asarray(g.x)[::gs] / 3600, -g.y[::gs] * 1e9, lw=0.6, ls=":",
                     color="k", label="−guidance")
         ax.set_ylabel("nm")
         ax.set_title(f"{d.kind} day, {d.t0} UTC ({d.delivery} delivery)", fontsize=9)
@@ -149,9 +151,9 @@ def _fig_fits(a: Analysis) -> Figure:
 def _raw_output(a: Analysis, k: int, j: int) -> lt.TimeSeries:
     """The k-th injection's measured x1 (j = 0) or x12 (j = 1), from the start of the injection."""
     day = [d for d in a.days if d.kind in ("x1", "x12")][k]
-    start = len(day.series["x1"]) - len(a.experiments[k]["outputs"]["WHITENED.x1"])
-    return lt.TimeSeries(day.series[("x1", "x12")[j]].y[start:], fs=day.series["x1"].fs or 10.0,
-                         yunits="m")
+    series = day.prepared or day.series
+    start = len(series["x1"]) - len(a.experiments[k]["outputs"]["WHITENED.x1"])
+    return lt.TimeSeries(series[("x1", "x12")[j]].y[start:], fs=series["x1"].fs or 10.0, yunits="m")
 
 
 def _fig_spectra(a: Analysis) -> Figure:
@@ -212,6 +214,38 @@ def _table(s: Mapping[str, Any]) -> str:
     return "<table>" + "".join(rows) + "</table>"
 
 
+def _deliveries_table(s: Mapping[str, Any]) -> str:
+    d = s["deliveries"]
+    rows = ["<tr><th>parameter</th><th>quick stream: estimate ± σ</th><th>pull</th>"
+            "<th>full telemetry: estimate ± σ</th><th>pull</th><th>shift / σ(full)</th></tr>"]
+    for name, q in d["quick"]["parameters"].items():
+        f = s["parameters"][name]
+        qp = "—" if q["pull"] is None else f"{q['pull']:+.2f}"
+        fp = "—" if f["pull"] is None else f"{f['pull']:+.2f}"
+        rows.append(f"<tr><td>{html.escape(name)}</td><td>{q['estimate']:.8g} ± {q['sigma']:.3g}</td>"
+                    f"<td>{qp}</td><td>{f['estimate']:.8g} ± {f['sigma']:.3g}</td><td>{fp}</td>"
+                    f"<td>{(q['estimate'] - f['estimate']) / f['sigma']:+.2f}</td></tr>")
+    sup = "".join(f"<li>{html.escape(o)} → {html.escape(n)}</li>" for o, n in d["superseded"].items())
+    return ("<h2>Two deliveries</h2><p>Every day was delivered twice: first the quick-look stream "
+            "(decimated to 1 Hz, with telemetry gaps), analysed at once; then the full 10 Hz "
+            f"telemetry. The {len(d['superseded'])} results were rebuilt from their own histories with "
+            f"the {d['replaced_inputs']} quick-stream inputs replaced by the full delivery (no new "
+            "script), and submitted as superseding the quick-look results (the repository's lineage "
+            "records it: <code>repo.lineage(uuid).superseded_by</code>).</p><table>"
+            + "".join(rows) + "</table><details><summary>superseded results (old → new uuid)"
+            "</summary><ul>" + sup + "</ul></details>")
+
+
+def _bias_table(s: Mapping[str, Any]) -> str:
+    eff = s.get("truth", {}).get("realistic") or {}
+    rows = "".join(f"<li>{html.escape(k)} = {v:g}</li>" for k, v in eff.items())
+    biased = [(n, r["pull"]) for n, r in s["parameters"].items() if r["pull"] is not None and abs(r["pull"]) > 3]
+    lines = "".join(f"<li>{html.escape(n)}: biased by {p:+.1f} σ</li>" for n, p in biased)
+    return ("<h2>Model mismatch</h2><p>The generator's model had effects the analysis model lacks:</p>"
+            f"<ul>{rows}</ul><p>Estimates off the truth by more than 3σ (the biases they cause):</p>"
+            f"<ul>{lines or '<li>none</li>'}</ul>")
+
+
 def write_report(output: Path, a: Analysis, truth: Truth | None, summ: Mapping[str, Any], *,
                  bias_note: str | None = None) -> Path:
     """Write ``report.html`` (plots embedded) and ``summary.json`` into ``output``."""
@@ -238,10 +272,14 @@ def write_report(output: Path, a: Analysis, truth: Truth | None, summ: Mapping[s
                 f"{100 * dg['max_deviation']:.1f} %" if "max_deviation" in dg else "") + ".</p>"]
     if bias_note:
         parts.append(f"<p class='bad'>{html.escape(bias_note)}</p>")
+    if summ.get("truth", {}).get("realistic"):
+        parts.append(_bias_table(summ))
+    if "deliveries" in summ:
+        parts.append(_deliveries_table(summ))
     if rb is not None:
         ok = "agree" if rb.get("agree") else "DO NOT agree"
         parts.append(f"<h2>Rebuild in a second process</h2><p>The {len(rb.get('objects', []))} "
-                     f"submitted results, retrieved from the repository and rebuilt from their "
+                     f"current submitted results, retrieved from the repository and rebuilt from their "
                      f"histories by a separate process, <b>{ok}</b> with the submitted ones.</p><ul>"
                      + "".join(f"<li>{html.escape(o['name'])}: {html.escape(o['status'])}</li>"
                                for o in rb.get("objects", [])) + "</ul>")

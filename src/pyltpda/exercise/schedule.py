@@ -41,9 +41,13 @@ PRIOR: dict[str, tuple[float, float]] = {
 }
 
 #: What ``realistic=True`` adds to the generator's model and the analysis model lacks: an S12
-#: cross-talk (x12 -> x1) and readout delays 0.05 s longer than the nominal 0.3 s.  Each biases
-#: the fit (the report shows how much).
-REALISTIC: dict[str, float] = {"IFO_X1X12": 3e-4, "DELAY_X1": 0.35, "DELAY_X12": 0.35}
+#: cross-talk (x12 -> x1), readout delays 0.05 s longer than the nominal 0.3 s, and a weak
+#: quadratic nonlinearity of TM2's capacitive actuation (applied force F + CAPACT_TM2_NL·F², in
+#: N⁻¹: 5e6 N⁻¹ × the x12 injection's 3.8e-10 N peak force is a 0.2 % gain error at the peaks,
+#: measured to move the CAPACT_TM2_XX estimate by ~9σ on its own).  Each biases the fit (the
+#: report shows how much).
+REALISTIC: dict[str, float] = {"IFO_X1X12": 3e-4, "DELAY_X1": 0.35, "DELAY_X12": 0.35,
+                               "CAPACT_TM2_NL": 5e6}
 
 MISSION_START = "2016-03-01T00:00:00"
 
