@@ -27,7 +27,8 @@ def test_generator_and_analyst_roles(pg_server, tmp_path):
     gen_url, ana_url = pg_server.url(dbname, user=gen), pg_server.url(dbname, user=ana)
 
     g = generate(gen_url, gen_url, seed=5, duration=0.5, exercise="pg-week", progress=False)
-    assert len(g.deliveries) == 4
+    assert [(d.day.kind, d.which) for d in g.deliveries] == [
+        (k, w) for w in ("quick", "full") for k in ("noise", "x1", "x12", "long")]
 
     # the server refuses the analyst's role the sealed table, whatever the client does
     with pytest.raises(RepositoryError, match="cannot be read with this role"):
