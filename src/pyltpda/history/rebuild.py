@@ -5,7 +5,7 @@ from __future__ import annotations
 import gc
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, overload
 
 from pyltpda.errors import HistoryError
 from pyltpda.history.encoding import decode, is_pyltpda_object
@@ -28,25 +28,34 @@ def _progress(total: int, enabled: bool | None) -> Any:
 
 
 def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
-            progress: bool | None = None) -> Any:
+            inputs: Mapping[Any, Any] | None = None, progress: bool | None = None) -> Any:
     """Re-run every recorded step that made ``obj`` and return the new result.
 
     Parameters
     ----------
-    obj : pyltpda object
-        Any object (or a history node).
+    obj : pyltpda object, or a list of them
+        Any object (or a history node).  A list is rebuilt in one pass: the
+        steps its members' histories share run once; a list is returned.
     changes : dict, optional
         Parameters to change, ``{step: {param: value}}``, where ``step`` is an
         operation name (every step of that operation), a step index as shown
         by ``history.steps()``, or a node id (or its first 12+ characters).
         Use it to ask "what if": another window, another detrend order.
-    progress : bool, optional
+    inputs : dict, optional
+        Objects to put in place of objects the history was made from,
+        ``{old: new}``: ``old`` is an object of the history (or its history
+        node id, or the first 12+ characters of it), ``new`` the object that
+        replaces it.  The steps that made ``old`` are not run; every step
+        after it runs on ``new``, so the same analysis is applied to new data
+        (a later, complete delivery) without writing it again.  The result's
+        history records ``new`` (with its own history) where ``old`` was: it is
+        the history a direct run on ``new`` would record.
         Show a progress bar (default: only on a terminal for long histories).
 
     Returns
     -------
-    pyltpda object
-        Equal to ``obj`` (data bit for bit) when ``changes`` is None.
+    pyltpda object (a list for a list)
+        Equal to ``obj`` (data bit for bit) when ``changes`` and ``inputs`` are None.
 
     Raises
     ------
@@ -63,11 +72,19 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
     >>> b = lt.rebuild(a, changes={"mul": {"b": 4.0}})
     >>> bool(abs(b.y[0] - 2 * a.y[0]) < 1e-12)
     True
+    >>> x = lt.TimeSeries([1.0, 2.0], fs=1)
+    >>> y = (x * 3.0).sqrt()
+    >>> z = lt.rebuild(y, inputs={x: lt.TimeSeries([3.0, 12.0], fs=1)})
+    >>> z.y, z.history.node.id == (lt.TimeSeries([3.0, 12.0], fs=1) * 3.0).sqrt().history.node.id
+    (array([3., 6.]), True)
     """
-    root = obj if isinstance(obj, Node) else obj.history.node
-    nodes = topological([root])
-    ops: dict[str, Operation] = {n.id: check_node(n) for n in nodes}
-    overrides = _resolve_changes(nodes, ops, changes or {})
+    several = isinstance(obj, list | tuple)
+    roots = [o if isinstance(o, Node) else o.history.node for o in (obj if several else [obj])]
+    every = topological(roots)
+    replaced = _resolve_inputs(every, inputs or {})
+    nodes = _needed(roots, every, replaced) if replaced else every
+    ops: dict[str, Operation] = {n.id: check_node(n) for n in nodes if n.id not in replaced}
+    overrides = _resolve_changes([n for n in nodes if n.id not in replaced], ops, changes or {})
 
     results: dict[str, Any] = {}
     calls: dict[str, Any] = {}
@@ -78,6 +95,10 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
     gc.disable()
     try:
         for node in nodes:
+            if node.id in replaced:
+                results[node.id] = replaced[node.id]
+                bar.update(1)
+                continue
             op = ops[node.id]
             params = dict(node.params)
             params.update(overrides.get(node.id, {}))
@@ -95,7 +116,50 @@ def rebuild(obj: Any, changes: Mapping[Any, Mapping[str, Any]] | None = None, *,
         bar.close()
         if gc_was_enabled:
             gc.enable()
-    return results[root.id]
+    return [results[r.id] for r in roots] if several else results[roots[0].id]
+
+
+def _resolve_inputs(nodes: list[Node], inputs: Mapping[Any, Any]) -> dict[str, Any]:
+    """``{node id: new object}`` of the inputs to replace (each key found in the history)."""
+    if not isinstance(inputs, Mapping):
+        raise HistoryError(f"inputs={inputs!r} must be a dict {{old object: new object}}")
+    out: dict[str, Any] = {}
+    for key, new in inputs.items():
+        if is_pyltpda_object(key):
+            nid = key.history.node.id
+            found = [n for n in nodes if n.id == nid]
+            what = f"object {getattr(key, 'name', '')!r} (history node {nid[:12]})"
+        elif isinstance(key, Node):
+            found = [n for n in nodes if n.id == key.id]
+            what = f"node {key.id[:12]}"
+        elif isinstance(key, str) and len(key) >= 12:
+            found = [n for n in nodes if n.id.startswith(key)]
+            what = f"node {key!r}"
+        else:
+            raise HistoryError(f"inputs key {key!r} must be an object of the history or a node id "
+                               "(12+ characters)")
+        if not found:
+            raise HistoryError(f"inputs: {what} is not in this history")
+        if len(found) > 1:
+            raise HistoryError(f"inputs: {what} matches {len(found)} steps; give more characters")
+        if not is_pyltpda_object(new):
+            raise HistoryError(f"inputs[{what}] is a {type(new).__name__}, not a pyltpda object")
+        out[found[0].id] = new
+    return out
+
+
+def _needed(roots: list[Node], nodes: list[Node], replaced: Mapping[str, Any]) -> list[Node]:
+    """The steps to run: ``nodes`` without the ancestors reached only through replaced inputs."""
+    keep: set[str] = set()
+    stack = list(roots)
+    while stack:
+        node = stack.pop()
+        if node.id in keep:
+            continue
+        keep.add(node.id)
+        if node.id not in replaced:
+            stack.extend(p for p in node.parents if p.id not in keep)
+    return [n for n in nodes if n.id in keep]
 
 
 def _array_of(ref: Any) -> Any:
@@ -205,7 +269,11 @@ class Verification:
         return "DIFFERS: " + "; ".join(self.differences)
 
 
-def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> Verification:
+@overload
+def verify(obj: list[Any] | tuple[Any, ...], *, rtol: float = ..., atol: float = ...) -> list[Verification]: ...
+@overload
+def verify(obj: Any, *, rtol: float = ..., atol: float = ...) -> Verification: ...
+def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> Any:
     """Rebuild ``obj`` from its history and report which reproducibility guarantee held.
 
     On the machine and build that made ``obj`` the rebuild is bit-identical whatever the thread
@@ -214,8 +282,9 @@ def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> 
 
     Parameters
     ----------
-    obj : pyltpda object
-        The object to verify (it carries its history).
+    obj : pyltpda object, or a list of them
+        The object to verify (it carries its history); a list is rebuilt in one pass (shared
+        steps run once) and gives a list of Verification.
     rtol : float
         Relative tolerance of the cross-machine guarantee (default :data:`CROSS_MACHINE_RTOL`).
     atol : float
@@ -234,7 +303,12 @@ def verify(obj: Any, *, rtol: float = CROSS_MACHINE_RTOL, atol: float = 0.0) -> 
     >>> print(lt.verify(x))
     bit-identical
     """
-    rebuilt = rebuild(obj)
+    if isinstance(obj, list | tuple):
+        return [_compare(o, r, rtol, atol) for o, r in zip(obj, rebuild(list(obj)), strict=True)]
+    return _compare(obj, rebuild(obj), rtol, atol)
+
+
+def _compare(obj: Any, rebuilt: Any, rtol: float, atol: float) -> Verification:
     diffs = tuple(rebuilt.differences(obj))
     if not diffs:
         return Verification(rebuilt, True, True, 0.0, 0.0, rtol, atol, ())
