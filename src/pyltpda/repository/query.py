@@ -246,8 +246,8 @@ def run_query(conn: Connection, *, type: Any = None, name: Any = None,
         if not isinstance(superseded, bool):
             raise ParameterError(f"superseded={superseded!r} must be True, False or None")
         # the reference id '"<new> supersedes <uuid>"' in some submission's JSON list
-        pattern = literal('%"%' + _SUPERSEDES) + objects.c.uuid + literal('"%')
-        replaced = exists(select(collections.c.id).where(collections.c.reference_ids.like(pattern)))
+        supersedes_like = literal('%"%' + _SUPERSEDES) + objects.c.uuid + literal('"%')
+        replaced = exists(select(collections.c.id).where(collections.c.reference_ids.like(supersedes_like)))
         conds.append(replaced if superseded else ~replaced)
     if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
         raise ParameterError(f"limit={limit!r} must be a positive integer or None")
