@@ -26,7 +26,7 @@ def main() -> None:
     poles = [(0.01, 3.0), (0.05, 2.0), (0.2, 5.0), (0.8, 2.0), (2.0, 1.5)]
     model = lt.PZModel(gain=1e-6, poles=poles, zeros=[0.1, 0.5, 1.5, 3.0], ounits="m")
     flt = lt.noisegen1d_filter(model, fs=FS, min_order=10, max_order=10)
-    sos = np.asarray(flt.procinfo["sos"])
+    sos = np.array(flt.procinfo["sos"])  # a writable copy: scipy's sosfilt refuses a read-only one
     spec = _models.spectrum(model)
     d = _models.design([[spec]], FS, f_low=spec.f_low(FS), min_order=10, max_order=10)
     rng = np.random.default_rng(1)
