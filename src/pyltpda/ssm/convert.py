@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from scipy import linalg, signal
 
+from pyltpda._docs import fill_doc, parameter_entries
 from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.history.registry import operation
 from pyltpda.ssm import _core
@@ -260,21 +261,13 @@ def to_pzmodel(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: floa
 
 
 @operation("ssm_to_rational", category="ssm", methods=(SSM,), method_name="to_rational")
+@fill_doc(path=parameter_entries(to_pzmodel))
 def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
     """The transfer function of one input → output path of a continuous model, as a Rational.
 
     Parameters
     ----------
-    model : SSM
-        A continuous model.
-    inputs : str, optional
-        The input port (``"BLOCK.port"``, or a block with one port), case-insensitive;
-        default None: the model's only input.
-    outputs : str, optional
-        The output port, as ``inputs``; default None: the model's only output.
-    tol : float
-        Poles and zeros closer than ``tol`` (relative to their magnitude; ≥ 0, finite)
-        cancel (default 1e-8).
+    %(path)s
 
     Examples
     --------
@@ -292,6 +285,7 @@ def to_rational(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: flo
 
 
 @operation("ssm_to_miir", category="ssm", methods=(SSM,), method_name="to_miir")
+@fill_doc(path=parameter_entries(to_pzmodel, ["inputs", "outputs", "tol"]))
 def to_miir(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float = 1e-8) -> Any:
     """One input → output path of a discrete model as an MIIR filter (second-order sections).
 
@@ -299,14 +293,7 @@ def to_miir(model: SSM, inputs: Any = None, outputs: Any = None, *, tol: float =
     ----------
     model : SSM
         A discrete model.
-    inputs : str, optional
-        The input port (``"BLOCK.port"``, or a block with one port), case-insensitive;
-        default None: the model's only input.
-    outputs : str, optional
-        The output port, as ``inputs``; default None: the model's only output.
-    tol : float
-        Poles and zeros closer than ``tol`` (relative to their magnitude; ≥ 0, finite)
-        cancel (default 1e-8).
+    %(path)s
 
     Examples
     --------
