@@ -27,7 +27,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--speedup-realisations", type=int, default=6)
     ap.add_argument("--pulls", type=int, default=50)
-    ap.add_argument("--output", default="benchmarks/results/exercise")  # git ignores benchmarks/results/
+    ap.add_argument("--output", default=str(Path(__file__).parent / "results" / "exercise"))  # git-ignored
     args = ap.parse_args()
     r = args.speedup_realisations
     if r > 0:
