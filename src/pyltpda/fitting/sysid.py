@@ -8,16 +8,16 @@ the frequency-domain likelihood of the residuals o − H(θ)·s (see
 
 from __future__ import annotations
 
-import functools
 import os
 import time
 from collections.abc import Mapping, Sequence
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 from scipy import optimize
 
 from pyltpda._progress import progress as _progress_bar
+from pyltpda._threads import one_blas_thread
 from pyltpda.errors import ConvergenceError, ParameterError, ParameterTypeError
 from pyltpda.fitting import _mcmc
 from pyltpda.fitting import _nonlinear as nl
@@ -476,28 +476,7 @@ _CRB_DOC = _COMMON_DOC.replace("""    likelihood : {"whittle", "marginal"}
 """, "")
 
 
-_F = TypeVar("_F", bound=Any)
-
-
-def _one_blas_thread(func: _F) -> _F:
-    """Run ``func`` with one BLAS thread (chains forked inside inherit it).
-
-    The likelihood works on many small matrices (tens of states, one solve per frequency): a
-    second OpenBLAS thread only adds synchronisation, and on a loaded machine it made a fit 3 to
-    100 times slower.  One thread also makes a fit's numbers independent of the machine's
-    thread settings (a summation order fixed by the code, not by the thread count).
-    """
-    @functools.wraps(func)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        from threadpoolctl import threadpool_limits
-
-        with threadpool_limits(limits=1, user_api="blas"):
-            return func(*args, **kwargs)
-
-    return wrapper  # type: ignore[return-value]
-
-
-@_one_blas_thread
+@one_blas_thread
 def _crb(model: Any, experiments: Any, noise: Any, params: Any, x0: Any, *, f: Any = None,
         bounds: Any = None, win: Any = None, noise_navs: int = 10, noise_win: Any = "BH92",
         noise_olap: Any = None, noise_order: int = 0, steps: Any = None, kernel: str = "auto") -> Pest:
@@ -606,7 +585,7 @@ def _options(arguments: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in arguments.items() if k not in _NOT_OPTIONS}
 
 
-@_one_blas_thread
+@one_blas_thread
 def _sysid_impl(method: str, model: Any, experiments: Any, noise: Any, params: Any, x0: Any,
                 kw: dict[str, Any], opname: str = "sysid") -> Pest:
     if method not in _METHODS:

@@ -16,6 +16,7 @@ from typing import Any
 import astropy.units as u
 import numpy as np
 
+from pyltpda._threads import one_blas_thread
 from pyltpda.errors import ParameterError, ParameterTypeError
 from pyltpda.models.base import TransferModel, TransferObject
 from pyltpda.noise import _design, _factor
@@ -263,13 +264,10 @@ def check_psd_matrix(specs: list[list[Spectrum | None]], where: str) -> None:
 
 
 @functools.lru_cache(maxsize=16)
+@one_blas_thread  # small dense least-squares problems: faster (no contention) and reproducible
 def _design_cached(key: bytes, specs_ref: Any, fs: float, f_low: float, min_order: int, max_order: int,
                    fittol: float, n_iter: int, max_nfft: int) -> dict[str, Any]:
-    from threadpoolctl import threadpool_limits
-
-    # small dense least-squares problems: one BLAS thread is faster (no contention) and reproducible
-    with threadpool_limits(limits=1, user_api="blas"):
-        return _design_impl(specs_ref.specs, fs, f_low, min_order, max_order, fittol, n_iter, max_nfft)
+    return _design_impl(specs_ref.specs, fs, f_low, min_order, max_order, fittol, n_iter, max_nfft)
 
 
 class _Ref:
